@@ -1,0 +1,11 @@
+# Thin mains: quadsight-cli (headless, always built) and quadsight (the GUI, with QS_BUILD_UI).
+add_executable(quadsight-cli
+  cli/main.cpp
+  cli/config_command.cpp
+)
+target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 quadsight_warnings)
+
+if(QS_BUILD_UI)
+  add_executable(quadsight gui/main.cpp)
+  target_link_libraries(quadsight PRIVATE quadsight_ui quadsight_core CLI11::CLI11 quadsight_warnings)
+endif()

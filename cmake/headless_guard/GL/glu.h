@@ -1,0 +1,3 @@
+// Guard for the headless core: quadsight_core may not include GL/glu.h.
+// Put windowing and device code in ui/ or hw/hidapi instead (DESIGN.md, Layout).
+#error "quadsight_core is headless: <GL/glu.h> is not allowed in core/ (move this code to ui/ or the hidapi target)"

@@ -1,0 +1,29 @@
+# quadsight_core: the headless library. It links Eigen, OpenCV and small libraries only; nothing
+# with a window. Its include path holds cmake/headless_guard first, whose GL/, GLFW/, imgui/ and
+# hidapi/ headers stop the build with #error, because GL and GLFW would otherwise be reachable
+# through /usr/include. VTK and ImGui are simply not on its path. tests/cli/core_boundary.cmake
+# checks both facts at test time.
+add_library(quadsight_core STATIC
+  geometry/rotation.cpp
+  geometry/rigid_transform.cpp
+  geometry/camera.cpp
+  geometry/rigs.cpp
+  io/config.cpp
+  vision/hsv_thresholds.cpp
+)
+add_library(quadsight::core ALIAS quadsight_core)
+
+target_include_directories(quadsight_core
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
+target_compile_definitions(quadsight_core PUBLIC QS_VERSION="${PROJECT_VERSION}")
+target_link_libraries(quadsight_core
+  PUBLIC Eigen3::Eigen ${OpenCV_LIBS}
+  PRIVATE yaml-cpp quadsight_warnings)
+target_include_directories(quadsight_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+set_target_properties(quadsight_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Exported for the boundary test: the exact include path quadsight_core compiles with.
+set(QS_CORE_INCLUDE_PATH
+    "${PROJECT_SOURCE_DIR}/cmake/headless_guard;${PROJECT_SOURCE_DIR};${OpenCV_INCLUDE_DIRS};${EIGEN3_INCLUDE_DIRS}"
+    CACHE INTERNAL "include path of quadsight_core")

@@ -1,0 +1,56 @@
+# GoogleTest suite for quadsight_core (one executable, sources mirror core/), the CLI contract
+# checks and the headless boundary check. Tests that need ../shared/data are added only when
+# QS_DATA_DIR exists; configure says which were left out.
+if(QS_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+
+  set(QS_TEST_SOURCES
+    geometry/rotation_test.cpp
+    geometry/rigid_transform_test.cpp
+    geometry/camera_test.cpp
+    geometry/rigs_test.cpp
+    io/config_test.cpp
+    vision/hsv_thresholds_test.cpp
+  )
+  # Tests that read third-party data from QS_DATA_DIR.
+  set(QS_DATA_TEST_SOURCES
+    geometry/camera_calibration_data_test.cpp
+  )
+  if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
+    list(APPEND QS_TEST_SOURCES ${QS_DATA_TEST_SOURCES})
+    message(STATUS "Test data: ${QS_DATA_DIR}")
+  else()
+    message(STATUS "Test data not found at QS_DATA_DIR=${QS_DATA_DIR}; left out: ${QS_DATA_TEST_SOURCES}")
+  endif()
+
+  add_executable(quadsight_tests ${QS_TEST_SOURCES})
+  target_include_directories(quadsight_tests PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
+  target_link_libraries(quadsight_tests PRIVATE quadsight_core GTest::gtest_main GTest::gmock quadsight_warnings)
+  target_compile_definitions(quadsight_tests PRIVATE
+    QS_DATA_DIR="${QS_DATA_DIR}"
+    QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(quadsight_tests DISCOVERY_MODE PRE_TEST
+                       PROPERTIES ENVIRONMENT "QS_DATA_DIR=${QS_DATA_DIR}")
+
+  # The headless boundary: core/ includes nothing with a window, and cannot (see core/CMakeLists.txt).
+  add_test(NAME core_headless_boundary
+           COMMAND ${CMAKE_COMMAND}
+                   -DCXX=${CMAKE_CXX_COMPILER}
+                   "-DINCLUDE_PATH=${QS_CORE_INCLUDE_PATH}"
+                   -DCORE_DIR=${PROJECT_SOURCE_DIR}/core
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/boundary
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/core_boundary.cmake)
+
+  # The CLI contract (DESIGN.md): exit codes and one-line errors.
+  add_test(NAME cli_contract
+           COMMAND ${CMAKE_COMMAND}
+                   -DCLI=$<TARGET_FILE:quadsight-cli>
+                   -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_contract.cmake)
+endif()
+
+if(QS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

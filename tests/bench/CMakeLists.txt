@@ -1,0 +1,20 @@
+# Google Benchmark programs. Each runs the OpenCV equivalent in the same process and prints the
+# speed ratio (bench_ratio.h). `make bench` runs them all; none of them is a test.
+find_package(benchmark REQUIRED)
+
+function(qs_add_bench name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE quadsight_core benchmark::benchmark quadsight_warnings)
+  target_compile_definitions(${name} PRIVATE QS_DATA_DIR="${QS_DATA_DIR}")
+  set_property(GLOBAL APPEND PROPERTY QS_BENCH_TARGETS ${name})
+endfunction()
+
+qs_add_bench(geometry_bench geometry_bench.cpp)
+
+get_property(_benches GLOBAL PROPERTY QS_BENCH_TARGETS)
+set(_run_cmds)
+foreach(b IN LISTS _benches)
+  list(APPEND _run_cmds COMMAND $<TARGET_FILE:${b}>)
+endforeach()
+add_custom_target(run_benchmarks ${_run_cmds} DEPENDS ${_benches} USES_TERMINAL
+                  COMMENT "Running quadsight benchmarks (one thread each)")

@@ -1,0 +1,78 @@
+# The CLI contract of DESIGN.md for what exists so far (cmake -P):
+# --help and --version exit 0; bad usage and bad input exit 2 with one line on stderr that
+# names the file and the field; config check and config dump round-trip.
+foreach(v CLI SOURCE_DIR WORK_DIR)
+  if(NOT DEFINED ${v})
+    message(FATAL_ERROR "cli_contract.cmake: -D${v}=... is required")
+  endif()
+endforeach()
+file(MAKE_DIRECTORY "${WORK_DIR}")
+
+function(run expect_rc)
+  execute_process(COMMAND "${CLI}" ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc STREQUAL "${expect_rc}")
+    message(FATAL_ERROR "quadsight-cli ${ARGN}: exit ${rc}, expected ${expect_rc}\nstdout: ${out}\nstderr: ${err}")
+  endif()
+  set(out "${out}" PARENT_SCOPE)
+  set(err "${err}" PARENT_SCOPE)
+endfunction()
+
+function(expect_one_line_error what must_contain)
+  string(STRIP "${err}" e)
+  string(FIND "${e}" "\n" nl)
+  if(NOT nl EQUAL -1)
+    message(FATAL_ERROR "${what}: expected one line on stderr, got:\n${err}")
+  endif()
+  foreach(s IN LISTS must_contain)
+    string(FIND "${e}" "${s}" pos)
+    if(pos EQUAL -1)
+      message(FATAL_ERROR "${what}: stderr does not mention '${s}':\n${err}")
+    endif()
+  endforeach()
+endfunction()
+
+run(0 --help)
+string(FIND "${out}" "config" pos)
+if(pos EQUAL -1)
+  message(FATAL_ERROR "--help does not list the config command:\n${out}")
+endif()
+run(0 --version)
+run(0 config --help)
+run(0 config check --help)
+run(2)
+expect_one_line_error("no subcommand" "subcommand")
+run(2 no-such-command)
+expect_one_line_error("unknown subcommand" "no-such-command")
+
+set(default "${SOURCE_DIR}/assets/config/default.yaml")
+run(0 config check "${default}")
+
+run(0 config dump)
+set(dumped "${out}")
+file(WRITE "${WORK_DIR}/dumped.yaml" "${dumped}")
+run(0 config check "${WORK_DIR}/dumped.yaml")
+file(READ "${default}" default_text)
+if(NOT default_text STREQUAL dumped)
+  message(FATAL_ERROR "assets/config/default.yaml differs from `config dump` (regenerate it with "
+                      "`quadsight-cli config dump > assets/config/default.yaml`)")
+endif()
+
+file(WRITE "${WORK_DIR}/bad_range.yaml" "camera:\n  width_px: 640\n  fov_x_deg: 200\n")
+run(2 config check "${WORK_DIR}/bad_range.yaml")
+expect_one_line_error("out of range" "bad_range.yaml:3:14;camera.fov_x_deg;200")
+
+file(WRITE "${WORK_DIR}/bad_key.yaml" "stereo:\n  baseline: 0.15\n")
+run(2 config check "${WORK_DIR}/bad_key.yaml")
+expect_one_line_error("unknown key" "bad_key.yaml:2:3;stereo.baseline;unknown key")
+
+file(WRITE "${WORK_DIR}/bad_yaml.yaml" "camera: [1, 2\n")
+run(2 config check "${WORK_DIR}/bad_yaml.yaml")
+expect_one_line_error("invalid YAML" "bad_yaml.yaml;invalid YAML")
+
+run(2 config check "${WORK_DIR}/does_not_exist.yaml")
+expect_one_line_error("missing file" "does_not_exist.yaml;cannot open")
+
+run(0 config dump --config "${WORK_DIR}/bad_key.yaml" --help)
+run(2 config dump --config "${WORK_DIR}/bad_key.yaml")
+expect_one_line_error("dump of a bad file" "bad_key.yaml:2:3")
+message(STATUS "CLI contract holds")
