@@ -59,5 +59,5 @@ if(QS_BUILD_TESTS OR QS_BUILD_BENCH)
   add_subdirectory(tests)
 endif()
 
-message(STATUS "quadsight ${PROJECT_VERSION}: UI=${QS_BUILD_UI} tests=${QS_BUILD_TESTS} "
+message(NOTICE "quadsight ${PROJECT_VERSION}: UI=${QS_BUILD_UI} tests=${QS_BUILD_TESTS} "
                "bench=${QS_BUILD_BENCH} sanitize=${QS_SANITIZE} werror=${QS_WERROR}")

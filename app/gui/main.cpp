@@ -1,0 +1,36 @@
+// quadsight: the ground station (GUI). Parses options, loads the config, runs the window loop.
+// Exit codes: 0 normal, 2 bad usage, bad config or no display (one line on stderr).
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "core/io/config.h"
+#include "ui/ground_station.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"quadsight: ground station for camera-only height estimation of an indoor quadrotor"};
+  app.set_version_flag("--version", std::string("quadsight ") + QS_VERSION);
+  qs::ui::GroundStationOptions options;
+  app.add_option("--config", options.config_path, "YAML configuration (defaults: assets/config/default.yaml)");
+  app.add_option("--frames", options.frames, "Quit after N frames (0: run until the window closes)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--screenshot", options.screenshot_path, "Write the last frame as PNG (with --frames)");
+  app.add_flag("--stats", options.stats, "Print frame time median and p95 on exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "quadsight: " << e.what() << " (see quadsight --help)\n";
+    return 2;
+  }
+  if (!options.screenshot_path.empty() && options.frames == 0) {
+    std::cerr << "quadsight: --screenshot needs --frames N (the screenshot is of the last frame)\n";
+    return 2;
+  }
+  try {
+    if (!options.config_path.empty()) options.config = qs::LoadConfig(options.config_path);
+  } catch (const qs::ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  return qs::ui::RunGroundStation(options);
+}

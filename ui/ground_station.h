@@ -1,0 +1,27 @@
+// The ground station's window and loop: GLFW + Dear ImGui over the headless core.
+//
+// RunGroundStation opens the window, draws the panels until the window is closed (or for
+// options.frames frames), and returns the process exit code: 0 after a normal run, 2 when no
+// display can be opened (the message names quadsight-cli as the headless alternative) or the
+// screenshot cannot be written. No GLFW, GL or ImGui type appears in this header.
+#pragma once
+
+#include <string>
+
+#include "core/io/config.h"
+
+namespace qs::ui {
+
+struct GroundStationOptions {
+  Config config;
+  std::string config_path;     // "" when the built-in defaults are in use
+  int frames = 0;              // quit after this many frames; 0 = run until closed
+  std::string screenshot_path; // PNG of the last frame, "" for none
+  bool stats = false;          // print frame time median and p95 on exit
+  int width_px = 1280;
+  int height_px = 800;
+};
+
+int RunGroundStation(const GroundStationOptions& options);
+
+}  // namespace qs::ui
