@@ -9,7 +9,13 @@ add_library(quadsight_core STATIC
   geometry/camera.cpp
   geometry/rigs.cpp
   io/config.cpp
+  io/truth_json.cpp
   vision/hsv_thresholds.cpp
+  sim/scene.cpp
+  sim/renderer.cpp
+  sim/truth.cpp
+  sim/pair_simulator.cpp
+  sim/servo.cpp
 )
 add_library(quadsight::core ALIAS quadsight_core)
 
@@ -19,7 +25,7 @@ target_include_directories(quadsight_core
 target_compile_definitions(quadsight_core PUBLIC QS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(quadsight_core
   PUBLIC Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE yaml-cpp quadsight_warnings)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json quadsight_warnings)
 target_include_directories(quadsight_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 set_target_properties(quadsight_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -12,6 +12,11 @@ if(QS_BUILD_TESTS)
     geometry/rigs_test.cpp
     io/config_test.cpp
     vision/hsv_thresholds_test.cpp
+    sim/servo_test.cpp
+    sim/truth_test.cpp
+    sim/renderer_test.cpp
+    sim/scene_test.cpp
+    sim/pair_simulator_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES

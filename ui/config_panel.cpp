@@ -44,6 +44,10 @@ class ImGuiFieldEditor {
     }
     Tooltip(spec);
   }
+  void Field(const char* key, bool& x, const FieldSpec& spec) {
+    if (ImGui::Checkbox(key, &x)) Changed();
+    Tooltip(spec);
+  }
   void Field(const char* key, std::string& x, const FieldSpec& spec) {
     if (spec.choices.empty()) {
       ImGui::LabelText(key, "%s", x.c_str());

@@ -14,5 +14,6 @@ namespace qs::cli {
 using Action = std::function<int()>;
 
 void RegisterConfigCommand(CLI::App& app, Action& action);
+void RegisterRenderCommand(CLI::App& app, Action& action);
 
 }  // namespace qs::cli

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
 
   qs::cli::Action action;
   qs::cli::RegisterConfigCommand(app, action);
+  qs::cli::RegisterRenderCommand(app, action);
 
   try {
     app.parse(argc, argv);

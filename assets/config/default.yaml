@@ -29,6 +29,18 @@ hsv:
   s_hi: 255  # highest saturation (0..255)
   v_lo: 60  # lowest value (0..255)
   v_hi: 255  # highest value (0..255)
+scene:
+  floor: "carpet"  # floor texture; one of 'carpet', 'wood', 'tiles'
+  distractors: false  # add orange and pink disks and a red square away from the landmark
+sensor:
+  exposure: 1.0  # gain from scene radiance to digital numbers
+  read_noise_dn: 1.0  # Gaussian read noise, standard deviation (DN)
+  shot_noise_dn: 0.04  # shot noise: variance added per DN of signal (DN)
+  vignetting: 0.15  # relative brightness loss in the image corners
+  jpeg_quality: 0  # MJPG compression quality, 0 = off
+  motion_blur: false  # blur along the image motion during the exposure
+  exposure_time_s: 0.008  # exposure time for motion blur (s)
+  supersampling: 8  # samples per axis at landmark edges
 simulation:
   scenario: "hover"  # flight the simulated source plays; one of 'hover', 'staircase', 'step', 'figure17'
   hover_height_m: 1.5  # commanded height of the hover scenario (m)

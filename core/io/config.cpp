@@ -79,6 +79,18 @@ class YamlReader {
     if (n) x = ReadInteger(n, Path(key), spec);
   }
 
+  void Field(const char* key, bool& x, const FieldSpec& spec) {
+    const YAML::Node n = Take(key);
+    if (!n) return;
+    bool b = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, b)) {
+      std::string msg = "expected true or false, got " + Describe(n);
+      if (!spec.doc.empty()) msg += " [" + spec.doc + "]";
+      Fail(n, Path(key), msg);
+    }
+    x = b;
+  }
+
   void Field(const char* key, std::string& x, const FieldSpec& spec) {
     const YAML::Node n = Take(key);
     if (!n) return;
@@ -193,6 +205,9 @@ class YamlWriter {
   }
   void Field(const char* key, std::int64_t& x, const FieldSpec& spec) {
     Scalar(key, std::to_string(x), spec);
+  }
+  void Field(const char* key, bool& x, const FieldSpec& spec) {
+    Scalar(key, x ? "true" : "false", spec);
   }
   void Field(const char* key, std::string& x, const FieldSpec& spec) {
     out_ << YAML::Key << key << YAML::Value << YAML::DoubleQuoted << x << YAML::Comment(Doc(spec));

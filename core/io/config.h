@@ -136,6 +136,42 @@ struct SimulationConfig {
   }
 };
 
+// The rendered world of the simulated source (core/sim/scene.h).
+struct SceneConfig {
+  std::string floor = "carpet";
+  bool distractors = false;
+
+  template <class V>
+  void Fields(V& v) {
+    v.Field("floor", floor, FieldSpec::OneOf({"carpet", "wood", "tiles"}, "floor texture"));
+    v.Field("distractors", distractors, FieldSpec::Any("add orange and pink disks and a red square away from the landmark"));
+  }
+};
+
+// The simulated camera sensor (core/sim/renderer.h). DN: 8-bit digital numbers.
+struct SensorConfig {
+  double exposure = 1.0;
+  double read_noise_dn = 1.0;
+  double shot_noise_dn = 0.04;
+  double vignetting = 0.15;
+  int jpeg_quality = 0;
+  bool motion_blur = false;
+  double exposure_time_s = 0.008;
+  int supersampling = 8;
+
+  template <class V>
+  void Fields(V& v) {
+    v.Field("exposure", exposure, FieldSpec{0, 20, true, false, {}, "gain from scene radiance to digital numbers"});
+    v.Field("read_noise_dn", read_noise_dn, FieldSpec::Closed(0, 50, "Gaussian read noise, standard deviation (DN)"));
+    v.Field("shot_noise_dn", shot_noise_dn, FieldSpec::Closed(0, 10, "shot noise: variance added per DN of signal (DN)"));
+    v.Field("vignetting", vignetting, FieldSpec::Closed(0, 0.9, "relative brightness loss in the image corners"));
+    v.Field("jpeg_quality", jpeg_quality, FieldSpec::Closed(0, 100, "MJPG compression quality, 0 = off"));
+    v.Field("motion_blur", motion_blur, FieldSpec::Any("blur along the image motion during the exposure"));
+    v.Field("exposure_time_s", exposure_time_s, FieldSpec::Closed(0, 0.1, "exposure time for motion blur (s)"));
+    v.Field("supersampling", supersampling, FieldSpec::Closed(4, 16, "samples per axis at landmark edges"));
+  }
+};
+
 struct Config {
   CameraConfig camera;
   StereoConfig stereo;
@@ -143,6 +179,8 @@ struct Config {
   LandmarkConfig landmark;
   QuadrotorConfig quadrotor;
   HsvThresholds hsv;
+  SceneConfig scene;
+  SensorConfig sensor;
   SimulationConfig simulation;
 
   // Checks that span fields (beyond each field's own range); throws ConfigError without a
@@ -160,6 +198,8 @@ struct Config {
     v.Section("landmark", landmark);
     v.Section("quadrotor", quadrotor);
     v.Section("hsv", hsv);
+    v.Section("scene", scene);
+    v.Section("sensor", sensor);
     v.Section("simulation", simulation);
   }
 };
