@@ -21,27 +21,41 @@ namespace {
 
 constexpr float kBackground = 0.05f;  // albedo seen by rays above the horizon
 
-// 1024 equal-probability Gaussian quantiles: a table lookup with 10 random bits draws a normal
-// deviate (tails cut at 3.3 sigma; the table's variance is 0.994, corrected below).
-constexpr std::size_t kGaussTableSize = 1024;
-const std::array<float, kGaussTableSize>& GaussTable() {
-  static const std::array<float, kGaussTableSize> table = [] {
-    std::array<float, kGaussTableSize> t{};
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      const double p = (static_cast<double>(i) + 0.5) / static_cast<double>(t.size());
+// Gaussian noise for the three channels of a pixel from one 12-bit random index: 4096 triples
+// whose channels are the 4096 equal-probability quantiles of N(0, 1) (tails cut at 3.5 sigma,
+// variance rescaled to 1) in three different fixed shuffles, so each channel is Gaussian and
+// the channels are uncorrelated. The fourth lane is zero.
+constexpr std::size_t kGaussTableSize = 4096;
+using GaussTriples = std::array<std::array<float, 4>, kGaussTableSize>;
+const GaussTriples& GaussTable() {
+  static const GaussTriples table = [] {
+    std::array<float, kGaussTableSize> q{};
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const double p = (static_cast<double>(i) + 0.5) / static_cast<double>(q.size());
       // Inverse of the normal CDF by bisection (robust in the tails).
       double lo = -8.0, hi = 8.0;
       for (int k = 0; k < 80; ++k) {
         const double mid = 0.5 * (lo + hi);
         (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
       }
-      const double x = 0.5 * (lo + hi);
-      t[i] = static_cast<float>(x);
+      q[i] = static_cast<float>(0.5 * (lo + hi));
     }
     double var = 0.0;
-    for (float x : t) var += static_cast<double>(x) * x;
-    const float scale = static_cast<float>(1.0 / std::sqrt(var / static_cast<double>(t.size())));
-    for (float& x : t) x *= scale;  // unit variance exactly
+    for (float x : q) var += static_cast<double>(x) * x;
+    const float scale = static_cast<float>(1.0 / std::sqrt(var / static_cast<double>(q.size())));
+    GaussTriples t{};
+    std::array<std::size_t, kGaussTableSize> perm{};
+    std::uint64_t lcg = 0x2545F4914F6CDD1Dull;
+    for (int c = 0; c < 3; ++c) {
+      for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
+      if (c > 0) {  // Fisher-Yates with a fixed LCG: the same table on every platform
+        for (std::size_t i = perm.size() - 1; i > 0; --i) {
+          lcg = lcg * 6364136223846793005ull + 1442695040888963407ull;
+          std::swap(perm[i], perm[(lcg >> 33) % (i + 1)]);
+        }
+      }
+      for (std::size_t i = 0; i < perm.size(); ++i) t[i][static_cast<std::size_t>(c)] = q[perm[i]] * scale;
+    }
     return t;
   }();
   return table;
@@ -76,6 +90,88 @@ inline cv::Vec4f Bilinear(const uchar* top, const uchar* bottom, float a, float 
   cv::Vec4f out;
   for (int c = 0; c < 4; ++c) out[c] = w00 * top[c] + w01 * top[4 + c] + w10 * bottom[c] + w11 * bottom[4 + c];
   return out;
+#endif
+}
+
+// round(log2(footprint)) for footprints > 1 texel, else 0: the float exponent of
+// footprint * sqrt(2).
+inline int MipLevel(float footprint_texels) {
+  if (!(footprint_texels > 1.0f)) return 0;
+  const float f = std::min(footprint_texels, 1e30f) * 1.41421356f;
+  std::uint32_t bits;
+  std::memcpy(&bits, &f, 4);
+  return static_cast<int>((bits >> 23) & 0xFFu) - 127;
+}
+
+struct TextureLevel {
+  const uchar* data;
+  std::size_t step;
+  int mask;     // size - 1 (a power of two)
+  float scale;  // texels per metre at this level
+};
+
+// Bilinear albedo of n <= 16 floor points (x, y) in metres from one level; wrap_m is a whole
+// number of periods added so that the texel indices are positive. x and y must be readable up
+// to the next multiple of 4 past n. NaN points (no floor) give some in-range texel; the caller
+// repaints them.
+void SampleBlock(const TextureLevel& lv, float wrap_m, const float* x, const float* y, std::size_t n,
+                 cv::Vec4f* out) {
+#if defined(__SSE2__)
+  // Four points at a time: texel index, byte offset (exact in float below 2^24) and the four
+  // bilinear weights as 14-bit fixed point, paired (w00, w01) and (w10, w11) for pmaddwd.
+  alignas(16) std::int32_t offset[16], w_top[16], w_bottom[16];
+  const __m128 scale = _mm_set1_ps(lv.scale), wrap = _mm_set1_ps(wrap_m), half = _mm_set1_ps(0.5f);
+  const __m128i mask = _mm_set1_epi32(lv.mask);
+  const __m128 step = _mm_set1_ps(static_cast<float>(lv.step)), one = _mm_set1_ps(1.0f);
+  const __m128 fixed = _mm_set1_ps(16384.0f);
+  for (std::size_t u = 0; u < n; u += 4) {
+    // NaN or out-of-range coordinates convert to INT_MIN, which the mask turns into texel 0.
+    const __m128 s = _mm_sub_ps(_mm_mul_ps(_mm_add_ps(_mm_loadu_ps(x + u), wrap), scale), half);
+    const __m128 t = _mm_sub_ps(_mm_mul_ps(_mm_add_ps(_mm_loadu_ps(y + u), wrap), scale), half);
+    const __m128i is = _mm_cvttps_epi32(s), it = _mm_cvttps_epi32(t);  // s, t > 0: truncation is floor
+    const __m128 a = _mm_sub_ps(s, _mm_cvtepi32_ps(is)), b = _mm_sub_ps(t, _mm_cvtepi32_ps(it));
+    const __m128 row = _mm_cvtepi32_ps(_mm_and_si128(it, mask));
+    const __m128 col = _mm_cvtepi32_ps(_mm_slli_epi32(_mm_and_si128(is, mask), 2));
+    _mm_store_si128(reinterpret_cast<__m128i*>(offset + u), _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(row, step), col)));
+    const __m128 na = _mm_sub_ps(one, a), nb = _mm_sub_ps(one, b);
+    const __m128i w00 = _mm_cvtps_epi32(_mm_mul_ps(_mm_mul_ps(na, nb), fixed));
+    const __m128i w01 = _mm_cvtps_epi32(_mm_mul_ps(_mm_mul_ps(a, nb), fixed));
+    const __m128i w10 = _mm_cvtps_epi32(_mm_mul_ps(_mm_mul_ps(na, b), fixed));
+    const __m128i w11 = _mm_cvtps_epi32(_mm_mul_ps(_mm_mul_ps(a, b), fixed));
+    _mm_store_si128(reinterpret_cast<__m128i*>(w_top + u), _mm_or_si128(w00, _mm_slli_epi32(w01, 16)));
+    _mm_store_si128(reinterpret_cast<__m128i*>(w_bottom + u), _mm_or_si128(w10, _mm_slli_epi32(w11, 16)));
+  }
+  const __m128i zero = _mm_setzero_si128();
+  const __m128 to_unit = _mm_set1_ps(1.0f / (255.0f * 16384.0f));
+  auto blend = [&](std::size_t u, __m128i wt, __m128i wb) {
+    const uchar* top = lv.data + offset[u];
+    const uchar* bottom = top + lv.step;
+    std::int32_t t0, t1, b0, b1;
+    std::memcpy(&t0, top, 4);
+    std::memcpy(&t1, top + 4, 4);
+    std::memcpy(&b0, bottom, 4);
+    std::memcpy(&b1, bottom + 4, 4);
+    // Channel pairs (left, right) as 16-bit lanes: b0 b1 g0 g1 r0 r1 x0 x1.
+    const __m128i tp = _mm_unpacklo_epi8(_mm_unpacklo_epi8(_mm_cvtsi32_si128(t0), _mm_cvtsi32_si128(t1)), zero);
+    const __m128i bp = _mm_unpacklo_epi8(_mm_unpacklo_epi8(_mm_cvtsi32_si128(b0), _mm_cvtsi32_si128(b1)), zero);
+    const __m128i sum = _mm_add_epi32(_mm_madd_epi16(tp, wt), _mm_madd_epi16(bp, wb));
+    _mm_storeu_ps(out[u].val, _mm_mul_ps(_mm_cvtepi32_ps(sum), to_unit));
+  };
+  for (std::size_t u = 0; u < n; u += 4) {
+    const __m128i wt = _mm_load_si128(reinterpret_cast<const __m128i*>(w_top + u));
+    const __m128i wb = _mm_load_si128(reinterpret_cast<const __m128i*>(w_bottom + u));
+    blend(u, _mm_shuffle_epi32(wt, 0x00), _mm_shuffle_epi32(wb, 0x00));
+    if (u + 1 < n) blend(u + 1, _mm_shuffle_epi32(wt, 0x55), _mm_shuffle_epi32(wb, 0x55));
+    if (u + 2 < n) blend(u + 2, _mm_shuffle_epi32(wt, 0xAA), _mm_shuffle_epi32(wb, 0xAA));
+    if (u + 3 < n) blend(u + 3, _mm_shuffle_epi32(wt, 0xFF), _mm_shuffle_epi32(wb, 0xFF));
+  }
+#else
+  for (std::size_t u = 0; u < n; ++u) {
+    const float s = (x[u] + wrap_m) * lv.scale - 0.5f, t = (y[u] + wrap_m) * lv.scale - 0.5f;
+    const int is = std::isfinite(s) ? static_cast<int>(s) : 0, it = std::isfinite(t) ? static_cast<int>(t) : 0;
+    const uchar* top = lv.data + static_cast<std::size_t>(it & lv.mask) * lv.step + 4 * (is & lv.mask);
+    out[u] = Bilinear(top, top + lv.step, s - static_cast<float>(is), t - static_cast<float>(it));
+  }
 #endif
 }
 
@@ -245,22 +341,21 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   const float r00 = static_cast<float>(R(0, 0)), r01 = static_cast<float>(R(0, 1)), r02 = static_cast<float>(R(0, 2));
   const float r10 = static_cast<float>(R(1, 0)), r11 = static_cast<float>(R(1, 1)), r12 = static_cast<float>(R(1, 2));
   const float r20 = static_cast<float>(R(2, 0)), r21 = static_cast<float>(R(2, 1)), r22 = static_cast<float>(R(2, 2));
-  const float px = static_cast<float>(p.x()), py = static_cast<float>(p.y()), pz = static_cast<float>(p.z());
+  // The float floor coordinates X, Y of the hot loop are relative to an origin (ox, oy): a whole
+  // number of texture periods near the camera, so they stay small (float keeps 1/100 texel) and
+  // the texture lookup needs no reduction.
+  const double ox = tex.period_m() * std::floor(p.x() / tex.period_m());
+  const double oy = tex.period_m() * std::floor(p.y() / tex.period_m());
+  const float px = static_cast<float>(p.x() - ox), py = static_cast<float>(p.y() - oy), pz = static_cast<float>(p.z());
   const float footprint_scale = static_cast<float>(1.0 / (f_px * tex.texel_m()));
-  struct Level {
-    const uchar* data;
-    std::size_t step;
-    int mask;
-    float scale;  // texels per metre at this level
-  };
-  std::vector<Level> levels;
+  std::vector<TextureLevel> levels;
   for (int i = 0; i < tex.levels(); ++i) {
     const cv::Mat& m = tex.level(i);
     levels.push_back({m.data, m.step[0], m.cols - 1, static_cast<float>(1.0 / (tex.texel_m() * (1 << i)))});
   }
-  // Floor coordinates are offset by a whole number of periods so that texel indices stay
-  // positive (integer truncation is then floor).
-  const float wrap_m = static_cast<float>(tex.period_m() * std::ceil(1000.0 / tex.period_m()));
+  // Texel indices are kept positive (integer truncation is then floor) by adding whole periods;
+  // floor points over 50 m from the camera (at the horizon) may be a texel off.
+  const float wrap_m = static_cast<float>(tex.period_m() * std::ceil(50.0 / tex.period_m()));
 
   const float gain = static_cast<float>(255.0 * sensor.exposure);
   const double r_corner2 = std::max({k.cx_px * k.cx_px + k.cy_px * k.cy_px,
@@ -273,6 +368,7 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   const float ib = light.illumination_bgr[0], ig = light.illumination_bgr[1], ir = light.illumination_bgr[2];
   const float hb = light.haze_bgr[0], hg = light.haze_bgr[1], hr = light.haze_bgr[2];
   const float gx = static_cast<float>(light.gradient_per_m.x()), gy = static_cast<float>(light.gradient_per_m.y());
+  const float g0 = static_cast<float>(1.0 + light.gradient_per_m.x() * ox + light.gradient_per_m.y() * oy);
 
   // Exact floor point of the ray through normalized (xn, yn), in double; false above the horizon.
   auto floor_point = [&](double xn, double yn, double* X, double* Y) {
@@ -299,8 +395,9 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   };
 
   const std::size_t W = static_cast<std::size_t>(w);
-  std::vector<float> X(W), Y(W), T(W), RZ(W);
-  std::vector<cv::Vec4f> albedo(W), radiance(W);
+  std::vector<float> X(W + 4), Y(W + 4), T(W), RZ(W);  // X, Y padded for 4-wide loads
+  std::vector<cv::Vec4f> albedo(W);
+  std::vector<float> gain_row(W), light_row(W);
   std::vector<float> cov_row(W);
   const bool blur = sensor.motion_blur && motion && sensor.exposure_time_s > 0;
   cv::Mat blur_buffer;
@@ -308,31 +405,51 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   if (landmark_coverage) landmark_coverage->create(h, w, CV_32F);
   image->create(h, w, CV_8UC3);
 
-  // Sensor noise: one 64-bit draw gives the six 10-bit Gaussian table indices of two pixels.
-  const std::array<float, kGaussTableSize>& gauss = GaussTable();
+  // Sensor noise: one 64-bit draw gives the 12-bit Gaussian table indices of five pixels.
+  const GaussTriples& gauss = GaussTable();
   const float read2 = static_cast<float>(sensor.read_noise_dn * sensor.read_noise_dn);
   const float shot = static_cast<float>(sensor.shot_noise_dn);
   const bool noisy = read2 > 0 || shot > 0;
-  std::array<float, 257> sigma{};
-  for (int i = 0; i <= 256; ++i) sigma[static_cast<std::size_t>(i)] = std::sqrt(read2 + shot * static_cast<float>(i));
-  auto noise = [&](float x, std::uint64_t bits) {
-    return x + sigma[static_cast<std::size_t>(std::clamp(static_cast<int>(x), 0, 256))] * gauss[bits & 1023u];
-  };
-  auto finish_row = [&](int v, const cv::Vec4f* in) {
-    cv::Vec3b* o = image->ptr<cv::Vec3b>(v);
+  // Signal of a row, DN = in * in_scale * lit[u] + offset * dark[u] (for the scene: albedo *
+  // illumination * gain and gradient + haze * gain), plus the noise, written as 8-bit BGR.
+  std::vector<cv::Vec4b> quantised(W);
+  const cv::Vec4f illum(ib, ig, ir, 0.0f), haze(hb, hg, hr, 0.0f);
+  auto finish_row = [&](int v, const cv::Vec4f* in, const cv::Vec4f& in_scale, const float* lit,
+                        const cv::Vec4f& offset, const float* dark) {
     std::uint64_t state = seed ^ (0xD1B54A32D192ED03ull * static_cast<std::uint64_t>(v + 1));
     std::uint64_t r = 0;
-    for (int u = 0; u < w; ++u) {
-      float s0 = in[u][0], s1 = in[u][1], s2 = in[u][2];
+    for (std::size_t u = 0; u < W; ++u) {
+#if defined(__SSE2__)
+      __m128 x = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_loadu_ps(in[u].val), _mm_loadu_ps(in_scale.val)), _mm_set1_ps(lit[u])),
+                            _mm_mul_ps(_mm_loadu_ps(offset.val), _mm_set1_ps(dark[u])));
       if (noisy) {
-        if ((u & 1) == 0) r = SplitMix64(state);
-        s0 = noise(s0, r);
-        s1 = noise(s1, r >> 10);
-        s2 = noise(s2, r >> 20);
-        r >>= 30;
+        if (u % 5 == 0) r = SplitMix64(state);
+        const __m128 g = _mm_loadu_ps(gauss[r & 4095u].data());
+        r >>= 12;
+        const __m128 var = _mm_add_ps(_mm_set1_ps(read2), _mm_mul_ps(_mm_set1_ps(shot), _mm_max_ps(x, _mm_setzero_ps())));
+        x = _mm_add_ps(x, _mm_mul_ps(_mm_sqrt_ps(var), g));
       }
-      o[u] = cv::Vec3b(cv::saturate_cast<uchar>(s0), cv::saturate_cast<uchar>(s1), cv::saturate_cast<uchar>(s2));
+      const __m128i i32 = _mm_cvtps_epi32(x);  // round to nearest
+      const __m128i i16 = _mm_packs_epi32(i32, i32);
+      const std::int32_t bytes = _mm_cvtsi128_si32(_mm_packus_epi16(i16, i16));  // saturating
+      std::memcpy(quantised[u].val, &bytes, 4);
+#else
+      float s0 = in[u][0] * in_scale[0] * lit[u] + offset[0] * dark[u];
+      float s1 = in[u][1] * in_scale[1] * lit[u] + offset[1] * dark[u];
+      float s2 = in[u][2] * in_scale[2] * lit[u] + offset[2] * dark[u];
+      if (noisy) {
+        if (u % 5 == 0) r = SplitMix64(state);
+        const std::array<float, 4>& g = gauss[r & 4095u];
+        r >>= 12;
+        s0 += std::sqrt(read2 + shot * std::max(0.0f, s0)) * g[0];
+        s1 += std::sqrt(read2 + shot * std::max(0.0f, s1)) * g[1];
+        s2 += std::sqrt(read2 + shot * std::max(0.0f, s2)) * g[2];
+      }
+      quantised[u] = cv::Vec4b(cv::saturate_cast<uchar>(s0), cv::saturate_cast<uchar>(s1), cv::saturate_cast<uchar>(s2), 0);
+#endif
     }
+    cv::Mat in_row(1, w, CV_8UC4, quantised.data()), out_row(1, w, CV_8UC3, image->ptr(v));
+    cv::cvtColor(in_row, out_row, cv::COLOR_BGRA2BGR);
   };
 
   for (int v = 0; v < h; ++v) {
@@ -347,24 +464,31 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
       T[u] = t;
       RZ[u] = rz;  // NaN for pixels without a ray; >= 0 above the horizon
     }
-    // 2. Floor albedo, bilinear from the mip level of the pixel footprint (chosen per 16 pixels).
-    const Level* lv = &levels[0];
-    for (std::size_t u = 0; u < W; ++u) {
-      if (!(RZ[u] < -1e-6f)) {
-        albedo[u] = cv::Vec4f(kBackground, kBackground, kBackground, 0.0f);
-        continue;
-      }
-      if ((u & 15) == 0 || u == 0 || !(RZ[u - 1] < -1e-6f)) {
+    // 2. Floor albedo, bilinear from the mip level of the pixel footprint, chosen per block of
+    // 16 pixels. Coordinates and weights are computed four pixels at a time; pixels without a
+    // floor point are computed too (on clamped indices) and then painted as background.
+    bool any_miss = false;
+    for (std::size_t b = 0; b < W; b += 16) {
+      std::size_t u = b;
+      const std::size_t e = std::min(W, b + 16);
+      while (u < e && !(RZ[u] < -1e-6f)) ++u;
+      int level = 0;
+      if (u < e) {
         const float xn = rxy[u][0], yn = rxy[u][1];
         const float footprint = T[u] * (xn * xn + yn * yn + 1.0f) / -RZ[u] * footprint_scale;
-        int level = footprint <= 1.0f ? 0 : static_cast<int>(std::lround(std::log2(footprint)));
-        lv = &levels[static_cast<std::size_t>(std::min(level, static_cast<int>(levels.size()) - 1))];
+        level = std::min(MipLevel(footprint), static_cast<int>(levels.size()) - 1);
       }
-      const float s = (X[u] + wrap_m) * lv->scale - 0.5f, t = (Y[u] + wrap_m) * lv->scale - 0.5f;
-      const int is = static_cast<int>(s), it = static_cast<int>(t);
-      const float a = s - static_cast<float>(is), b = t - static_cast<float>(it);
-      const uchar* top = lv->data + static_cast<std::size_t>(it & lv->mask) * lv->step + 4 * (is & lv->mask);
-      albedo[u] = Bilinear(top, top + lv->step, a, b);
+      SampleBlock(levels[static_cast<std::size_t>(level)], wrap_m, &X[b], &Y[b], e - b, &albedo[b]);
+      if (u != b) any_miss = true;
+    }
+    if (any_miss) {
+      for (std::size_t q = 0; q < W; ++q) {
+        if (!(RZ[q] < -1e-6f)) {
+          albedo[q] = cv::Vec4f(kBackground, kBackground, kBackground, 0.0f);
+          X[q] = static_cast<float>(-ox);  // no irradiance gradient on the background
+          Y[q] = static_cast<float>(-oy);
+        }
+      }
     }
     // 3. Patches: exact coverage by supersampling where the footprint straddles an edge.
     if (landmark_coverage) std::fill(cov_row.begin(), cov_row.end(), 0.0f);
@@ -381,7 +505,7 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
         const double lens = f_px * std::hypot(rxy[un][0] - xn0, rxy[un][1] - yn0);
         const double margin_m =
             1.2 * T[su] * (xn0 * xn0 + yn0 * yn0 + 1.0) / (f_px * std::abs(RZ[su])) * std::max(1.0, lens);
-        const double sd = SignedDistance(patch, X[su], Y[su]);
+        const double sd = SignedDistance(patch, X[su] + ox, Y[su] + oy);
         float c;
         if (sd > margin_m) {
           continue;
@@ -419,16 +543,18 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
     if (landmark_coverage) std::copy(cov_row.begin(), cov_row.end(), landmark_coverage->ptr<float>(v));
     // 4. Irradiance (with its gradient over the floor), haze, exposure and vignetting.
     const float dv2 = static_cast<float>((v - k.cy_px) * (v - k.cy_px));
-    cv::Vec4f* rad = blur ? blur_buffer.ptr<cv::Vec4f>(v) : radiance.data();
-    const cv::Vec4f illum(ib, ig, ir, 0.0f), haze(hb, hg, hr, 0.0f);
     for (std::size_t u = 0; u < W; ++u) {
-      const float g = gain * (1.0f - vig * (du2[u] + dv2));
-      const float e = RZ[u] < -1e-6f ? std::max(0.0f, 1.0f + gx * X[u] + gy * Y[u]) : 1.0f;
-      const cv::Vec4f& a = albedo[u];
-      rad[u] = cv::Vec4f(g * (a[0] * illum[0] * e + haze[0]), g * (a[1] * illum[1] * e + haze[1]),
-                         g * (a[2] * illum[2] * e + haze[2]), 0.0f);
+      gain_row[u] = gain * (1.0f - vig * (du2[u] + dv2));
+      light_row[u] = gain_row[u] * std::max(0.0f, g0 + gx * X[u] + gy * Y[u]);
     }
-    if (!blur) finish_row(v, rad);
+    if (!blur) {
+      finish_row(v, albedo.data(), illum, light_row.data(), haze, gain_row.data());
+    } else {
+      cv::Vec4f* rad = blur_buffer.ptr<cv::Vec4f>(v);
+      for (std::size_t u = 0; u < W; ++u) {
+        rad[u] = albedo[u].mul(illum) * light_row[u] + haze * gain_row[u];
+      }
+    }
   }
 
   if (blur) {
@@ -445,7 +571,10 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
         cv::filter2D(blur_buffer, blur_buffer, -1, MotionKernel(smear), cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
       }
     }
-    for (int v = 0; v < h; ++v) finish_row(v, blur_buffer.ptr<cv::Vec4f>(v));
+    const std::vector<float> ones(W, 1.0f), zeros(W, 0.0f);
+    for (int v = 0; v < h; ++v) {
+      finish_row(v, blur_buffer.ptr<cv::Vec4f>(v), cv::Vec4f(1, 1, 1, 0), ones.data(), cv::Vec4f(0, 0, 0, 0), zeros.data());
+    }
   }
 
   if (sensor.jpeg_quality > 0) {

@@ -138,6 +138,16 @@ TEST(CameraRenderer, NoiseHasTheModelledVariance) {
     EXPECT_NEAR(mean[c], signal, 0.1);
     EXPECT_NEAR(stddev[c], expected, 0.03 * expected);
   }
+  // The channels' noise is uncorrelated, and so are neighbouring pixels.
+  cv::Mat f;
+  image.convertTo(f, CV_32FC3);
+  std::vector<cv::Mat> ch;
+  cv::split(f - cv::Scalar(mean[0], mean[1], mean[2]), ch);
+  auto corr = [](const cv::Mat& a, const cv::Mat& b) { return a.dot(b) / std::sqrt(a.dot(a) * b.dot(b)); };
+  EXPECT_LT(std::abs(corr(ch[0], ch[2])), 0.02);
+  EXPECT_LT(std::abs(corr(ch[0], ch[1])), 0.02);
+  EXPECT_LT(std::abs(corr(ch[1].colRange(0, 639), ch[1].colRange(1, 640))), 0.02);
+  EXPECT_LT(std::abs(corr(ch[1].rowRange(0, 479), ch[1].rowRange(1, 480))), 0.02);
 }
 
 TEST(CameraRenderer, VignettingDarkensTheCorners) {
