@@ -26,7 +26,9 @@ void AddPeriodicNoise(int n, int cell, float amplitude, cv::RNG& rng, cv::Mat* s
   if (scratch->rows < m || scratch->cols < m) scratch->create(m, m, CV_32F);
   cv::Mat up = (*scratch)(cv::Rect(0, 0, m, m));
   cv::resize(padded, up, up.size(), 0, 0, cv::INTER_CUBIC);
-  cv::scaleAdd(up(cv::Rect(kPad * scale, kPad * scale, n, n)), amplitude, *sum, *sum);
+  // A random phase per octave keeps the octaves' lattices from lining up (which shows as a grid).
+  const int dx = rng.uniform(0, scale), dy = rng.uniform(0, scale);
+  cv::scaleAdd(up(cv::Rect(kPad * scale + dx, kPad * scale + dy, n, n)), amplitude, *sum, *sum);
 }
 
 // Sum of octaves from `finest` to `coarsest` cells, amplitude ~ cell^exponent, normalised to
@@ -59,9 +61,9 @@ cv::Mat Colourise(const cv::Mat& luminance, const cv::Vec3f& base) {
 }
 
 cv::Mat Carpet(int n, cv::RNG& rng, cv::Mat* scratch) {
-  // Fine tufts over a slow mottle: most energy at 2-8 mm, some at 10-25 cm.
+  // Fine tufts over a slow mottle: most energy at 2-16 mm, the rest from 6 cm to 1 m.
   cv::Mat lum = FractalNoise(n, 2, 16, 0.0, rng, scratch);
-  const cv::Mat mottle = FractalNoise(n, 64, 256, 0.5, rng, scratch);
+  const cv::Mat mottle = FractalNoise(n, 64, std::min(1024, n / 2), 0.8, rng, scratch);
   cv::addWeighted(lum, 0.22, mottle, 0.10, 0.0, lum);
   return Colourise(lum, {0.42f, 0.40f, 0.36f});  // grey-blue
 }
