@@ -3,6 +3,7 @@ add_executable(quadsight-cli
   cli/main.cpp
   cli/config_command.cpp
   cli/render_command.cpp
+  cli/track_command.cpp
 )
 target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 quadsight_warnings)
 

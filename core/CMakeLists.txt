@@ -11,6 +11,11 @@ add_library(quadsight_core STATIC
   io/config.cpp
   io/truth_json.cpp
   vision/hsv_thresholds.cpp
+  vision/threshold_suggestion.cpp
+  vision/hsv.cpp
+  vision/segmenter.cpp
+  vision/blobs.cpp
+  vision/tracker.cpp
   sim/scene.cpp
   sim/renderer.cpp
   sim/truth.cpp

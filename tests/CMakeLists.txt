@@ -12,6 +12,11 @@ if(QS_BUILD_TESTS)
     geometry/rigs_test.cpp
     io/config_test.cpp
     vision/hsv_thresholds_test.cpp
+    vision/threshold_suggestion_test.cpp
+    vision/hsv_test.cpp
+    vision/segmenter_test.cpp
+    vision/blobs_test.cpp
+    vision/tracker_test.cpp
     sim/servo_test.cpp
     sim/truth_test.cpp
     sim/renderer_test.cpp
@@ -21,6 +26,8 @@ if(QS_BUILD_TESTS)
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES
     geometry/camera_calibration_data_test.cpp
+    vision/smarties_data_test.cpp
+    vision/threshold_suggestion_data_test.cpp
   )
   if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
     list(APPEND QS_TEST_SOURCES ${QS_DATA_TEST_SOURCES})

@@ -15,5 +15,6 @@ using Action = std::function<int()>;
 
 void RegisterConfigCommand(CLI::App& app, Action& action);
 void RegisterRenderCommand(CLI::App& app, Action& action);
+void RegisterTrackCommand(CLI::App& app, Action& action);
 
 }  // namespace qs::cli

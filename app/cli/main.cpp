@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   qs::cli::Action action;
   qs::cli::RegisterConfigCommand(app, action);
   qs::cli::RegisterRenderCommand(app, action);
+  qs::cli::RegisterTrackCommand(app, action);
 
   try {
     app.parse(argc, argv);

@@ -24,10 +24,10 @@ quadrotor:
   params: "paper"  # parameter set in assets/quadrotor; one of 'paper', 'cf2x', 'hummingbird'
 hsv:
   h_lo: 170  # lowest hue (OpenCV 0..179); h_lo > h_hi wraps through 0
-  h_hi: 10  # highest hue (OpenCV 0..179)
-  s_lo: 100  # lowest saturation (0..255)
+  h_hi: 3  # highest hue (OpenCV 0..179)
+  s_lo: 120  # lowest saturation (0..255)
   s_hi: 255  # highest saturation (0..255)
-  v_lo: 60  # lowest value (0..255)
+  v_lo: 70  # lowest value (0..255)
   v_hi: 255  # highest value (0..255)
 scene:
   floor: "carpet"  # floor texture; one of 'carpet', 'wood', 'tiles'

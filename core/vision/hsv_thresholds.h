@@ -14,10 +14,10 @@ namespace qs {
 
 struct HsvThresholds {
   int h_lo = 170;
-  int h_hi = 10;
-  int s_lo = 100;
+  int h_hi = 3;
+  int s_lo = 120;
   int s_hi = 255;
-  int v_lo = 60;
+  int v_lo = 70;
   int v_hi = 255;
 
   bool WrapsHue() const { return h_lo > h_hi; }

@@ -11,6 +11,7 @@ endfunction()
 
 qs_add_bench(geometry_bench geometry_bench.cpp)
 qs_add_bench(renderer_bench renderer_bench.cpp)
+qs_add_bench(vision_bench vision_bench.cpp)
 
 get_property(_benches GLOBAL PROPERTY QS_BENCH_TARGETS)
 set(_run_cmds)

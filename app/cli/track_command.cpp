@@ -1,0 +1,172 @@
+// `quadsight-cli track INPUT... [--hsv H0,H1,S0,S1,V0,V1] [--csv F]`: the landmark tracker over
+// images, folders of images or video files; one CSV row per frame.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+
+#include "app/cli/command.h"
+#include "core/io/config.h"
+#include "core/vision/tracker.h"
+
+namespace qs::cli {
+namespace {
+
+struct TrackOptions {
+  std::vector<std::string> inputs;
+  std::string hsv;
+  std::string config_path;
+  std::string csv_path;
+  double fps = 30.0;
+};
+
+int Fail(const std::string& message) {
+  std::cerr << "quadsight-cli track: " << message << "\n";
+  return 2;
+}
+
+bool IsImageName(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  for (const char* e : {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm", ".webp"}) {
+    if (ext == e) return true;
+  }
+  return false;
+}
+
+// H0,H1,S0,S1,V0,V1 -> thresholds; the error names the field.
+bool ParseHsv(const std::string& text, HsvThresholds* t, std::string* error) {
+  std::vector<int> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stoi(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      *error = "--hsv: expected six integers H0,H1,S0,S1,V0,V1, got '" + text + "'";
+      return false;
+    }
+  }
+  if (v.size() != 6) {
+    *error = "--hsv: expected six integers H0,H1,S0,S1,V0,V1, got '" + text + "'";
+    return false;
+  }
+  *t = HsvThresholds{v[0], v[1], v[2], v[3], v[4], v[5]};
+  try {
+    t->Validate("--hsv ");
+  } catch (const std::invalid_argument& e) {
+    *error = e.what();
+    return false;
+  }
+  return true;
+}
+
+int RunTrack(const TrackOptions& o) {
+  Config config;
+  try {
+    if (!o.config_path.empty()) config = LoadConfig(o.config_path);
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  HsvThresholds thresholds = config.hsv;
+  std::string error;
+  if (!o.hsv.empty() && !ParseHsv(o.hsv, &thresholds, &error)) return Fail(error);
+  if (!(o.fps > 0)) return Fail("--fps: expected a frame rate > 0");
+
+  // Expand folders into their images (sorted); anything else is an image or a video file.
+  std::vector<std::string> sources;
+  for (const std::string& in : o.inputs) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(in, ec)) {
+      std::vector<std::string> files;
+      for (const auto& e : std::filesystem::directory_iterator(in, ec)) {
+        if (e.is_regular_file() && IsImageName(e.path())) files.push_back(e.path().string());
+      }
+      std::sort(files.begin(), files.end());
+      if (files.empty()) return Fail(in + ": folder holds no images");
+      sources.insert(sources.end(), files.begin(), files.end());
+    } else if (!std::filesystem::exists(in, ec)) {
+      return Fail(in + ": no such file or folder");
+    } else {
+      sources.push_back(in);
+    }
+  }
+
+  std::ofstream file;
+  if (!o.csv_path.empty()) {
+    file.open(o.csv_path);
+    if (!file) return Fail("--csv: cannot write " + o.csv_path);
+  }
+  std::ostream& out = o.csv_path.empty() ? std::cout : file;
+  out << "frame,found,cx_px,cy_px,radius_px,area_px,state\n";
+
+  const LandmarkTracker tracker(thresholds);
+  TrackerState state;
+  const bool progress = isatty(STDERR_FILENO) != 0;
+  long long frame = 0, found = 0;
+  auto step = [&](const cv::Mat& image) {
+    const auto t_ns = static_cast<std::int64_t>(static_cast<double>(frame) * 1e9 / o.fps);
+    const TrackResult r = tracker.Step(image, t_ns, &state);
+    char row[160];
+    if (r.found) {
+      std::snprintf(row, sizeof row, "%lld,1,%.4f,%.4f,%.4f,%.2f,%s\n", frame, r.landmark.centroid_px.x(),
+                    r.landmark.centroid_px.y(), r.landmark.radius_px, r.landmark.area_px2, TrackStateName(r.state));
+      ++found;
+    } else {
+      std::snprintf(row, sizeof row, "%lld,0,,,,,%s\n", frame, TrackStateName(r.state));
+    }
+    out << row;
+    ++frame;
+    if (progress && frame % 50 == 0) std::fprintf(stderr, "\rtrack: frame %lld", frame);
+  };
+  for (const std::string& src : sources) {
+    if (IsImageName(src)) {
+      cv::Mat image = cv::imread(src, cv::IMREAD_COLOR);
+      if (image.empty()) return Fail(src + ": cannot read the image");
+      step(image);
+      continue;
+    }
+    cv::VideoCapture video(src);
+    if (!video.isOpened()) return Fail(src + ": neither an image nor a video this build can read");
+    cv::Mat image;
+    long long read = 0;
+    while (video.read(image)) {
+      if (image.type() != CV_8UC3) return Fail(src + ": frame " + std::to_string(read) + " is not 8-bit colour");
+      step(image);
+      ++read;
+    }
+    if (read == 0) return Fail(src + ": the video has no readable frame");
+  }
+  out.flush();
+  if (!out) return Fail("cannot write the CSV output");
+  if (progress) std::fprintf(stderr, "\r");
+  std::cerr << "track: " << frame << " frames, landmark found in " << found << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void RegisterTrackCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<TrackOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "track", "Track the landmark in images, folders of images or videos; CSV: frame,found,cx_px,cy_px,radius_px,area_px,state");
+  cmd->add_option("INPUT", o->inputs, "image files, folders of images (sorted by name) or video files")->required();
+  cmd->add_option("--hsv", o->hsv, "thresholds H0,H1,S0,S1,V0,V1 on OpenCV's 8-bit scale (H0 > H1 wraps through 0); default: the config's");
+  cmd->add_option("--config", o->config_path, "YAML configuration (default: the built-in defaults)");
+  cmd->add_option("--csv", o->csv_path, "write the CSV here instead of standard output");
+  cmd->add_option("--fps", o->fps, "frame rate of image sequences, for the tracker's motion prediction (default 30)");
+  cmd->callback([&action, o] { action = [o] { return RunTrack(*o); }; });
+}
+
+}  // namespace qs::cli

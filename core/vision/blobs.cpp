@@ -1,0 +1,139 @@
+#include "core/vision/blobs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace qs {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+std::vector<Blob> FindBlobs(const cv::Mat& mask, const cv::Point& offset, int min_area_px) {
+  if (mask.empty()) throw std::invalid_argument("FindBlobs: empty mask");
+  if (mask.type() != CV_8UC1) throw std::invalid_argument("FindBlobs: expected an 8-bit, 1-channel mask (CV_8UC1)");
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  std::vector<Blob> blobs;
+  for (int i = 1; i < n; ++i) {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < min_area_px) continue;
+    Blob b;
+    b.area_px = area;
+    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    b.bbox = box + offset;
+    b.centroid_px = {centroids.at<double>(i, 0) + offset.x, centroids.at<double>(i, 1) + offset.y};
+    b.radius_px = std::sqrt(area / kPi);
+    // Shape from this component alone (its box, one pixel of margin for the contour).
+    const cv::Rect padded = (box - cv::Point(1, 1) + cv::Size(2, 2)) & cv::Rect(0, 0, mask.cols, mask.rows);
+    const cv::Mat component = labels(padded) == i;
+    const cv::Moments m = cv::moments(component, true);
+    const double mu20 = m.mu20 / m.m00, mu02 = m.mu02 / m.m00, mu11 = m.mu11 / m.m00;
+    const double common = std::sqrt(4 * mu11 * mu11 + (mu20 - mu02) * (mu20 - mu02));
+    const double l1 = 0.5 * (mu20 + mu02 + common), l2 = 0.5 * (mu20 + mu02 - common);
+    b.axis_ratio = l1 > 0 ? std::sqrt(std::max(0.0, l2) / l1) : 1.0;
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(component, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    double perimeter = 0.0;
+    for (const auto& c : contours) perimeter += cv::arcLength(c, true);
+    // A digital contour runs through pixel centres, half a pixel inside the true edge: measure
+    // circularity against the area the contour encloses so a digitised disk scores near 1.
+    double enclosed = 0.0;
+    for (const auto& c : contours) enclosed += cv::contourArea(c);
+    b.circularity = perimeter > 0 ? std::min(1.0, 4 * kPi * std::max(enclosed, 1.0) / (perimeter * perimeter)) : 0.0;
+    blobs.push_back(b);
+  }
+  return blobs;
+}
+
+std::optional<Blob> SelectLandmark(const std::vector<Blob>& blobs, const LandmarkCriteria& c) {
+  std::optional<Blob> best;
+  double best_score = -1.0;
+  for (const Blob& b : blobs) {
+    if (b.area_px < c.min_area_px || b.circularity < c.min_circularity || b.axis_ratio < c.min_axis_ratio) continue;
+    // Roundness dominates: a square (circularity pi/4) must not beat a smaller disk.
+    double score = std::pow(b.circularity, 6) * b.axis_ratio * b.axis_ratio;
+    if (c.expected_radius_px > 0) {
+      const double rel = std::abs(b.radius_px / c.expected_radius_px - 1.0);
+      if (rel > c.radius_tolerance) continue;
+      score *= 1.0 - rel / (2.0 * c.radius_tolerance);
+    } else {
+      score *= std::log1p(b.area_px);
+    }
+    if (score > best_score) {
+      best_score = score;
+      best = b;
+    }
+  }
+  return best;
+}
+
+LandmarkMeasurement MeasureLandmark(const cv::Mat& bgr, const cv::Mat& mask, const cv::Point& offset, const Blob& blob) {
+  LandmarkMeasurement out;
+  out.centroid_px = blob.centroid_px;
+  out.area_px2 = blob.area_px;
+  out.radius_px = blob.radius_px;
+  const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
+  constexpr int kBand = 2, kRing = 4;
+  const cv::Rect box = (blob.bbox - cv::Point(kRing + 1, kRing + 1) + cv::Size(2 * kRing + 2, 2 * kRing + 2)) & frame;
+  const cv::Rect mask_rect = cv::Rect(offset, mask.size());
+  if (blob.area_px < 12 || (box & mask_rect) != box) return out;  // too small, or the band leaves the mask
+
+  // This blob's pixels only (other blobs nearby must not count as disk or as floor).
+  cv::Mat inside = mask(box - offset) != 0;
+  {
+    cv::Mat labels;
+    cv::connectedComponents(inside, labels, 8, CV_32S);
+    const cv::Point c(static_cast<int>(std::lround(blob.centroid_px.x())) - box.x,
+                      static_cast<int>(std::lround(blob.centroid_px.y())) - box.y);
+    int id = 0;
+    if (c.inside(cv::Rect(0, 0, labels.cols, labels.rows))) id = labels.at<int>(c);
+    if (id == 0) return out;
+    inside = labels == id;
+  }
+  const cv::Mat disc3 = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * kBand + 1, 2 * kBand + 1});
+  const cv::Mat disc_ring = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * kRing + 1, 2 * kRing + 1});
+  cv::Mat core, grown, far_out;
+  cv::erode(inside, core, disc3);
+  cv::dilate(inside, grown, disc3);
+  cv::dilate(inside, far_out, disc_ring);
+  const cv::Mat ring = far_out & ~grown;
+  const cv::Mat band = grown & ~core;
+  if (cv::countNonZero(core) < 4 || cv::countNonZero(ring) < 8) return out;
+  const cv::Mat patch = bgr(box);
+  const cv::Scalar fg = cv::mean(patch, core), bg = cv::mean(patch, ring);
+  const Eigen::Vector3d d(fg[0] - bg[0], fg[1] - bg[1], fg[2] - bg[2]);
+  const double contrast2 = d.squaredNorm();
+  if (contrast2 < 30.0 * 30.0) return out;  // too little colour contrast to unmix
+
+  double m00 = 0, m10 = 0, m01 = 0;
+  for (int y = 0; y < box.height; ++y) {
+    const cv::Vec3b* px = patch.ptr<cv::Vec3b>(y);
+    const uchar* in_core = core.ptr<uchar>(y);
+    const uchar* in_band = band.ptr<uchar>(y);
+    for (int x = 0; x < box.width; ++x) {
+      double f;
+      if (in_core[x]) {
+        f = 1.0;
+      } else if (in_band[x]) {
+        const Eigen::Vector3d c(px[x][0] - bg[0], px[x][1] - bg[1], px[x][2] - bg[2]);
+        f = std::clamp(c.dot(d) / contrast2, 0.0, 1.0);
+      } else {
+        continue;
+      }
+      m00 += f;
+      m10 += f * (x + box.x);
+      m01 += f * (y + box.y);
+    }
+  }
+  if (!(m00 > 0)) return out;
+  out.centroid_px = {m10 / m00, m01 / m00};
+  out.area_px2 = m00;
+  out.radius_px = std::sqrt(m00 / kPi);
+  out.subpixel = true;
+  return out;
+}
+
+}  // namespace qs

@@ -1,0 +1,59 @@
+// Blobs of a binary mask (connected components, 8-connected, by cv::connectedComponentsWithStats)
+// with the shape measures that pick out the landmark, and the sub-pixel landmark measurement.
+//
+// Units: pixels, in full-image coordinates (pixel centres at integers); `offset` places a mask
+// that covers only a region of interest.
+//
+// Sub-pixel measurement (MeasureLandmark): a pixel on the disk's edge is a mix of the disk's
+// colour and the floor's, so its colour's position along the line from the floor colour to the
+// disk colour is the fraction of it the disk covers. The disk colour is the mean of the blob's
+// interior (the mask eroded by 2 px), the floor colour the mean of a ring 2-4 px outside it; each
+// pixel within 2 px of the mask's edge gets that fraction (clamped to [0, 1]), interior pixels 1.
+// Centroid and area are the fraction-weighted moments, radius = sqrt(area / pi).
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+namespace qs {
+
+struct Blob {
+  int area_px = 0;
+  cv::Rect bbox;                                          // image coordinates
+  Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  // of the binary mask
+  double radius_px = 0.0;       // equivalent radius sqrt(area / pi)
+  double circularity = 0.0;     // 4 pi area / perimeter^2 (1 for a disk, less for anything else)
+  double axis_ratio = 0.0;      // minor / major axis of the moment ellipse (1 for a disk)
+};
+
+// Blobs of at least min_area_px pixels in `mask` (CV_8UC1, nonzero = inside), placed at `offset`
+// in the image. Throws std::invalid_argument for an empty mask or another type.
+std::vector<Blob> FindBlobs(const cv::Mat& mask, const cv::Point& offset = {}, int min_area_px = 4);
+
+struct LandmarkCriteria {
+  double expected_radius_px = 0.0;  // from the height prior; 0: unknown (prefer the largest round blob)
+  double radius_tolerance = 0.5;    // accept radius within expected * (1 +- tolerance)
+  double min_circularity = 0.55;
+  double min_axis_ratio = 0.6;      // a disk seen obliquely (up to 53 deg) stays above this
+  int min_area_px = 6;
+};
+
+// The blob most like the landmark, or nullopt when none passes the criteria. Score: roundness
+// (circularity^6 axis_ratio^2, so that a square's pi/4 loses to a disk) times, with a prior,
+// closeness to the expected radius, and without one log(1 + area).
+std::optional<Blob> SelectLandmark(const std::vector<Blob>& blobs, const LandmarkCriteria& criteria);
+
+struct LandmarkMeasurement {
+  Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();
+  double area_px2 = 0.0;
+  double radius_px = 0.0;
+  bool subpixel = false;  // false: the binary moments were used (blob too small or no contrast)
+};
+
+// Sub-pixel centroid and size of `blob` (see the header comment) from the BGR image and the mask
+// it was found in (mask placed at `offset`).
+LandmarkMeasurement MeasureLandmark(const cv::Mat& bgr, const cv::Mat& mask, const cv::Point& offset, const Blob& blob);
+
+}  // namespace qs
