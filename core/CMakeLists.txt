@@ -16,6 +16,7 @@ add_library(quadsight_core STATIC
   vision/segmenter.cpp
   vision/blobs.cpp
   vision/tracker.cpp
+  vision/phase_correlation.cpp
   sim/scene.cpp
   sim/renderer.cpp
   sim/truth.cpp

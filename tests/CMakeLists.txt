@@ -17,6 +17,7 @@ if(QS_BUILD_TESTS)
     vision/segmenter_test.cpp
     vision/blobs_test.cpp
     vision/tracker_test.cpp
+    vision/phase_correlation_test.cpp
     sim/servo_test.cpp
     sim/truth_test.cpp
     sim/renderer_test.cpp
@@ -27,6 +28,7 @@ if(QS_BUILD_TESTS)
   set(QS_DATA_TEST_SOURCES
     geometry/camera_calibration_data_test.cpp
     vision/smarties_data_test.cpp
+    vision/phase_correlation_data_test.cpp
     vision/threshold_suggestion_data_test.cpp
   )
   if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
