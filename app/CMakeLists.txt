@@ -1,9 +1,12 @@
 # Thin mains: quadsight-cli (headless, always built) and quadsight (the GUI, with QS_BUILD_UI).
 add_executable(quadsight-cli
   cli/main.cpp
+  cli/command.cpp
   cli/config_command.cpp
   cli/render_command.cpp
   cli/track_command.cpp
+  cli/shift_command.cpp
+  cli/calibrate_command.cpp
 )
 target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 quadsight_warnings)
 

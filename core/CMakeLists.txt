@@ -9,7 +9,9 @@ add_library(quadsight_core STATIC
   geometry/camera.cpp
   geometry/rigs.cpp
   io/config.cpp
+  io/number_format.cpp
   io/truth_json.cpp
+  io/calibration.cpp
   vision/hsv_thresholds.cpp
   vision/threshold_suggestion.cpp
   vision/hsv.cpp
@@ -17,6 +19,10 @@ add_library(quadsight_core STATIC
   vision/blobs.cpp
   vision/tracker.cpp
   vision/phase_correlation.cpp
+  vision/disparity.cpp
+  io/pfm.cpp
+  io/middlebury.cpp
+  estimation/stereo_height.cpp
   sim/scene.cpp
   sim/renderer.cpp
   sim/truth.cpp

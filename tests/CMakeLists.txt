@@ -11,6 +11,7 @@ if(QS_BUILD_TESTS)
     geometry/camera_test.cpp
     geometry/rigs_test.cpp
     io/config_test.cpp
+    io/calibration_test.cpp
     vision/hsv_thresholds_test.cpp
     vision/threshold_suggestion_test.cpp
     vision/hsv_test.cpp
@@ -18,6 +19,8 @@ if(QS_BUILD_TESTS)
     vision/blobs_test.cpp
     vision/tracker_test.cpp
     vision/phase_correlation_test.cpp
+    vision/disparity_test.cpp
+    estimation/stereo_height_test.cpp
     sim/servo_test.cpp
     sim/truth_test.cpp
     sim/renderer_test.cpp
@@ -29,7 +32,9 @@ if(QS_BUILD_TESTS)
     geometry/camera_calibration_data_test.cpp
     vision/smarties_data_test.cpp
     vision/phase_correlation_data_test.cpp
+    vision/disparity_data_test.cpp
     vision/threshold_suggestion_data_test.cpp
+    io/calibration_data_test.cpp
   )
   if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
     list(APPEND QS_TEST_SOURCES ${QS_DATA_TEST_SOURCES})
@@ -61,6 +66,7 @@ if(QS_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND}
                    -DCLI=$<TARGET_FILE:quadsight-cli>
                    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DDATA_DIR=${QS_DATA_DIR}
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_contract.cmake)
 endif()

@@ -4,6 +4,10 @@
 #pragma once
 
 #include <functional>
+#include <optional>
+#include <string>
+
+#include "core/io/config.h"
 
 namespace CLI {
 class App;
@@ -13,8 +17,14 @@ namespace qs::cli {
 
 using Action = std::function<int()>;
 
+// The configuration a command runs with: the built-in defaults, or `path` over them. A bad file
+// is reported on stderr in one line (file, line, field) and gives nullopt: exit 2.
+std::optional<Config> LoadConfigOrReport(const std::string& path);
+
 void RegisterConfigCommand(CLI::App& app, Action& action);
 void RegisterRenderCommand(CLI::App& app, Action& action);
 void RegisterTrackCommand(CLI::App& app, Action& action);
+void RegisterShiftCommand(CLI::App& app, Action& action);
+void RegisterCalibrateCommand(CLI::App& app, Action& action);
 
 }  // namespace qs::cli

@@ -1,12 +1,16 @@
 // quadsight-cli: the headless command line of quadsight (DESIGN.md, Command-line contract).
 // Exit codes: 0 success, 2 bad usage or bad input (one line on stderr), 1 internal error.
 #include <CLI/CLI.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <exception>
 #include <iostream>
 
 #include "app/cli/command.h"
 
 int main(int argc, char** argv) {
+  // Our errors are one line each; OpenCV's own warnings (e.g. imread on a missing file) would
+  // add more.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   CLI::App app{"quadsight-cli: camera-only height estimation, headless"};
   app.set_version_flag("--version", std::string("quadsight-cli ") + QS_VERSION);
   app.require_subcommand(1);
@@ -16,6 +20,8 @@ int main(int argc, char** argv) {
   qs::cli::RegisterConfigCommand(app, action);
   qs::cli::RegisterRenderCommand(app, action);
   qs::cli::RegisterTrackCommand(app, action);
+  qs::cli::RegisterShiftCommand(app, action);
+  qs::cli::RegisterCalibrateCommand(app, action);
 
   try {
     app.parse(argc, argv);

@@ -42,13 +42,9 @@ bool WritePng(const std::string& path, const cv::Mat& image, std::string* error)
 }
 
 int RunRender(const RenderOptions& o) {
-  Config config;
-  try {
-    if (!o.config_path.empty()) config = LoadConfig(o.config_path);
-  } catch (const ConfigError& e) {
-    std::cerr << e.what() << "\n";
-    return 2;
-  }
+  const std::optional<Config> loaded = LoadConfigOrReport(o.config_path);
+  if (!loaded) return 2;
+  const Config& config = *loaded;
   if (!std::isfinite(o.height_m) || o.height_m <= 0.0) {
     return Fail("--height: expected the rig's height above the floor in metres (> 0), got " + std::to_string(o.height_m));
   }

@@ -72,13 +72,9 @@ bool ParseHsv(const std::string& text, HsvThresholds* t, std::string* error) {
 }
 
 int RunTrack(const TrackOptions& o) {
-  Config config;
-  try {
-    if (!o.config_path.empty()) config = LoadConfig(o.config_path);
-  } catch (const ConfigError& e) {
-    std::cerr << e.what() << "\n";
-    return 2;
-  }
+  const std::optional<Config> loaded = LoadConfigOrReport(o.config_path);
+  if (!loaded) return 2;
+  const Config& config = *loaded;
   HsvThresholds thresholds = config.hsv;
   std::string error;
   if (!o.hsv.empty() && !ParseHsv(o.hsv, &thresholds, &error)) return Fail(error);

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/geometry/rotation.h"
+#include "core/io/number_format.h"
 
 namespace qs {
 namespace {
@@ -25,15 +26,7 @@ std::string FormatNumber(double x) {
     std::snprintf(buf, sizeof buf, "%.1f", x);
     return buf;
   }
-  // Shortest decimal that reads back as the same double.
-  for (int precision = 1; precision <= 17; ++precision) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.*g", precision, x);
-    if (std::strtod(buf, nullptr) == x) return buf;
-  }
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
+  return ShortestDecimal(x);
 }
 
 std::string Describe(const YAML::Node& n) {

@@ -1,5 +1,7 @@
 #include "core/vision/blobs.h"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -8,7 +10,37 @@
 namespace qs {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+
+// colour(x, y) = a + b x + c y per channel.
+struct ColourPlane {
+  Eigen::Matrix3d coef = Eigen::Matrix3d::Zero();  // rows: channel; columns: a, b, c
+  Eigen::Vector3d At(double x, double y) const { return coef * Eigen::Vector3d(1.0, x, y); }
+};
+
+ColourPlane FitColourPlane(const cv::Mat& bgr, const cv::Mat& mask) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();  // columns: channel
+  for (int y = 0; y < bgr.rows; ++y) {
+    const cv::Vec3b* px = bgr.ptr<cv::Vec3b>(y);
+    const uchar* m = mask.ptr<uchar>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (!m[x]) continue;
+      const Eigen::Vector3d u(1.0, x, y);
+      A += u * u.transpose();
+      B += u * Eigen::RowVector3d(px[x][0], px[x][1], px[x][2]);
+    }
+  }
+  ColourPlane p;
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
+  if (ldlt.info() == Eigen::Success && std::abs(A.determinant()) > 1e-9) {
+    p.coef = ldlt.solve(B).transpose();
+  } else if (A(0, 0) > 0) {  // degenerate layout: the plain mean
+    p.coef.col(0) = B.row(0).transpose() / A(0, 0);
+  }
+  return p;
 }
+
+}  // namespace
 
 std::vector<Blob> FindBlobs(const cv::Mat& mask, const cv::Point& offset, int min_area_px) {
   if (mask.empty()) throw std::invalid_argument("FindBlobs: empty mask");
@@ -75,6 +107,10 @@ LandmarkMeasurement MeasureLandmark(const cv::Mat& bgr, const cv::Mat& mask, con
   out.centroid_px = blob.centroid_px;
   out.area_px2 = blob.area_px;
   out.radius_px = blob.radius_px;
+  // Binary centroid: each edge pixel is in or out, about 2 pi r edge pixels of variance 1/12.
+  const double binary_sigma = std::sqrt(2 * kPi * std::max(1.0, blob.radius_px) / 12.0) *
+                              std::max(1.0, blob.radius_px) / std::max(1, blob.area_px) / std::sqrt(2.0);
+  out.sigma_px = {binary_sigma, binary_sigma};
   const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
   constexpr int kBand = 2, kRing = 4;
   const cv::Rect box = (blob.bbox - cv::Point(kRing + 1, kRing + 1) + cv::Size(2 * kRing + 2, 2 * kRing + 2)) & frame;
@@ -103,24 +139,38 @@ LandmarkMeasurement MeasureLandmark(const cv::Mat& bgr, const cv::Mat& mask, con
   const cv::Mat band = grown & ~core;
   if (cv::countNonZero(core) < 4 || cv::countNonZero(ring) < 8) return out;
   const cv::Mat patch = bgr(box);
-  const cv::Scalar fg = cv::mean(patch, core), bg = cv::mean(patch, ring);
-  const Eigen::Vector3d d(fg[0] - bg[0], fg[1] - bg[1], fg[2] - bg[2]);
-  const double contrast2 = d.squaredNorm();
-  if (contrast2 < 30.0 * 30.0) return out;  // too little colour contrast to unmix
+  // Disk and floor colours as planes over the patch (per channel, least squares on the core and
+  // on the ring): vignetting and lighting gradients would otherwise bias the fractions on one
+  // side of the disk and pull the centroid towards the brighter side.
+  const ColourPlane fg = FitColourPlane(patch, core), bg = FitColourPlane(patch, ring);
+  const Eigen::Vector2d mid(0.5 * box.width, 0.5 * box.height);
+  const Eigen::Vector3d d_mid = fg.At(mid.x(), mid.y()) - bg.At(mid.x(), mid.y());
+  if (d_mid.squaredNorm() < 30.0 * 30.0) return out;  // too little colour contrast to unmix
 
   double m00 = 0, m10 = 0, m01 = 0;
+  double ring_f2 = 0;
+  int ring_n = 0;
   for (int y = 0; y < box.height; ++y) {
     const cv::Vec3b* px = patch.ptr<cv::Vec3b>(y);
     const uchar* in_core = core.ptr<uchar>(y);
     const uchar* in_band = band.ptr<uchar>(y);
+    const uchar* in_ring = ring.ptr<uchar>(y);
     for (int x = 0; x < box.width; ++x) {
       double f;
       if (in_core[x]) {
         f = 1.0;
       } else if (in_band[x]) {
-        const Eigen::Vector3d c(px[x][0] - bg[0], px[x][1] - bg[1], px[x][2] - bg[2]);
-        f = std::clamp(c.dot(d) / contrast2, 0.0, 1.0);
+        const Eigen::Vector3d b0 = bg.At(x, y), d = fg.At(x, y) - b0;
+        const Eigen::Vector3d c(px[x][0] - b0[0], px[x][1] - b0[1], px[x][2] - b0[2]);
+        f = std::clamp(c.dot(d) / d.squaredNorm(), 0.0, 1.0);
       } else {
+        if (in_ring[x]) {  // floor: the fraction's error is all there is
+          const Eigen::Vector3d b0 = bg.At(x, y), d = fg.At(x, y) - b0;
+          const Eigen::Vector3d c(px[x][0] - b0[0], px[x][1] - b0[1], px[x][2] - b0[2]);
+          const double e = c.dot(d) / d.squaredNorm();
+          ring_f2 += e * e;
+          ++ring_n;
+        }
         continue;
       }
       m00 += f;
@@ -130,6 +180,19 @@ LandmarkMeasurement MeasureLandmark(const cv::Mat& bgr, const cv::Mat& mask, con
   }
   if (!(m00 > 0)) return out;
   out.centroid_px = {m10 / m00, m01 / m00};
+  // sigma_c = sigma_f sqrt(sum over the band of (x - c)^2) / area.
+  const double sigma_f = ring_n > 0 ? std::sqrt(ring_f2 / ring_n) : 0.0;
+  double sxx = 0, syy = 0;
+  for (int y = 0; y < box.height; ++y) {
+    const uchar* in_band = band.ptr<uchar>(y);
+    for (int x = 0; x < box.width; ++x) {
+      if (!in_band[x]) continue;
+      const double dx = x + box.x - out.centroid_px.x(), dy = y + box.y - out.centroid_px.y();
+      sxx += dx * dx;
+      syy += dy * dy;
+    }
+  }
+  out.sigma_px = {sigma_f * std::sqrt(sxx) / m00, sigma_f * std::sqrt(syy) / m00};
   out.area_px2 = m00;
   out.radius_px = std::sqrt(m00 / kPi);
   out.subpixel = true;

@@ -47,6 +47,10 @@ std::optional<Blob> SelectLandmark(const std::vector<Blob>& blobs, const Landmar
 
 struct LandmarkMeasurement {
   Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();
+  // Standard deviation of the centroid: the spread of the fractions measured on floor pixels
+  // (true fraction 0) propagated through the edge band's moments; half a pixel over sqrt(area)
+  // for a binary measurement.
+  Eigen::Vector2d sigma_px = Eigen::Vector2d::Zero();
   double area_px2 = 0.0;
   double radius_px = 0.0;
   bool subpixel = false;  // false: the binary moments were used (blob too small or no contrast)

@@ -2,6 +2,9 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
@@ -18,12 +21,6 @@ double Dirichlet(double x, int L, int N) {
   return std::sin(kPi * L * x / N) / (L * s);
 }
 
-// The same for a continuous effective width L (the unused ints keep the overloads apart).
-double Dirichlet(double x, int, int, double L, int N) {
-  const double s = std::sin(kPi * x / N);
-  if (std::abs(s) < 1e-9) return 1.0;
-  return std::sin(kPi * L * x / N) / (L * s);
-}
 
 // Number of kept frequencies along an axis of n samples for the band limit.
 int BandCount(int n, double band_limit, int* k_max) {
@@ -66,40 +63,80 @@ struct PeakFit {
 
 PeakFit FitPeak(const cv::Mat& r, const Eigen::Vector2d& d0, int R, int L1, int L2) {
   const int N1 = r.cols, N2 = r.rows;
-  const int M = (2 * R + 1) * (2 * R + 1);
-  Eigen::VectorXd obs(M);
-  {
-    int k = 0;
-    for (int j = -R; j <= R; ++j)
-      for (int i = -R; i <= R; ++i, ++k)
-        obs(k) = r.at<float>(Wrap(static_cast<int>(d0.y()) + j, N2), Wrap(static_cast<int>(d0.x()) + i, N1));
-  }
-  auto model = [&](const Eigen::Matrix<double, 5, 1>& q, Eigen::VectorXd* out) {
-    int k = 0;
-    for (int j = -R; j <= R; ++j) {
-      const double e2 = Dirichlet(d0.y() + j - q(2), 1, 1, q(4) * L2, N2);
-      for (int i = -R; i <= R; ++i, ++k) (*out)(k) = q(0) * Dirichlet(d0.x() + i - q(1), 1, 1, q(3) * L1, N1) * e2;
+  const int K = 2 * R + 1, M = K * K;
+  constexpr int kMaxK = 17;
+  double obs[kMaxK * kMaxK] = {};
+  for (int j = 0; j < K; ++j)
+    for (int i = 0; i < K; ++i)
+      obs[j * K + i] = r.at<float>(Wrap(static_cast<int>(d0.y()) + j - R, N2), Wrap(static_cast<int>(d0.x()) + i - R, N1));
+  // The model is separable, alpha e1(i) e2(j): each evaluation needs 2 K one-dimensional
+  // kernels, and their derivatives (by central differences) 4 K more.
+  struct Axis {
+    double e[kMaxK], de_dd[kMaxK], de_dl[kMaxK];
+  };
+  auto axis = [&](double center, double shift, double width, int L, int N, Axis* a) {
+    // D = sin(A x) / (Lw sin(B x)), A = pi Lw / N, B = pi / N, Lw = width L; analytic derivatives.
+    const double Lw = width * L, A = kPi * Lw / N, B = kPi / N;
+    for (int k = 0; k < K; ++k) {
+      const double x = center + k - R - shift;
+      const double sa = std::sin(A * x), ca = std::cos(A * x), sb = std::sin(B * x), cb = std::cos(B * x);
+      if (std::abs(sb) < 1e-9) {  // at the peak: D = 1, dD/dx = 0, dD/dLw = 0
+        a->e[k] = 1.0;
+        a->de_dd[k] = 0.0;
+        a->de_dl[k] = 0.0;
+        continue;
+      }
+      const double den = Lw * sb;
+      a->e[k] = sa / den;
+      const double dD_dx = (A * ca * sb - sa * B * cb) / (Lw * sb * sb);
+      a->de_dd[k] = -dD_dx;                                   // x = n - shift
+      const double dD_dLw = (kPi * x / N * ca * Lw - sa) / (Lw * Lw * sb);
+      a->de_dl[k] = dD_dLw * L;                               // Lw = width L
     }
   };
+  // Start from the closed-form shift of an ideal POC peak along each axis (r(1) / (r(0) + r(1))
+  // towards the larger neighbour), so that a few iterations suffice.
+  auto start = [&](double c, double left_v, double right_v) {
+    if (right_v >= left_v) return right_v > 0 ? right_v / (c + right_v) : 0.0;
+    return left_v > 0 ? -left_v / (c + left_v) : 0.0;
+  };
+  const double c0 = obs[R * K + R];
   Eigen::Matrix<double, 5, 1> q;
-  q << obs((M - 1) / 2), d0.x(), d0.y(), 1.0, 1.0;
-  Eigen::VectorXd f(M), fp(M);
-  Eigen::MatrixXd J(M, 5);
-  double lambda = 1e-3;
-  model(q, &f);
-  double cost = (obs - f).squaredNorm();
-  for (int it = 0; it < 30; ++it) {
-    for (int c = 0; c < 5; ++c) {
-      Eigen::Matrix<double, 5, 1> qh = q;
-      const double h = c == 0 ? 1e-6 : 1e-6;
-      qh(c) += h;
-      model(qh, &fp);
-      J.col(c) = (fp - f) / h;
+  q << c0, d0.x() + start(c0, obs[R * K + R - 1], obs[R * K + R + 1]),
+      d0.y() + start(c0, obs[(R - 1) * K + R], obs[(R + 1) * K + R]), 1.0, 1.0;
+  Axis ax, ay;
+  Eigen::Matrix<double, 5, 5> JtJ;
+  Eigen::Matrix<double, 5, 1> g;
+  // Cost, and (when wanted) J^T J and J^T res, at parameters p.
+  auto evaluate = [&](const Eigen::Matrix<double, 5, 1>& p, bool jacobian) {
+    axis(d0.x(), p(1), p(3), L1, N1, &ax);
+    axis(d0.y(), p(2), p(4), L2, N2, &ay);
+    double cost = 0;
+    if (jacobian) {
+      JtJ.setZero();
+      g.setZero();
     }
-    const Eigen::Matrix<double, 5, 5> JtJ = J.transpose() * J;
-    const Eigen::Matrix<double, 5, 1> g = J.transpose() * (obs - f);
+    for (int j = 0; j < K; ++j) {
+      for (int i = 0; i < K; ++i) {
+        const double e = ax.e[i] * ay.e[j];
+        const double res = obs[j * K + i] - p(0) * e;
+        cost += res * res;
+        if (jacobian) {
+          Eigen::Matrix<double, 5, 1> row;
+          row << e, p(0) * ax.de_dd[i] * ay.e[j], p(0) * ax.e[i] * ay.de_dd[j], p(0) * ax.de_dl[i] * ay.e[j],
+              p(0) * ax.e[i] * ay.de_dl[j];
+          JtJ.noalias() += row * row.transpose();
+          g.noalias() += row * res;
+        }
+      }
+    }
+    return cost;
+  };
+  double cost = evaluate(q, true);
+  double lambda = 1e-3;
+  for (int it = 0; it < 12; ++it) {
     bool improved = false;
-    for (int tries = 0; tries < 8 && !improved; ++tries) {
+    for (int tries = 0; tries < 6 && !improved; ++tries) {
       Eigen::Matrix<double, 5, 5> A = JtJ;
       A.diagonal() *= 1.0 + lambda;
       const Eigen::Matrix<double, 5, 1> step = A.ldlt().solve(g);
@@ -109,16 +146,14 @@ PeakFit FitPeak(const cv::Mat& r, const Eigen::Vector2d& d0, int R, int L1, int 
       qn(2) = std::clamp(qn(2), d0.y() - 1.0, d0.y() + 1.0);
       qn(3) = std::clamp(qn(3), 0.15, 1.0);
       qn(4) = std::clamp(qn(4), 0.15, 1.0);
-      model(qn, &fp);
-      const double c = (obs - fp).squaredNorm();
+      const double c = evaluate(qn, false);
       if (c < cost) {
-        const double moved = (qn - q).tail<4>().norm();
+        const double moved = (qn - q).segment<2>(1).norm();
         q = qn;
-        f = fp;
-        cost = c;
+        cost = evaluate(q, true);
         lambda = std::max(1e-9, lambda * 0.3);
         improved = true;
-        if (moved < 1e-8) it = 30;
+        if (moved < 1e-5) it = 12;  // 1e-5 px: far below any error that matters
       } else {
         lambda *= 10;
       }
@@ -127,13 +162,7 @@ PeakFit FitPeak(const cv::Mat& r, const Eigen::Vector2d& d0, int R, int L1, int 
   }
   PeakFit out;
   if (!q.allFinite()) return out;
-  for (int c = 0; c < 5; ++c) {
-    Eigen::Matrix<double, 5, 1> qh = q;
-    qh(c) += 1e-6;
-    model(qh, &fp);
-    J.col(c) = (fp - f) / 1e-6;
-  }
-  const Eigen::Matrix<double, 5, 5> cov = (J.transpose() * J).inverse() * (cost / std::max(1, M - 5));
+  const Eigen::Matrix<double, 5, 5> cov = JtJ.inverse() * (cost / std::max(1, M - 5));
   out.ok = true;
   out.alpha = q(0);
   out.shift = q.segment<2>(1);
@@ -142,20 +171,44 @@ PeakFit FitPeak(const cv::Mat& r, const Eigen::Vector2d& d0, int R, int L1, int 
   return out;
 }
 
-// The integer peak's value over the largest value further than `exclude` samples from it.
-double PeakToSidelobe(const cv::Mat& r, const cv::Point& peak, int exclude, double peak_value) {
-  double side = 0.0;
-  for (int y = 0; y < r.rows; ++y) {
-    int dy = std::abs(y - peak.y);
-    dy = std::min(dy, r.rows - dy);
-    const float* row = r.ptr<float>(y);
-    for (int x = 0; x < r.cols; ++x) {
-      int dx = std::abs(x - peak.x);
-      dx = std::min(dx, r.cols - dx);
-      if (dx <= exclude && dy <= exclude) continue;
-      side = std::max(side, static_cast<double>(row[x]));
+// Divides each frequency of a packed (CCS) spectrum by its magnitude, times the packed band mask.
+void NormaliseCcs(cv::Mat* spectrum, const cv::Mat& mask) {
+  const int W = spectrum->cols, H = spectrum->rows;
+  auto pair = [](float* re, float* im, float m) {
+    const float mag = std::sqrt(*re * *re + *im * *im);
+    const float k = mag > 1e-20f ? m / mag : 0.0f;
+    *re *= k;
+    *im *= k;
+  };
+  auto single = [](float* v, float m) { *v = (*v > 0 ? m : (*v < 0 ? -m : 0.0f)); };
+  for (int y = 0; y < H; ++y) {
+    float* row = spectrum->ptr<float>(y);
+    const float* mrow = mask.ptr<float>(y);
+    for (int c = 1; c + 1 < W; c += 2) pair(&row[c], &row[c + 1], mrow[c]);
+  }
+  for (int c : {0, W - 1}) {
+    single(&spectrum->at<float>(0, c), mask.at<float>(0, c));
+    for (int y = 1; y + 1 < H; y += 2) pair(&spectrum->at<float>(y, c), &spectrum->at<float>(y + 1, c), mask.at<float>(y, c));
+    single(&spectrum->at<float>(H - 1, c), mask.at<float>(H - 1, c));
+  }
+}
+
+// The integer peak's value over the largest value further than `exclude` samples from it
+// (the neighbourhood is masked out and cv::minMaxLoc does the rest).
+double PeakToSidelobe(cv::Mat& r, const cv::Point& peak, int exclude, double peak_value) {
+  std::vector<std::pair<cv::Point, float>> saved;
+  for (int j = -exclude; j <= exclude; ++j) {
+    for (int i = -exclude; i <= exclude; ++i) {
+      const cv::Point q(Wrap(peak.x + i, r.cols), Wrap(peak.y + j, r.rows));
+      float& v = r.at<float>(q);
+      if (v == -std::numeric_limits<float>::infinity()) continue;  // wrapped onto itself (tiny windows)
+      saved.emplace_back(q, v);
+      v = -std::numeric_limits<float>::infinity();
     }
   }
+  double side = 0.0;
+  cv::minMaxLoc(r, nullptr, &side);
+  for (const auto& [q, v] : saved) r.at<float>(q) = v;
   return side > 1e-12 ? peak_value / side : 1e6;
 }
 
@@ -200,6 +253,28 @@ PhaseCorrelator::PhaseCorrelator(cv::Size window, const PocOptions& options) : s
       if (keep) band_.at<cv::Vec2f>(y, x) = cv::Vec2f(1, 1);
     }
   }
+  // The same mask in OpenCV's packed (CCS) layout of a real 2-D DFT, for even window sizes:
+  // inner columns hold (re, im) pairs of frequency fx = (c + 1) / 2 for every row; columns 0 and
+  // N1 - 1 hold the fx = 0 and fx = N1 / 2 columns packed along y (real first and last rows).
+  use_ccs_ = window.width % 2 == 0 && window.height % 2 == 0;
+  if (use_ccs_) {
+    const int W = window.width, H = window.height;
+    band_ccs_ = cv::Mat(window, CV_32FC1, cv::Scalar(0));
+    auto keep = [&](int fx, int fy) {
+      return options_.band_limit >= 1.0 || (std::abs(fx) <= kx && std::abs(fy) <= ky);
+    };
+    for (int y = 0; y < H; ++y) {
+      const int fy = y <= H / 2 ? y : y - H;
+      for (int c = 1; c < W - 1; ++c) band_ccs_.at<float>(y, c) = keep((c + 1) / 2, fy) ? 1.0f : 0.0f;
+    }
+    for (int c : {0, W - 1}) {
+      const int fx = c == 0 ? 0 : W / 2;
+      for (int y = 0; y < H; ++y) {
+        const int fy = y == 0 ? 0 : (y == H - 1 ? H / 2 : (y + 1) / 2);
+        band_ccs_.at<float>(y, c) = keep(fx, fy) ? 1.0f : 0.0f;
+      }
+    }
+  }
 }
 
 cv::Mat PhaseCorrelator::Prepare(const cv::Mat& in, const cv::Mat& window) const {
@@ -230,10 +305,20 @@ PocResult PhaseCorrelator::Correlate(const cv::Mat& a, const cv::Mat& b, cv::Mat
     return out;
   }
   cv::Mat fa, fb, r;
-  cv::dft(pa, fa, cv::DFT_COMPLEX_OUTPUT);
-  cv::dft(pb, fb, cv::DFT_COMPLEX_OUTPUT);
-  CrossPower(fa, fb, band_);
-  cv::dft(fb, r, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+  if (use_ccs_) {
+    // Packed real transforms: half the work of complex ones.
+    cv::dft(pa, fa);
+    cv::dft(pb, fb);
+    cv::Mat prod;
+    cv::mulSpectrums(fb, fa, prod, 0, true);  // B conj(A)
+    NormaliseCcs(&prod, band_ccs_);
+    cv::dft(prod, r, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+  } else {
+    cv::dft(pa, fa, cv::DFT_COMPLEX_OUTPUT);
+    cv::dft(pb, fb, cv::DFT_COMPLEX_OUTPUT);
+    CrossPower(fa, fb, band_);
+    cv::dft(fb, r, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+  }
   // With a band limit, the peak of a perfect match is L1 L2 / (N1 N2), not 1: normalise to alpha.
   const double full = static_cast<double>(band_l_[0]) * band_l_[1] / (static_cast<double>(size_.width) * size_.height);
   r /= full;

@@ -69,6 +69,8 @@ class PhaseCorrelator {
   cv::Mat hann_;      // CV_32FC1 window (ones without apodisation)
   cv::Mat hann_1d_;   // CV_32FC1, each row the 1-D Hann along x
   cv::Mat band_;      // CV_32FC2 band mask on the spectrum (1 inside, 0 outside), both channels
+  cv::Mat band_ccs_;  // the same in OpenCV's packed real-DFT layout (even window sizes)
+  bool use_ccs_ = false;
   int band_l_[2] = {0, 0};  // L along x and y
 };
 

@@ -33,8 +33,14 @@ bool LandmarkTracker::Detect(const cv::Mat& bgr, const cv::Rect& roi, const Land
   const cv::Rect inner(used.x + 1, used.y + 1, used.width - 2, used.height - 2);
   if (used != cv::Rect(0, 0, bgr.cols, bgr.rows) && (best->bbox & inner) != best->bbox) return false;
   out->blob = *best;
-  out->landmark = params_.subpixel ? MeasureLandmark(bgr, mask, used.tl(), *best)
-                                   : LandmarkMeasurement{best->centroid_px, static_cast<double>(best->area_px), best->radius_px, false};
+  if (params_.subpixel) {
+    out->landmark = MeasureLandmark(bgr, mask, used.tl(), *best);
+  } else {
+    out->landmark.centroid_px = best->centroid_px;
+    out->landmark.area_px2 = best->area_px;
+    out->landmark.radius_px = best->radius_px;
+    out->landmark.sigma_px = Eigen::Vector2d::Constant(0.5 / std::sqrt(static_cast<double>(best->area_px)));
+  }
   return true;
 }
 

@@ -1,0 +1,197 @@
+// `quadsight-cli calibrate --pairs DIR --board 9x6 --square 0.025 --out F.yml`: stereo
+// calibration from chessboard pairs (leftNN / rightNN images matched by the rest of their name),
+// written in OpenCV's FileStorage format, with a short report on stdout.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "app/cli/command.h"
+#include "core/io/calibration.h"
+
+namespace qs::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CalibrateOptions {
+  std::string pairs_dir;
+  std::string board;  // required: a wrong board or square size gives a wrong rig, not an error
+  std::string square;
+  std::string out_path;
+};
+
+int Fail(const std::string& message) {
+  std::cerr << "quadsight-cli calibrate: " << message << "\n";
+  return 2;
+}
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+// "9x6" -> inner corners per row x per column.
+bool ParseBoard(const std::string& text, cv::Size* board) {
+  const auto x = Lower(text).find('x');
+  if (x == std::string::npos) return false;
+  try {
+    std::size_t used_w = 0, used_h = 0;
+    const std::string w = text.substr(0, x), h = text.substr(x + 1);
+    const int cols = std::stoi(w, &used_w), rows = std::stoi(h, &used_h);
+    if (used_w != w.size() || used_h != h.size() || cols < 2 || rows < 2 || cols > 1000 ||
+        rows > 1000)
+      return false;
+    *board = cv::Size(cols, rows);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+bool ParseSquare(const std::string& text, double* square_m) {
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used != text.size() || !std::isfinite(v) || v <= 0) return false;
+    *square_m = v;
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+struct NamedPair {
+  std::string key;
+  fs::path left, right;
+};
+
+// left<KEY>.png|jpg|jpeg and right<KEY>.(same set), case-insensitive, paired by KEY.
+std::vector<NamedPair> FindPairs(const fs::path& dir) {
+  std::map<std::string, NamedPair> by_key;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string ext = Lower(entry.path().extension().string());
+    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg") continue;
+    const std::string stem = entry.path().stem().string(), lower = Lower(stem);
+    if (lower.rfind("left", 0) == 0) {
+      by_key[stem.substr(4)].key = stem.substr(4);
+      by_key[stem.substr(4)].left = entry.path();
+    } else if (lower.rfind("right", 0) == 0) {
+      by_key[stem.substr(5)].key = stem.substr(5);
+      by_key[stem.substr(5)].right = entry.path();
+    }
+  }
+  std::vector<NamedPair> pairs;
+  for (auto& [key, p] : by_key) {
+    if (!p.left.empty() && !p.right.empty()) pairs.push_back(p);
+  }
+  return pairs;
+}
+
+int RunCalibrate(const CalibrateOptions& o) {
+  cv::Size board;
+  if (!ParseBoard(o.board, &board)) {
+    return Fail(
+        "--board: expected inner corners per row x per column, e.g. 9x6 (each >= 2), got '" +
+        o.board + "'");
+  }
+  double square_m = 0.0;
+  if (!ParseSquare(o.square, &square_m)) {
+    return Fail("--square: expected the side of a chessboard square in metres (> 0), got '" +
+                o.square + "'");
+  }
+  std::error_code ec;
+  if (!fs::is_directory(o.pairs_dir, ec)) {
+    return Fail("--pairs: expected a folder of leftNN/rightNN images, got '" + o.pairs_dir + "' (" +
+                (fs::exists(o.pairs_dir, ec) ? "not a folder" : "no such folder") + ")");
+  }
+  // The output folder must exist and be writable before the work starts.
+  const fs::path out_dir = fs::absolute(fs::path(o.out_path), ec).parent_path();
+  if (o.out_path.empty() || fs::is_directory(o.out_path, ec) || !fs::is_directory(out_dir, ec) ||
+      access(out_dir.c_str(), W_OK) != 0) {
+    return Fail("--out: cannot write '" + o.out_path + "' (" +
+                (fs::is_directory(o.out_path, ec) ? "it is a folder"
+                 : !fs::is_directory(out_dir, ec) ? "no such folder " + out_dir.string()
+                                                  : "folder not writable") +
+                ")");
+  }
+
+  std::vector<NamedPair> names;
+  try {
+    names = FindPairs(o.pairs_dir);
+  } catch (const fs::filesystem_error& e) {
+    return Fail("--pairs: cannot list '" + o.pairs_dir + "': " + e.code().message());
+  }
+  if (names.empty()) {
+    return Fail("--pairs: expected left*/right* .png or .jpg images with matching suffixes in '" +
+                o.pairs_dir + "', got none");
+  }
+  std::vector<std::pair<cv::Mat, cv::Mat>> images;
+  for (const auto& p : names) {
+    images.emplace_back(cv::imread(p.left.string(), cv::IMREAD_GRAYSCALE),
+                        cv::imread(p.right.string(), cv::IMREAD_GRAYSCALE));
+    if (images.back().first.empty()) return Fail("cannot read image " + p.left.string());
+    if (images.back().second.empty()) return Fail("cannot read image " + p.right.string());
+  }
+
+  StereoCalibrationResult r;
+  try {
+    r = CalibrateStereoFromChessboards(images, board, square_m);
+  } catch (const std::invalid_argument& e) {
+    return Fail(e.what());
+  }
+  try {
+    SaveOpenCvStereoCalibration(r.calibration, o.out_path);
+  } catch (const CalibrationError& e) {
+    return Fail(std::string("--out: ") + e.what());
+  }
+
+  std::string skipped;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (!r.pair_used[i]) skipped += (skipped.empty() ? "" : " ") + names[i].key;
+  }
+  char line[160];
+  std::cout << "pairs used: " << r.pairs_used << " of " << names.size()
+            << (skipped.empty() ? "" : " (board not found in both images of: " + skipped + ")")
+            << "\n";
+  std::snprintf(line, sizeof line,
+                "rms reprojection error: %.3f px (left alone %.3f, right alone %.3f)\n",
+                r.rms_reprojection_error_px, r.left_rms_px, r.right_rms_px);
+  std::cout << line;
+  std::snprintf(line, sizeof line, "rectified epipolar error: mean %.3f px, max %.3f px\n",
+                r.epipolar_error_mean_px, r.epipolar_error_max_px);
+  std::cout << line;
+  std::snprintf(line, sizeof line, "baseline: %.5f m\n", r.calibration.baseline_m());
+  std::cout << line << "wrote " << o.out_path << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void RegisterCalibrateCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<CalibrateOptions>();
+  CLI::App* cmd = app.add_subcommand("calibrate",
+                                     "Stereo calibration from chessboard pairs (leftNN/rightNN "
+                                     "images), written in OpenCV's format");
+  cmd->add_option("--pairs", o->pairs_dir,
+                  "folder of left*/right* .png or .jpg images, paired by the rest of the name")
+      ->required();
+  cmd->add_option("--board", o->board, "inner corners per row x per column, e.g. 9x6")->required();
+  cmd->add_option("--square", o->square, "side of a chessboard square (m), e.g. 0.025")->required();
+  cmd->add_option("--out", o->out_path, "calibration file to write (.yml, .xml or .json)")
+      ->required();
+  cmd->callback([&action, o] { action = [o] { return RunCalibrate(*o); }; });
+}
+
+}  // namespace qs::cli

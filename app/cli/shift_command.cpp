@@ -1,0 +1,84 @@
+// `quadsight-cli shift A B [--window N] [--json]`: the phase-correlation translation that moves
+// the content of A onto B (px, x right, y down) and the POC peak (the confidence).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/cli/command.h"
+#include "core/vision/phase_correlation.h"
+
+namespace qs::cli {
+namespace {
+
+struct ShiftOptions {
+  std::string a, b;
+  int window = 0;
+  bool json = false;
+  bool whole_pixel = false;
+  double band_limit = 1.0;
+};
+
+int Fail(const std::string& message) {
+  std::cerr << "quadsight-cli shift: " << message << "\n";
+  return 2;
+}
+
+int RunShift(const ShiftOptions& o) {
+  for (const std::string* path : {&o.a, &o.b}) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(*path, ec)) return Fail(*path + ": no such file");
+  }
+  const cv::Mat a = cv::imread(o.a, cv::IMREAD_GRAYSCALE), b = cv::imread(o.b, cv::IMREAD_GRAYSCALE);
+  if (a.empty()) return Fail(o.a + ": cannot read the image");
+  if (b.empty()) return Fail(o.b + ": cannot read the image");
+  if (a.size() != b.size()) {
+    return Fail("A and B differ in size (" + std::to_string(a.cols) + "x" + std::to_string(a.rows) + " and " +
+                std::to_string(b.cols) + "x" + std::to_string(b.rows) + ")");
+  }
+  cv::Rect roi(0, 0, a.cols, a.rows);
+  if (o.window > 0) {
+    if (o.window < 8 || o.window > std::min(a.cols, a.rows)) {
+      return Fail("--window: expected a size from 8 to " + std::to_string(std::min(a.cols, a.rows)) + " px");
+    }
+    roi = cv::Rect((a.cols - o.window) / 2, (a.rows - o.window) / 2, o.window, o.window);  // the centre
+  } else if (a.cols < 8 || a.rows < 8) {
+    return Fail("images smaller than 8 x 8 px");
+  }
+  PocOptions options;
+  options.subpixel = !o.whole_pixel;
+  options.band_limit = o.band_limit;
+  PocResult r;
+  try {
+    r = PhaseCorrelator(roi.size(), options).Correlate(a(roi), b(roi));
+  } catch (const std::invalid_argument& e) {
+    return Fail(e.what());
+  }
+  if (o.json) {
+    std::printf("{\"dx\": %.6f, \"dy\": %.6f, \"response\": %.6f, \"valid\": %s, \"sigma_px\": [%.6f, %.6f], \"reason\": %s}\n",
+                r.shift_px.x(), r.shift_px.y(), r.peak, r.valid ? "true" : "false", r.sigma_px.x(), r.sigma_px.y(),
+                r.valid ? "null" : ("\"" + std::string(r.reason) + "\"").c_str());
+  } else {
+    std::printf("dx %.4f px, dy %.4f px, response %.4f%s%s\n", r.shift_px.x(), r.shift_px.y(), r.peak,
+                r.valid ? "" : " (not valid: ", r.valid ? "" : (std::string(r.reason) + ")").c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterShiftCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<ShiftOptions>();
+  CLI::App* cmd = app.add_subcommand("shift", "Phase-correlation translation of B relative to A: dx, dy (moves A's content onto B) and the peak");
+  cmd->add_option("A", o->a, "first image")->required();
+  cmd->add_option("B", o->b, "second image, the same size")->required();
+  cmd->add_option("--window", o->window, "correlate the central N x N window instead of the whole images");
+  cmd->add_flag("--json", o->json, "print {\"dx\", \"dy\", \"response\", ...} as JSON");
+  cmd->add_flag("--whole-pixel", o->whole_pixel, "no sub-pixel peak fit");
+  cmd->add_option("--band-limit", o->band_limit, "fraction of the spectrum kept, (0, 1] (default 1)");
+  cmd->callback([&action, o] { action = [o] { return RunShift(*o); }; });
+}
+
+}  // namespace qs::cli

@@ -1,0 +1,144 @@
+#include "core/estimation/stereo_height.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "core/sim/truth.h"
+
+namespace qs {
+
+const char* HeightSourceName(HeightSource s) {
+  switch (s) {
+    case HeightSource::kStereo: return "stereo";
+    case HeightSource::kVergence: return "vergence";
+    case HeightSource::kMonocular: return "monocular";
+    case HeightSource::kFused: return "fused";
+  }
+  return "unknown";
+}
+
+HeightEstimate StereoMeasurement::ToHeightEstimate(std::int64_t t_ns) const {
+  HeightEstimate e;
+  e.t_ns = t_ns;
+  e.source = HeightSource::kStereo;
+  e.valid = valid;
+  if (valid) {
+    e.h_m = height_m;
+    e.sigma_m = sigma_height_m;
+  } else {
+    e.reason = reason;
+  }
+  return e;
+}
+
+StereoHeightEstimator::StereoHeightEstimator(const StereoRig& rig, const StereoHeightOptions& options)
+    : rig_(rig), options_(options) {
+  rig_.Validate("stereo.");
+  options_.poc.Validate();
+  if (!(options_.window_radii >= 1.0)) throw std::invalid_argument("stereo_height.window_radii: expected >= 1");
+  if (!(options_.poc_sigma_floor_px >= 0.0) || !(options_.centroid_sigma_floor_px >= 0.0)) {
+    throw std::invalid_argument("stereo_height.*_sigma_floor_px: expected >= 0");
+  }
+  if (!(options_.max_row_mismatch_px > 0.0)) throw std::invalid_argument("stereo_height.max_row_mismatch_px: expected > 0");
+  PocOptions poc = options_.poc;
+  poc.subpixel = options_.subpixel;
+  for (int n = 32; n <= 256; n *= 2) correlators_.emplace_back(cv::Size(n, n), poc);
+}
+
+StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv::Mat& right, bool found_left,
+                                                  const LandmarkMeasurement& l, bool found_right,
+                                                  const LandmarkMeasurement& r, const Eigen::Matrix3d& R_WB) const {
+  StereoMeasurement m;
+  if (left.empty() || right.empty() || left.size() != right.size() || left.type() != right.type()) {
+    m.reason = "stereo pair: expected two non-empty images of the same size and type";
+    return m;
+  }
+  if (!found_left || !found_right) {
+    m.reason = !found_left && !found_right ? "landmark in neither image"
+                                           : (!found_left ? "landmark not in the left image" : "landmark not in the right image");
+    return m;
+  }
+  const double row_tol = options_.max_row_mismatch_px + 0.05 * std::max(l.radius_px, r.radius_px);
+  if (!(std::abs(l.centroid_px.y() - r.centroid_px.y()) <= row_tol)) {
+    m.reason = "landmarks not on one epipolar line (rows differ by more than " + std::to_string(row_tol) + " px)";
+    return m;
+  }
+  const double fx = rig_.camera.fx_px, b = rig_.baseline_m;
+  const Eigen::Matrix3d R_WS = R_WB * rig_.X_BS.rotation();
+  const PinholeCamera cam(rig_.camera);
+  Eigen::Vector2d cl = l.centroid_px, cr = r.centroid_px;
+  if (options_.subpixel && options_.landmark_radius_m > 0 && cl.x() - cr.x() > 0) {
+    // Perspective correction of the centroids (see the options).
+    const double Z0 = fx * b / (cl.x() - cr.x());
+    const Eigen::Vector2d xn = cam.PixelToNormalized(cl);
+    const Eigen::Vector3d p_S(Z0 * xn.x() - 0.5 * b, Z0 * xn.y(), Z0);
+    const RigidTransform X_WS(R_WS, -(R_WS * p_S));  // the disk centre at the world origin
+    for (int i = 0; i < 2; ++i) {
+      const RigidTransform X_WC = X_WS * (i == 0 ? rig_.X_SCl() : rig_.X_SCr());
+      const auto e = ConicImageOfCircle(rig_.camera, X_WC, Eigen::Vector3d::Zero(), options_.landmark_radius_m);
+      const auto c = cam.Project(X_WC.inverse() * Eigen::Vector3d::Zero());
+      if (e && c) (i == 0 ? cl : cr) -= e->center_px - *c;
+    }
+  }
+  double d0 = cl.x() - cr.x();
+  if (!options_.subpixel) d0 = std::round(l.centroid_px.x()) - std::round(r.centroid_px.x());
+  m.coarse_disparity_px = d0;
+  double d = d0;
+  double sigma_d = options_.subpixel ? std::hypot(std::hypot(l.sigma_px.x(), r.sigma_px.x()), options_.centroid_sigma_floor_px)
+                                     : 1.0 / std::sqrt(6.0);  // two roundings
+  if (options_.use_poc) {
+    int n = 32;
+    while (n < options_.window_radii * l.radius_px && n < 256) n *= 2;
+    const int cx = static_cast<int>(std::lround(cl.x())), cy = static_cast<int>(std::lround(cl.y()));
+    const int shift0 = static_cast<int>(std::lround(d0));
+    const cv::Rect wl(cx - n / 2, cy - n / 2, n, n), wr(cx - shift0 - n / 2, cy - n / 2, n, n);
+    const cv::Rect frame(0, 0, left.cols, left.rows);
+    m.window_px = n;
+    if ((wl & frame) == wl && (wr & frame) == wr) {
+      const PhaseCorrelator& poc = correlators_[static_cast<std::size_t>(std::log2(n / 32))];
+      const PocResult pr = options_.poc_1d ? poc.Correlate1D(left(wl), right(wr)) : poc.Correlate(left(wl), right(wr));
+      m.poc_peak = pr.peak;
+      if (pr.valid) {
+        // The right window starts shift0 px left of the left one; the landmark sits (shift0 - d)
+        // px right of where it sits in the left window: B(x) = A(x - (shift0 - d)).
+        m.poc_disparity_px = shift0 - pr.shift_px.x();
+        m.poc_sigma_px = options_.subpixel ? std::hypot(pr.sigma_px.x(), options_.poc_sigma_floor_px) : 1.0 / std::sqrt(12.0);
+        m.used_poc = true;
+        if (options_.combine && options_.subpixel) {
+          const double wc = 1.0 / (sigma_d * sigma_d), wp = 1.0 / (m.poc_sigma_px * m.poc_sigma_px);
+          d = (wc * d + wp * m.poc_disparity_px) / (wc + wp);
+          sigma_d = 1.0 / std::sqrt(wc + wp);
+        } else {
+          d = m.poc_disparity_px;
+          sigma_d = m.poc_sigma_px;
+        }
+      } else {
+        m.poc_note = std::string("POC not used: ") + pr.reason;
+      }
+    } else {
+      m.poc_note = "POC not used: its window leaves the image";
+    }
+  }
+  if (!(d > 0.0) || !std::isfinite(d)) {
+    m.reason = "disparity " + std::to_string(d) + " px: expected > 0 (the landmark must be in front of both cameras)";
+    return m;
+  }
+  const double Z = fx * b / d;
+  const Eigen::Vector2d xn = cam.PixelToNormalized(cl);  // rectified: no distortion
+  m.p_SL = Eigen::Vector3d(Z * xn.x(), Z * xn.y(), Z) + Eigen::Vector3d(-0.5 * b, 0.0, 0.0);
+  const double h = -(R_WS * m.p_SL).z();
+  if (!std::isfinite(h) || !(h > 0.0)) {
+    m.reason = "height " + std::to_string(h) + " m: the landmark is not below the rig";
+    return m;
+  }
+  m.disparity_px = d;
+  m.sigma_disparity_px = sigma_d;
+  m.depth_m = Z;
+  m.sigma_depth_m = Z * sigma_d / d;
+  m.height_m = h;
+  m.sigma_height_m = h * sigma_d / d;
+  m.valid = true;
+  return m;
+}
+
+}  // namespace qs

@@ -1,0 +1,110 @@
+#include "core/io/pfm.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace qs {
+namespace {
+
+bool HostIsLittleEndian() {
+  const std::uint32_t one = 1;
+  unsigned char b = 0;
+  std::memcpy(&b, &one, 1);
+  return b == 1;
+}
+
+void SwapBytes(float* v) {
+  unsigned char b[4];
+  std::memcpy(b, v, 4);
+  std::swap(b[0], b[3]);
+  std::swap(b[1], b[2]);
+  std::memcpy(v, b, 4);
+}
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what) { throw PfmError(path + ": " + what); }
+
+// The next whitespace-separated token of the header starting at *pos; empty at the end.
+std::string Token(const std::string& bytes, std::size_t* pos) {
+  while (*pos < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[*pos]))) ++*pos;
+  const std::size_t start = *pos;
+  while (*pos < bytes.size() && !std::isspace(static_cast<unsigned char>(bytes[*pos])) && *pos - start < 64) ++*pos;
+  return bytes.substr(start, *pos - start);
+}
+
+}  // namespace
+
+cv::Mat ReadPfm(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open the file");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t pos = 0;
+  const std::string magic = Token(bytes, &pos);
+  if (magic == "PF") Fail(path, "colour PFM (\"PF\") found, expected a grey one (\"Pf\")");
+  if (magic != "Pf") Fail(path, "not a PFM file: expected the magic \"Pf\"");
+  const std::string ws = Token(bytes, &pos), hs = Token(bytes, &pos), ss = Token(bytes, &pos);
+  long width = 0, height = 0;
+  double scale = 0;
+  try {
+    std::size_t used_w = 0, used_h = 0, used_s = 0;
+    width = std::stol(ws, &used_w);
+    height = std::stol(hs, &used_h);
+    scale = std::stod(ss, &used_s);
+    if (used_w != ws.size() || used_h != hs.size() || used_s != ss.size()) throw std::invalid_argument("trailing");
+  } catch (const std::exception&) {
+    Fail(path, "malformed header: expected \"Pf\", width, height and scale, got '" + ws + " " + hs + " " + ss + "'");
+  }
+  if (width <= 0 || height <= 0 || width > (1 << 20) || height > (1 << 20)) {
+    Fail(path, "header: expected a positive width and height, got " + ws + " x " + hs);
+  }
+  if (!(std::isfinite(scale) && scale != 0.0)) Fail(path, "header: expected a non-zero finite scale, got " + ss);
+  // Exactly one whitespace character separates the header from the data.
+  if (pos >= bytes.size() || !std::isspace(static_cast<unsigned char>(bytes[pos]))) Fail(path, "header: no data after the scale");
+  ++pos;
+  const std::size_t count = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  if (bytes.size() - pos < count * sizeof(float)) {
+    Fail(path, "truncated: expected " + std::to_string(count * sizeof(float)) + " bytes of data for " + ws + " x " + hs +
+                   ", found " + std::to_string(bytes.size() - pos));
+  }
+  const bool file_little = scale < 0;
+  const bool swap = file_little != HostIsLittleEndian();
+  cv::Mat image(static_cast<int>(height), static_cast<int>(width), CV_32FC1);
+  const char* data = bytes.data() + pos;
+  for (int r = 0; r < image.rows; ++r) {
+    float* row = image.ptr<float>(image.rows - 1 - r);  // bottom-to-top on disk
+    std::memcpy(row, data + static_cast<std::size_t>(r) * image.cols * sizeof(float), image.cols * sizeof(float));
+    if (swap) {
+      for (int c = 0; c < image.cols; ++c) SwapBytes(&row[c]);
+    }
+  }
+  return image;
+}
+
+void WritePfm(const std::string& path, const cv::Mat& image) {
+  if (image.empty() || image.type() != CV_32FC1) {
+    throw std::invalid_argument("WritePfm: expected a non-empty CV_32FC1 image");
+  }
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) Fail(path, "cannot open the file for writing");
+  const std::string header = "Pf\n" + std::to_string(image.cols) + " " + std::to_string(image.rows) + "\n-1\n";
+  out.write(header.data(), static_cast<std::streamsize>(header.size()));
+  const bool swap = !HostIsLittleEndian();
+  std::vector<float> row(static_cast<std::size_t>(image.cols));
+  for (int r = image.rows - 1; r >= 0; --r) {
+    std::memcpy(row.data(), image.ptr<float>(r), row.size() * sizeof(float));
+    if (swap) {
+      for (float& v : row) SwapBytes(&v);
+    }
+    out.write(reinterpret_cast<const char*>(row.data()), static_cast<std::streamsize>(row.size() * sizeof(float)));
+  }
+  out.flush();
+  if (!out) Fail(path, "write failed");
+}
+
+}  // namespace qs

@@ -1,0 +1,30 @@
+// Portable Float Map (PFM), the format of Middlebury's disparity maps: one grey float32 channel.
+//
+// File layout: "Pf\n<width> <height>\n<scale>\n" and then width * height float32 values, rows
+// stored BOTTOM-TO-TOP (the last image row first). The sign of <scale> gives the byte order
+// (negative: little-endian, positive: big-endian); its magnitude carries no unit for disparity
+// maps and is ignored. Middlebury marks unknown values with +inf, which both directions keep.
+//
+// ReadPfm returns CV_32FC1 with rows top-to-bottom (row 0 = the top image row), any byte order.
+// WritePfm writes CV_32FC1 little-endian (scale -1), rows bottom-to-top.
+// Errors: a missing, unreadable, unwritable or malformed file throws PfmError (a
+// std::runtime_error), one line naming the file and what was expected; WritePfm throws
+// std::invalid_argument for an image that is not a non-empty CV_32FC1.
+// Colour PFMs ("PF") are rejected: nothing in quadsight stores three float channels.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace qs {
+
+class PfmError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+cv::Mat ReadPfm(const std::string& path);
+void WritePfm(const std::string& path, const cv::Mat& image);
+
+}  // namespace qs
