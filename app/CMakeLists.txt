@@ -7,6 +7,7 @@ add_executable(quadsight-cli
   cli/track_command.cpp
   cli/shift_command.cpp
   cli/calibrate_command.cpp
+  cli/disparity_command.cpp
 )
 target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 quadsight_warnings)
 

@@ -113,7 +113,8 @@ int RunGroundStation(const GroundStationOptions& options) {
     PlaceWindow(0.0f, 0.0f, 0.66f, 0.7f);
     ImGui::Begin("Camera pair", nullptr, kTileFlags);
     ImGui::TextWrapped(
-        "No frame source yet: the simulated camera pairs arrive with the synthetic world. "
+        "No frame source is wired to the window yet. The core renders the simulated pairs, tracks the "
+        "landmark and estimates the stereo height headless: try quadsight-cli render, track and shift. "
         "The effective configuration is on the right; edits apply to a copy.");
     ImGui::End();
 

@@ -26,5 +26,6 @@ void RegisterRenderCommand(CLI::App& app, Action& action);
 void RegisterTrackCommand(CLI::App& app, Action& action);
 void RegisterShiftCommand(CLI::App& app, Action& action);
 void RegisterCalibrateCommand(CLI::App& app, Action& action);
+void RegisterDisparityCommand(CLI::App& app, Action& action);
 
 }  // namespace qs::cli

@@ -9,10 +9,10 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
-#include <opencv2/imgcodecs.hpp>
 
 #include "app/cli/command.h"
 #include "core/io/pfm.h"
@@ -44,7 +44,9 @@ int RunDisparity(const DisparityCommandOptions& c) {
     options.Validate();
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
-    return Fail(what.rfind("max_disparity_px", 0) == 0 ? "--max-disp: " + what.substr(what.find(':') + 2) : what);
+    return Fail(what.rfind("max_disparity_px", 0) == 0
+                    ? "--max-disp: " + what.substr(what.find(':') + 2)
+                    : what);
   }
   cv::Mat images[2];
   const std::string* paths[2] = {&c.left, &c.right};
@@ -55,13 +57,15 @@ int RunDisparity(const DisparityCommandOptions& c) {
     if (images[i].empty()) return Fail(*paths[i] + ": cannot read the image");
   }
   if (images[0].size() != images[1].size()) {
-    return Fail("LEFT and RIGHT differ in size (" + std::to_string(images[0].cols) + "x" + std::to_string(images[0].rows) + " and " +
-                std::to_string(images[1].cols) + "x" + std::to_string(images[1].rows) + ")");
+    return Fail("LEFT and RIGHT differ in size (" + std::to_string(images[0].cols) + "x" +
+                std::to_string(images[0].rows) + " and " + std::to_string(images[1].cols) + "x" +
+                std::to_string(images[1].rows) + ")");
   }
 
   const auto t0 = std::chrono::steady_clock::now();
   const DisparityMap map = ComputeDisparity(images[0], images[1], options);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!map.valid) return Fail(c.left + ", " + c.right + ": " + map.reason);
   try {
     WritePfm(c.out, map.disparity_px);
@@ -80,8 +84,9 @@ int RunDisparity(const DisparityCommandOptions& c) {
       hi = std::max(hi, d[x]);
     }
   }
-  std::printf("disparity %s %dx%d: valid %.1f%%, range %.2f..%.2f px, %.1f ms -> %s\n", DisparityMethodName(options.method),
-              map.disparity_px.cols, map.disparity_px.rows, 100.0 * static_cast<double>(valid) / static_cast<double>(map.disparity_px.total()),
+  std::printf("disparity %s %dx%d: valid %.1f%%, range %.2f..%.2f px, %.1f ms -> %s\n",
+              DisparityMethodName(options.method), map.disparity_px.cols, map.disparity_px.rows,
+              100.0 * static_cast<double>(valid) / static_cast<double>(map.disparity_px.total()),
               lo, hi, ms, c.out.c_str());
   return 0;
 }
@@ -90,14 +95,18 @@ int RunDisparity(const DisparityCommandOptions& c) {
 
 void RegisterDisparityCommand(CLI::App& app, Action& action) {
   auto o = std::make_shared<DisparityCommandOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "disparity", "Dense disparity of a rectified pair: Middlebury PFM of the left image, px, +inf where invalid");
+  CLI::App* cmd = app.add_subcommand("disparity",
+                                     "Dense disparity of a rectified pair: Middlebury PFM of the "
+                                     "left image, px, +inf where invalid");
   cmd->add_option("LEFT", o->left, "left image of the rectified pair")->required();
   cmd->add_option("RIGHT", o->right, "right image, the same size")->required();
   cmd->add_option("--out", o->out, "the PFM to write (x_right = x_left - d)")->required();
-  cmd->add_option("--method", o->method, "poc (hierarchical phase-only correlation), bm (OpenCV StereoBM) or sgbm (OpenCV StereoSGBM); default poc");
+  cmd->add_option("--method", o->method,
+                  "poc (hierarchical phase-only correlation), bm (OpenCV StereoBM) or sgbm (OpenCV "
+                  "StereoSGBM); default poc");
   cmd->add_option("--max-disp", o->max_disp, "largest disparity searched, px (default 64)");
-  cmd->add_flag("--no-lr-check", o->no_lr_check, "keep estimates that fail the left-right consistency check");
+  cmd->add_flag("--no-lr-check", o->no_lr_check,
+                "keep estimates that fail the left-right consistency check");
   cmd->callback([&action, o] { action = [o] { return RunDisparity(*o); }; });
 }
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   qs::cli::RegisterTrackCommand(app, action);
   qs::cli::RegisterShiftCommand(app, action);
   qs::cli::RegisterCalibrateCommand(app, action);
+  qs::cli::RegisterDisparityCommand(app, action);
 
   try {
     app.parse(argc, argv);

@@ -62,9 +62,11 @@ int ReadNdisp(const std::filesystem::path& p) {
   const std::string text = ss.str();
   static const std::regex kNdisp(R"((^|[^a-zA-Z_])ndisp\s*=\s*([0-9]+))");
   std::smatch m;
-  if (!std::regex_search(text, m, kNdisp)) throw MiddleburyError(p.string() + ": ndisp: expected 'ndisp= N'");
+  if (!std::regex_search(text, m, kNdisp))
+    throw MiddleburyError(p.string() + ": ndisp: expected 'ndisp= N'");
   const int n = std::stoi(m[2].str());
-  if (n <= 0 || n > 10000) throw MiddleburyError(p.string() + ": ndisp: expected a positive integer, got " + m[2].str());
+  if (n <= 0 || n > 10000)
+    throw MiddleburyError(p.string() + ": ndisp: expected a positive integer, got " + m[2].str());
   return n;
 }
 
@@ -114,14 +116,17 @@ MiddleburyPair LoadMiddleburyPair(const std::string& dir_name) {
       pair.mask_source = "nonocc.png";
     } else if (Exists(dir / "disp2.pgm")) {  // Venus: no unknown pixels
       pair.gt_disparity_px = ReadScaledDisparity(dir / "disp2.pgm", 8.0, false);
-      pair.nonocc_mask = CrossCheckMask(pair.gt_disparity_px, ReadScaledDisparity(dir / "disp6.pgm", 8.0, false), 1.0);
+      pair.nonocc_mask = CrossCheckMask(pair.gt_disparity_px,
+                                        ReadScaledDisparity(dir / "disp6.pgm", 8.0, false), 1.0);
       pair.mask_source = "cross-check of disp2.pgm and disp6.pgm";
     } else if (Exists(dir / "disp2.png")) {  // Cones, Teddy
       pair.gt_disparity_px = ReadScaledDisparity(dir / "disp2.png", 4.0, true);
-      pair.nonocc_mask = CrossCheckMask(pair.gt_disparity_px, ReadScaledDisparity(dir / "disp6.png", 4.0, true), 1.0);
+      pair.nonocc_mask = CrossCheckMask(pair.gt_disparity_px,
+                                        ReadScaledDisparity(dir / "disp6.png", 4.0, true), 1.0);
       pair.mask_source = "cross-check of disp2.png and disp6.png";
     } else {
-      throw MiddleburyError((dir / "disp2.png").string() + ": no such file (nor truedisp.pgm or disp2.pgm)");
+      throw MiddleburyError((dir / "disp2.png").string() +
+                            ": no such file (nor truedisp.pgm or disp2.pgm)");
     }
     pair.max_disparity_px = RangeFromTruth(pair.gt_disparity_px);
   } else if (Exists(dir / "view1.png")) {  // v2 2005/2006 scenes, third size
@@ -129,7 +134,8 @@ MiddleburyPair LoadMiddleburyPair(const std::string& dir_name) {
     pair.right = ReadImage(dir / "view5.png", cv::IMREAD_COLOR);
     pair.gt_disparity_px = ReadScaledDisparity(dir / "disp1.png", 3.0, true);
     if (Exists(dir / "disp5.png")) {
-      pair.nonocc_mask = CrossCheckMask(pair.gt_disparity_px, ReadScaledDisparity(dir / "disp5.png", 3.0, true), 1.0);
+      pair.nonocc_mask = CrossCheckMask(pair.gt_disparity_px,
+                                        ReadScaledDisparity(dir / "disp5.png", 3.0, true), 1.0);
       pair.mask_source = "cross-check of disp1.png and disp5.png";
     } else {
       pair.nonocc_mask = cv::Mat(pair.gt_disparity_px.size(), CV_8UC1, cv::Scalar(255));
@@ -137,11 +143,14 @@ MiddleburyPair LoadMiddleburyPair(const std::string& dir_name) {
     }
     pair.max_disparity_px = RangeFromTruth(pair.gt_disparity_px);
   } else {
-    throw MiddleburyError(dir.string() + ": neither a Middlebury v2 (imL.png, view1.png) nor a 2014 (im0.png, disp0GT.pfm) scene");
+    throw MiddleburyError(
+        dir.string() +
+        ": neither a Middlebury v2 (imL.png, view1.png) nor a 2014 (im0.png, disp0GT.pfm) scene");
   }
   RequireSameSize(pair, dir);
   // Never evaluate where the truth is unknown.
-  const cv::Mat known = (pair.gt_disparity_px == pair.gt_disparity_px) & (pair.gt_disparity_px < kUnknown);
+  const cv::Mat known =
+      (pair.gt_disparity_px == pair.gt_disparity_px) & (pair.gt_disparity_px < kUnknown);
   pair.nonocc_mask &= known;
   return pair;
 }

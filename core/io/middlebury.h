@@ -3,10 +3,10 @@
 // LoadMiddleburyPair(dir) reads one scene folder of ../shared/data/stereo (MANIFEST.md) and tells
 // the two layouts apart by their file names:
 //   middlebury_v2 (Scharstein & Szeliski 2002/2003, Scharstein & Pal 2007):
-//     Tsukuba   imL/imR.png, truedisp.pgm (value / 16, 0 unknown), nonocc.png (non-zero = non-occluded)
-//     Venus     imL/imR.png, disp2.pgm (value / 8), right view disp6.pgm
-//     Cones, Teddy  imL/imR.png, disp2.png (value / 4, 0 unknown), right view disp6.png
-//     Aloe_thirdsize, Art_thirdsize  view1/view5.png, disp1.png (value / 3, 0 unknown), right disp5.png
+//     Tsukuba: imL/imR.png, truedisp.pgm (value / 16, 0 unknown), nonocc.png (non-zero: evaluated)
+//     Venus: imL/imR.png, disp2.pgm (value / 8), right view disp6.pgm
+//     Cones, Teddy: imL/imR.png, disp2.png (value / 4, 0 unknown), right view disp6.png
+//     Aloe_thirdsize, Art_thirdsize: view1/view5.png, disp1.png (value / 3, 0 unknown), disp5.png
 //   middlebury2014_Q (MiddEval3 training, quarter size): im0/im1.png, disp0GT.pfm (+inf unknown),
 //     mask0nocc.png (255 non-occluded, 128 occluded, 0 no truth), calib.txt (ndisp).
 // Where a scene has no occlusion mask (Venus, Cones, Teddy, Aloe, Art) the mask is made the way
@@ -39,7 +39,7 @@ struct MiddleburyPair {
   cv::Mat gt_disparity_px;   // CV_32FC1, the left image's true disparity, +inf where unknown
   cv::Mat nonocc_mask;       // CV_8UC1, 255 = evaluated (non-occluded, truth known), 0 = not
   int max_disparity_px = 0;  // disparity search range [0, max_disparity_px]
-  std::string mask_source;   // "mask0nocc.png", "nonocc.png" or "cross-check of disp2.png and disp6.png", ...
+  std::string mask_source;   // "mask0nocc.png", "nonocc.png", "cross-check of disp2.png ...", ...
 };
 
 MiddleburyPair LoadMiddleburyPair(const std::string& dir);

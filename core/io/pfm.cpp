@@ -28,13 +28,17 @@ void SwapBytes(float* v) {
   std::memcpy(v, b, 4);
 }
 
-[[noreturn]] void Fail(const std::string& path, const std::string& what) { throw PfmError(path + ": " + what); }
+[[noreturn]] void Fail(const std::string& path, const std::string& what) {
+  throw PfmError(path + ": " + what);
+}
 
 // The next whitespace-separated token of the header starting at *pos; empty at the end.
 std::string Token(const std::string& bytes, std::size_t* pos) {
   while (*pos < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[*pos]))) ++*pos;
   const std::size_t start = *pos;
-  while (*pos < bytes.size() && !std::isspace(static_cast<unsigned char>(bytes[*pos])) && *pos - start < 64) ++*pos;
+  while (*pos < bytes.size() && !std::isspace(static_cast<unsigned char>(bytes[*pos])) &&
+         *pos - start < 64)
+    ++*pos;
   return bytes.substr(start, *pos - start);
 }
 
@@ -56,21 +60,26 @@ cv::Mat ReadPfm(const std::string& path) {
     width = std::stol(ws, &used_w);
     height = std::stol(hs, &used_h);
     scale = std::stod(ss, &used_s);
-    if (used_w != ws.size() || used_h != hs.size() || used_s != ss.size()) throw std::invalid_argument("trailing");
+    if (used_w != ws.size() || used_h != hs.size() || used_s != ss.size())
+      throw std::invalid_argument("trailing");
   } catch (const std::exception&) {
-    Fail(path, "malformed header: expected \"Pf\", width, height and scale, got '" + ws + " " + hs + " " + ss + "'");
+    Fail(path, "malformed header: expected \"Pf\", width, height and scale, got '" + ws + " " + hs +
+                   " " + ss + "'");
   }
   if (width <= 0 || height <= 0 || width > (1 << 20) || height > (1 << 20)) {
     Fail(path, "header: expected a positive width and height, got " + ws + " x " + hs);
   }
-  if (!(std::isfinite(scale) && scale != 0.0)) Fail(path, "header: expected a non-zero finite scale, got " + ss);
+  if (!(std::isfinite(scale) && scale != 0.0))
+    Fail(path, "header: expected a non-zero finite scale, got " + ss);
   // Exactly one whitespace character separates the header from the data.
-  if (pos >= bytes.size() || !std::isspace(static_cast<unsigned char>(bytes[pos]))) Fail(path, "header: no data after the scale");
+  if (pos >= bytes.size() || !std::isspace(static_cast<unsigned char>(bytes[pos])))
+    Fail(path, "header: no data after the scale");
   ++pos;
   const std::size_t count = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   if (bytes.size() - pos < count * sizeof(float)) {
-    Fail(path, "truncated: expected " + std::to_string(count * sizeof(float)) + " bytes of data for " + ws + " x " + hs +
-                   ", found " + std::to_string(bytes.size() - pos));
+    Fail(path, "truncated: expected " + std::to_string(count * sizeof(float)) +
+                   " bytes of data for " + ws + " x " + hs + ", found " +
+                   std::to_string(bytes.size() - pos));
   }
   const bool file_little = scale < 0;
   const bool swap = file_little != HostIsLittleEndian();
@@ -78,7 +87,8 @@ cv::Mat ReadPfm(const std::string& path) {
   const char* data = bytes.data() + pos;
   for (int r = 0; r < image.rows; ++r) {
     float* row = image.ptr<float>(image.rows - 1 - r);  // bottom-to-top on disk
-    std::memcpy(row, data + static_cast<std::size_t>(r) * image.cols * sizeof(float), image.cols * sizeof(float));
+    std::memcpy(row, data + static_cast<std::size_t>(r) * image.cols * sizeof(float),
+                image.cols * sizeof(float));
     if (swap) {
       for (int c = 0; c < image.cols; ++c) SwapBytes(&row[c]);
     }
@@ -92,7 +102,8 @@ void WritePfm(const std::string& path, const cv::Mat& image) {
   }
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) Fail(path, "cannot open the file for writing");
-  const std::string header = "Pf\n" + std::to_string(image.cols) + " " + std::to_string(image.rows) + "\n-1\n";
+  const std::string header =
+      "Pf\n" + std::to_string(image.cols) + " " + std::to_string(image.rows) + "\n-1\n";
   out.write(header.data(), static_cast<std::streamsize>(header.size()));
   const bool swap = !HostIsLittleEndian();
   std::vector<float> row(static_cast<std::size_t>(image.cols));
@@ -101,7 +112,8 @@ void WritePfm(const std::string& path, const cv::Mat& image) {
     if (swap) {
       for (float& v : row) SwapBytes(&v);
     }
-    out.write(reinterpret_cast<const char*>(row.data()), static_cast<std::streamsize>(row.size() * sizeof(float)));
+    out.write(reinterpret_cast<const char*>(row.data()),
+              static_cast<std::streamsize>(row.size() * sizeof(float)));
   }
   out.flush();
   if (!out) Fail(path, "write failed");

@@ -21,7 +21,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr int kMaxBins = 16;  // most frequencies a POC window keeps (bins 1..kb)
+constexpr int kMaxBins = 16;            // most frequencies a POC window keeps (bins 1..kb)
 constexpr double kMinMedianPeak = 0.3;  // a POC map whose median peak is lower is no match at all
 
 int Reflect101(int i, int n) {
@@ -43,21 +43,24 @@ int Reflect101(int i, int n) {
 // (textureless rows) fading out instead of contributing noise of full weight.
 
 struct PocSetup {
-  int n = 32;      // window width N
-  int kb = 8;      // bins kept (1..kb)
-  int kbp = 8;     // kb rounded up to a multiple of 4: the stride of the re and im halves
-  int stride = 16; // floats per window position: kbp re, then kbp im
+  int n = 32;       // window width N
+  int kb = 8;       // bins kept (1..kb)
+  int kbp = 8;      // kb rounded up to a multiple of 4: the stride of the re and im halves
+  int stride = 16;  // floats per window position: kbp re, then kbp im
   float floor = 4.0f;
-  int kraw = 12;   // raw bins computed, 1..kraw (kbp + 4: the windowing needs bin kb + 1, SIMD groups of 4)
+  // Raw bins computed, 1..kraw: kbp + 4, as the windowing needs bin kb + 1 and SIMD groups of 4.
+  int kraw = 12;
   float rot_re[kMaxBins + 5] = {}, rot_im[kMaxBins + 5] = {};  // e^{+2 pi i k / N}, k = 0..kraw
   std::vector<float> dft_re, dft_im;  // [k * N + n]: cos, -sin (2 pi k n / N), k = 0..kraw
-  std::vector<float> shift_re, shift_im;  // [(s + N/2) * kbp + j]: cos, sin (2 pi (j + 1) s / N), s in [-N/2, N/2]
+  // [(s + N/2) * kbp + j]: cos, sin (2 pi (j + 1) s / N), for the shifts s in [-N/2, N/2].
+  std::vector<float> shift_re, shift_im;
 };
 
 PocSetup MakePocSetup(const DisparityOptions& o) {
   PocSetup s;
   s.n = o.poc_window_width_px;
-  s.kb = std::clamp(static_cast<int>(std::floor(o.poc_band_limit * s.n / 2.0)), 1, std::min(kMaxBins, s.n / 2 - 1));
+  s.kb = std::clamp(static_cast<int>(std::floor(o.poc_band_limit * s.n / 2.0)), 1,
+                    std::min(kMaxBins, s.n / 2 - 1));
   s.kbp = (s.kb + 3) / 4 * 4;
   s.stride = 2 * s.kbp;
   s.floor = static_cast<float>(o.poc_phasor_floor);
@@ -79,14 +82,17 @@ PocSetup MakePocSetup(const DisparityOptions& o) {
   for (int sh = -s.n / 2; sh <= s.n / 2; ++sh) {
     for (int j = 0; j < s.kb; ++j) {
       const double a = 2 * kPi * (j + 1) * sh / s.n;
-      s.shift_re[static_cast<std::size_t>(sh + s.n / 2) * s.kbp + j] = static_cast<float>(std::cos(a));
-      s.shift_im[static_cast<std::size_t>(sh + s.n / 2) * s.kbp + j] = static_cast<float>(std::sin(a));
+      s.shift_re[static_cast<std::size_t>(sh + s.n / 2) * s.kbp + j] =
+          static_cast<float>(std::cos(a));
+      s.shift_im[static_cast<std::size_t>(sh + s.n / 2) * s.kbp + j] =
+          static_cast<float>(std::sin(a));
     }
   }
   return s;
 }
 
-[[maybe_unused]] void RowSpectraScalar(const unsigned char* row, int w, const PocSetup& s, std::vector<float>& buf, float* out) {
+[[maybe_unused]] void RowSpectraScalar(const unsigned char* row, int w, const PocSetup& s,
+                                       std::vector<float>& buf, float* out) {
   constexpr int kReinit = 128;
   const int n = s.n, half = n / 2, kc = s.kb + 2;
   const float floor2 = s.floor * s.floor;
@@ -131,7 +137,8 @@ PocSetup MakePocSetup(const DisparityOptions& o) {
 // The same with the bins in groups of four SSE lanes: group g holds raw bins 4g + 1 .. 4g + 4.
 // The normalisation uses the approximate reciprocal square root (relative error < 4e-4 on the
 // magnitude; the phase is exact).
-void RowSpectraSse2(const unsigned char* row, int w, const PocSetup& s, std::vector<float>& buf, float* out) {
+void RowSpectraSse2(const unsigned char* row, int w, const PocSetup& s, std::vector<float>& buf,
+                    float* out) {
   constexpr int kReinit = 128;
   constexpr int kMaxGroups = kMaxBins / 4 + 1;
   const int n = s.n, half = n / 2, out_groups = s.kbp / 4, groups = out_groups + 1;
@@ -146,7 +153,8 @@ void RowSpectraSse2(const unsigned char* row, int w, const PocSetup& s, std::vec
     mask[g] = _mm_load_ps(m);
     xr[g] = xi[g] = _mm_setzero_ps();
   }
-  const __m128 v_half = _mm_set1_ps(0.5f), v_quarter = _mm_set1_ps(0.25f), v_floor2 = _mm_set1_ps(s.floor * s.floor);
+  const __m128 v_half = _mm_set1_ps(0.5f), v_quarter = _mm_set1_ps(0.25f),
+               v_floor2 = _mm_set1_ps(s.floor * s.floor);
   const __m128 zero = _mm_setzero_ps();
   // [a3 b0 b1 b2] and [b1 b2 b3 c0]: the neighbouring bins k - 1 and k + 1 of group b.
   auto prev = [](__m128 a, __m128 b) {
@@ -188,8 +196,10 @@ void RowSpectraSse2(const unsigned char* row, int w, const PocSetup& s, std::vec
     for (int g = 0; g < out_groups; ++g) {
       const __m128 pr = prev(g ? xr[g - 1] : zero, xr[g]), nr = next(xr[g], xr[g + 1]);
       const __m128 pi = prev(g ? xi[g - 1] : zero, xi[g]), ni = next(xi[g], xi[g + 1]);
-      const __m128 wr = _mm_sub_ps(_mm_mul_ps(v_half, xr[g]), _mm_mul_ps(v_quarter, _mm_add_ps(pr, nr)));
-      const __m128 wi = _mm_sub_ps(_mm_mul_ps(v_half, xi[g]), _mm_mul_ps(v_quarter, _mm_add_ps(pi, ni)));
+      const __m128 wr =
+          _mm_sub_ps(_mm_mul_ps(v_half, xr[g]), _mm_mul_ps(v_quarter, _mm_add_ps(pr, nr)));
+      const __m128 wi =
+          _mm_sub_ps(_mm_mul_ps(v_half, xi[g]), _mm_mul_ps(v_quarter, _mm_add_ps(pi, ni)));
       const __m128 m2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(wr, wr), _mm_mul_ps(wi, wi)), v_floor2);
       const __m128 gain = _mm_mul_ps(_mm_rsqrt_ps(m2), mask[g]);
       _mm_storeu_ps(o + 4 * g, _mm_mul_ps(wr, gain));
@@ -200,7 +210,8 @@ void RowSpectraSse2(const unsigned char* row, int w, const PocSetup& s, std::vec
 #endif
 
 // Spectra of every window position p in [0, w) of one row into out (w * stride floats).
-void RowSpectra(const unsigned char* row, int w, const PocSetup& s, std::vector<float>& buf, float* out) {
+void RowSpectra(const unsigned char* row, int w, const PocSetup& s, std::vector<float>& buf,
+                float* out) {
 #if defined(__SSE2__)
   RowSpectraSse2(row, w, s, buf, out);
 #else
@@ -209,8 +220,9 @@ void RowSpectra(const unsigned char* row, int w, const PocSetup& s, std::vector<
 }
 
 // The spectra of the rows a band of grid points needs: a ring of `capacity` rows, row y in slot
-// y % capacity, filled in order as the matching moves down the image (a whole level's spectra
-// would be tens of MB at 640 x 480; the ring stays in the cache).
+// y % capacity, each computed when first asked for as the matching moves down the image (rows no
+// window uses are never computed; a whole level's spectra would be 20 MB at 640 x 480, the ring
+// stays in the cache).
 class SpectraRing {
  public:
   void Reset(const cv::Mat& grey, int capacity, const PocSetup& s) {
@@ -253,7 +265,8 @@ struct GridMap {
   std::vector<float> d;           // disparity, level px (finite everywhere)
   std::vector<float> conf;        // POC peak height
   std::vector<unsigned char> ok;  // 1 = a match
-  std::vector<float> d_lo, d_hi;  // after Propagate: smallest and largest d of the 3 x 3 neighbourhood
+  std::vector<float> d_lo,
+      d_hi;  // after Propagate: smallest and largest d of the 3 x 3 neighbourhood
 
   void Init(int width, int height, int grid_step) {
     w = width;
@@ -272,7 +285,8 @@ struct GridMap {
   float Sample(const std::vector<float>& f, float x, float y) const {
     const float u = std::clamp((x - step / 2) / step, 0.0f, static_cast<float>(gw - 1));
     const float v = std::clamp((y - step / 2) / step, 0.0f, static_cast<float>(gh - 1));
-    const int i0 = std::min(static_cast<int>(u), gw - 1), j0 = std::min(static_cast<int>(v), gh - 1);
+    const int i0 = std::min(static_cast<int>(u), gw - 1),
+              j0 = std::min(static_cast<int>(v), gh - 1);
     const int i1 = std::min(i0 + 1, gw - 1), j1 = std::min(j0 + 1, gh - 1);
     const float fu = u - i0, fv = v - j0;
     const float a = f[Index(i0, j0)] + fu * (f[Index(i1, j0)] - f[Index(i0, j0)]);
@@ -282,7 +296,7 @@ struct GridMap {
 };
 
 struct MatchParams {
-  int rows_half = 4;       // rows y + row_step * t, |t| <= rows_half
+  int rows_half = 4;  // rows y + row_step * t, |t| <= rows_half
   int row_step = 1;
   int max_disparity = 64;  // at this level
   int search_radius = 4;   // beyond the coarser estimates
@@ -296,7 +310,8 @@ float FastAtan2(float y, float x) {
   const float mx = std::max(ax, ay), mn = std::min(ax, ay);
   if (mx == 0.0f) return 0.0f;
   const float a = mn / mx, q = a * a;
-  float r = a * (0.9998660f + q * (-0.3302995f + q * (0.1801410f + q * (-0.0851330f + q * 0.0208351f))));
+  float r =
+      a * (0.9998660f + q * (-0.3302995f + q * (0.1801410f + q * (-0.0851330f + q * 0.0208351f))));
   if (ay > ax) r = 1.57079637f - r;
   if (x < 0) r = 3.14159274f - r;
   return y < 0 ? -r : r;
@@ -307,8 +322,8 @@ float FastAtan2(float y, float x) {
 // `coarse` (the level above, same sign) the range spans twice the coarser estimates of the
 // neighbourhood, +-search_radius; without, it is the whole range. KBP: the setup's kbp.
 template <int KBP>
-void MatchRow(int j, SpectraRing& ref, SpectraRing& other, int sign, const GridMap* coarse, const PocSetup& s,
-              const MatchParams& mp, GridMap* out) {
+void MatchRow(int j, SpectraRing& ref, SpectraRing& other, int sign, const GridMap* coarse,
+              const PocSetup& s, const MatchParams& mp, GridMap* out) {
   const int n = s.n, kb = s.kb;
   const float to_px = static_cast<float>(n / (2 * kPi));
   const int y = out->Y(j);
@@ -326,14 +341,20 @@ void MatchRow(int j, SpectraRing& ref, SpectraRing& other, int sign, const GridM
   float r[132];  // r(sh) for sh in [s_lo - 1, s_hi + 1]: at most N - 1 values
   for (int i = 0; i < out->gw; ++i) {
     const int x = out->X(i);
-    int dlo = 0, dhi = mp.max_disparity;
+    // The other window sits at the expected match (the coarser estimate): POC is least biased
+    // for windows that already nearly overlap.
+    int dlo = 0, dhi = mp.max_disparity, dc = (dlo + dhi + 1) / 2;
     if (coarse) {
       const float lo = coarse->Sample(coarse->d_lo, 0.5f * x, 0.5f * y);
       const float hi = coarse->Sample(coarse->d_hi, 0.5f * x, 0.5f * y);
-      dlo = std::clamp(static_cast<int>(std::floor(2.0f * lo)) - mp.search_radius, 0, mp.max_disparity);
-      dhi = std::clamp(static_cast<int>(std::ceil(2.0f * hi)) + mp.search_radius, 0, mp.max_disparity);
+      dlo = std::clamp(static_cast<int>(std::floor(2.0f * lo)) - mp.search_radius, 0,
+                       mp.max_disparity);
+      dhi = std::clamp(static_cast<int>(std::ceil(2.0f * hi)) + mp.search_radius, 0,
+                       mp.max_disparity);
+      dc = std::clamp(
+          static_cast<int>(std::lround(2.0f * coarse->Sample(coarse->d, 0.5f * x, 0.5f * y))), dlo,
+          dhi);
     }
-    const int dc = (dlo + dhi + 1) / 2;
     const int po = std::clamp(x - sign * dc, 0, other.w() - 1);
     // The shift of the content from ref's window to other's is sh = x - po - sign d.
     int s_lo = x - po - sign * dlo, s_hi = x - po - sign * dhi;
@@ -372,32 +393,37 @@ void MatchRow(int j, SpectraRing& ref, SpectraRing& other, int sign, const GridM
         best = sh;
       }
     }
-    // Sub-pixel: the phase step between neighbouring bins, sum C(k + 1) conj(C(k)) ~ e^{-2 pi i sh / N},
-    // taken relative to the integer peak (exact for a pure shift, weighted by the bins' coherence).
+    // Sub-pixel: the phase step between neighbouring bins, sum C(k + 1) conj(C(k)) ~ e^{-2 pi i sh
+    // / N}, taken relative to the integer peak (exact for a pure shift, weighted by the bins'
+    // coherence).
     float zr = 0, zi = 0;
     for (int k = 0; k + 1 < kb; ++k) {
       zr += cr[k + 1] * cr[k] + ci[k + 1] * ci[k];
       zi += ci[k + 1] * cr[k] - cr[k + 1] * ci[k];
     }
-    const std::size_t b1 = static_cast<std::size_t>(best + n / 2) * KBP;  // bin 1 of the table: e^{2 pi i best / N}
+    const std::size_t b1 =
+        static_cast<std::size_t>(best + n / 2) * KBP;  // bin 1 of the table: e^{2 pi i best / N}
     const float c0 = s.shift_re[b1], s0 = s.shift_im[b1];
     float delta = -FastAtan2(zr * s0 + zi * c0, zr * c0 - zi * s0) * to_px;
     const float rm = r[best - s_lo], r0 = r[best - s_lo + 1], rp = r[best - s_lo + 2];
     const float curv = rm - 2 * r0 + rp;
-    if (!(std::abs(delta) <= 1.0f)) delta = curv < 0 ? std::clamp(0.5f * (rm - rp) / curv, -0.5f, 0.5f) : 0.0f;
+    if (!(std::abs(delta) <= 1.0f))
+      delta = curv < 0 ? std::clamp(0.5f * (rm - rp) / curv, -0.5f, 0.5f) : 0.0f;
     // Peak height (parabola through the three samples), normalised: 1 for identical windows.
     const float peak = (curv < 0 ? r0 - 0.125f * (rm - rp) * (rm - rp) / curv : r0) * norm;
-    const float disp = static_cast<float>(sign) * (static_cast<float>(x - po) - (static_cast<float>(best) + delta));
+    const float disp = static_cast<float>(sign) *
+                       (static_cast<float>(x - po) - (static_cast<float>(best) + delta));
     out->conf[gi] = std::clamp(peak, 0.0f, 1.0f);
-    if (peak >= mp.min_confidence && disp >= dlo - 1.0f && disp <= dhi + 1.0f && std::isfinite(disp)) {
+    if (peak >= mp.min_confidence && disp >= dlo - 1.0f && disp <= dhi + 1.0f &&
+        std::isfinite(disp)) {
       out->d[gi] = std::clamp(disp, 0.0f, static_cast<float>(mp.max_disparity));
       out->ok[gi] = 1;
     }
   }
 }
 
-void MatchGridRow(int j, SpectraRing& ref, SpectraRing& other, int sign, const GridMap* coarse, const PocSetup& s,
-                  const MatchParams& mp, GridMap* out) {
+void MatchGridRow(int j, SpectraRing& ref, SpectraRing& other, int sign, const GridMap* coarse,
+                  const PocSetup& s, const MatchParams& mp, GridMap* out) {
   switch (s.kbp) {
     case 4:
       return MatchRow<4>(j, ref, other, sign, coarse, s, mp, out);
@@ -424,14 +450,17 @@ void CrossCheck(GridMap* left, GridMap* right, float tolerance) {
       const float f = std::clamp(u - static_cast<float>(i0), 0.0f, 1.0f);
       if (std::abs(other.d[g0] + f * (other.d[g1] - other.d[g0]) - d) <= tolerance) return true;
     }
-    return (other.ok[g0] && std::abs(other.d[g0] - d) <= tolerance) || (other.ok[g1] && std::abs(other.d[g1] - d) <= tolerance);
+    return (other.ok[g0] && std::abs(other.d[g0] - d) <= tolerance) ||
+           (other.ok[g1] && std::abs(other.d[g1] - d) <= tolerance);
   };
   std::vector<unsigned char> keep_left(left->ok.size()), keep_right(right->ok.size());
   for (int j = 0; j < left->gh; ++j) {
     for (int i = 0; i < left->gw; ++i) {
       const std::size_t g = left->Index(i, j);
-      keep_left[g] = left->ok[g] && agrees(*right, j, static_cast<float>(left->X(i)) - left->d[g], left->d[g]);
-      keep_right[g] = right->ok[g] && agrees(*left, j, static_cast<float>(right->X(i)) + right->d[g], right->d[g]);
+      keep_left[g] =
+          left->ok[g] && agrees(*right, j, static_cast<float>(left->X(i)) - left->d[g], left->d[g]);
+      keep_right[g] = right->ok[g] &&
+                      agrees(*left, j, static_cast<float>(right->X(i)) + right->d[g], right->d[g]);
     }
   }
   left->ok.swap(keep_left);
@@ -441,22 +470,27 @@ void CrossCheck(GridMap* left, GridMap* right, float tolerance) {
 // Prepares a level's grid as the next level's initial guess: invalid points take, along their
 // row, the smaller (farther) of the nearest valid values on either side (occlusions belong to the
 // background), rows without any the nearest row with some; a 3 x 3 median removes outliers; and
-// d_lo, d_hi keep the neighbourhood's extremes so that the finer search spans both sides of an edge.
+// d_lo, d_hi keep the neighbourhood's extremes so that the finer search spans both sides of an
+// edge.
 void Propagate(GridMap* g) {
-  std::vector<float> from_left(static_cast<std::size_t>(g->gw)), from_right(static_cast<std::size_t>(g->gw));
+  std::vector<float> from_left(static_cast<std::size_t>(g->gw)),
+      from_right(static_cast<std::size_t>(g->gw));
   std::vector<unsigned char> row_has(static_cast<std::size_t>(g->gh), 0);
   for (int j = 0; j < g->gh; ++j) {
     float* d = g->d.data() + g->Index(0, j);
     const unsigned char* ok = g->ok.data() + g->Index(0, j);
     float last = kInf;
-    for (int i = 0; i < g->gw; ++i) from_left[static_cast<std::size_t>(i)] = last = ok[i] ? d[i] : last;
+    for (int i = 0; i < g->gw; ++i)
+      from_left[static_cast<std::size_t>(i)] = last = ok[i] ? d[i] : last;
     last = kInf;
-    for (int i = g->gw - 1; i >= 0; --i) from_right[static_cast<std::size_t>(i)] = last = ok[i] ? d[i] : last;
+    for (int i = g->gw - 1; i >= 0; --i)
+      from_right[static_cast<std::size_t>(i)] = last = ok[i] ? d[i] : last;
     for (int i = 0; i < g->gw; ++i) {
       if (ok[i]) {
         row_has[static_cast<std::size_t>(j)] = 1;
       } else {
-        const float v = std::min(from_left[static_cast<std::size_t>(i)], from_right[static_cast<std::size_t>(i)]);
+        const float v = std::min(from_left[static_cast<std::size_t>(i)],
+                                 from_right[static_cast<std::size_t>(i)]);
         d[i] = std::isfinite(v) ? v : 0.0f;
       }
     }
@@ -465,8 +499,10 @@ void Propagate(GridMap* g) {
     if (row_has[static_cast<std::size_t>(j)]) continue;
     for (int dj = 1; dj < g->gh; ++dj) {
       int src = -1;
-      if (j - dj >= 0 && row_has[static_cast<std::size_t>(j - dj)]) src = j - dj;
-      else if (j + dj < g->gh && row_has[static_cast<std::size_t>(j + dj)]) src = j + dj;
+      if (j - dj >= 0 && row_has[static_cast<std::size_t>(j - dj)])
+        src = j - dj;
+      else if (j + dj < g->gh && row_has[static_cast<std::size_t>(j + dj)])
+        src = j + dj;
       if (src < 0) continue;
       std::copy_n(g->d.begin() + static_cast<std::ptrdiff_t>(g->Index(0, src)), g->gw,
                   g->d.begin() + static_cast<std::ptrdiff_t>(g->Index(0, j)));
@@ -508,20 +544,24 @@ int Sad3x3(const unsigned char* const a[3], const unsigned char* const b[3], int
 // by more than kEdgeSpreadPx (a depth edge runs through the cell), the bilinear value would blend
 // the two sides; with refine_edges the pixel instead takes the neighbour's value (or the blend)
 // whose 3 x 3 patch matches best, which puts the edge where the image has it.
-void Upsample(const GridMap& g, const cv::Mat& left, const cv::Mat& right, int sign, bool refine_edges, cv::Mat* disparity, cv::Mat* confidence) {
+void Upsample(const GridMap& g, const cv::Mat& left, const cv::Mat& right, int sign,
+              bool refine_edges, cv::Mat* disparity, cv::Mat* confidence) {
   constexpr float kEdgeSpreadPx = 2.0f;
   disparity->create(g.h, g.w, CV_32F);
   confidence->create(g.h, g.w, CV_32F);
   std::vector<int> col_i0(static_cast<std::size_t>(g.w)), col_i1(static_cast<std::size_t>(g.w));
   std::vector<float> col_fu(static_cast<std::size_t>(g.w));
   for (int x = 0; x < g.w; ++x) {
-    const float u = std::clamp((x - g.step / 2) / static_cast<float>(g.step), 0.0f, static_cast<float>(g.gw - 1));
+    const float u = std::clamp((x - g.step / 2) / static_cast<float>(g.step), 0.0f,
+                               static_cast<float>(g.gw - 1));
     col_i0[static_cast<std::size_t>(x)] = std::min(static_cast<int>(u), g.gw - 1);
-    col_i1[static_cast<std::size_t>(x)] = std::min(col_i0[static_cast<std::size_t>(x)] + 1, g.gw - 1);
+    col_i1[static_cast<std::size_t>(x)] =
+        std::min(col_i0[static_cast<std::size_t>(x)] + 1, g.gw - 1);
     col_fu[static_cast<std::size_t>(x)] = u - col_i0[static_cast<std::size_t>(x)];
   }
   for (int y = 0; y < g.h; ++y) {
-    const float v = std::clamp((y - g.step / 2) / static_cast<float>(g.step), 0.0f, static_cast<float>(g.gh - 1));
+    const float v = std::clamp((y - g.step / 2) / static_cast<float>(g.step), 0.0f,
+                               static_cast<float>(g.gh - 1));
     const int j0 = std::min(static_cast<int>(v), g.gh - 1), j1 = std::min(j0 + 1, g.gh - 1);
     const float fv = v - j0;
     const unsigned char* a[3];
@@ -536,7 +576,8 @@ void Upsample(const GridMap& g, const cv::Mat& left, const cv::Mat& right, int s
     for (int x = 0; x < g.w; ++x) {
       const int i0 = col_i0[static_cast<std::size_t>(x)], i1 = col_i1[static_cast<std::size_t>(x)];
       const float fu = col_fu[static_cast<std::size_t>(x)];
-      const std::size_t idx[4] = {g.Index(i0, j0), g.Index(i1, j0), g.Index(i0, j1), g.Index(i1, j1)};
+      const std::size_t idx[4] = {g.Index(i0, j0), g.Index(i1, j0), g.Index(i0, j1),
+                                  g.Index(i1, j1)};
       const float wt[4] = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
       float sw = 0, sd = 0, sc = 0, lo = kInf, hi = -kInf;
       for (int q = 0; q < 4; ++q) {
@@ -578,17 +619,18 @@ struct PocScratch {
   SpectraRing ring_left, ring_right;
 };
 
-void PocDisparity(const cv::Mat& left_grey, const cv::Mat& right_grey, const DisparityOptions& o, const PocSetup& setup,
-                  PocScratch* ws, DisparityMap* out) {
-  // Levels: halve until the whole range fits the coarsest window (|shift| <= N/2 - 2), while the
-  // images still hold a window.
+void PocDisparity(const cv::Mat& left_grey, const cv::Mat& right_grey, const DisparityOptions& o,
+                  const PocSetup& setup, PocScratch* ws, DisparityMap* out) {
+  // Levels: halve until the whole range fits the coarsest window (|shift| <= N/2 - 2), and at
+  // least once, so that full resolution always starts from an estimate and places its windows on
+  // it (POC is biased towards the windows' offset); while the images still hold a window.
   const int full_search = setup.n / 2 - 2;
   ws->left.resize(1);
   ws->right.resize(1);
   ws->left[0] = left_grey;
   ws->right[0] = right_grey;
   for (std::size_t l = 0;; ++l) {
-    if (((o.max_disparity_px + (1 << l) - 1) >> l) <= full_search) break;
+    if (l > 0 && ((o.max_disparity_px + (1 << l) - 1) >> l) <= full_search) break;
     const cv::Size half((ws->left[l].cols + 1) / 2, (ws->left[l].rows + 1) / 2);
     if (half.width < setup.n || half.height < o.poc_window_rows) break;
     ws->left.resize(l + 2);
@@ -617,14 +659,17 @@ void PocDisparity(const cv::Mat& left_grey, const cv::Mat& right_grey, const Dis
     map_left.Init(a.cols, a.rows, o.poc_grid_step_px);
     if (need_right) map_right.Init(b.cols, b.rows, o.poc_grid_step_px);
     for (int j = 0; j < map_left.gh; ++j) {
-      MatchGridRow(j, ws->ring_left, ws->ring_right, +1, top ? nullptr : &ws->coarse_left, setup, mp, &map_left);
+      MatchGridRow(j, ws->ring_left, ws->ring_right, +1, top ? nullptr : &ws->coarse_left, setup,
+                   mp, &map_left);
       if (need_right) {
-        MatchGridRow(j, ws->ring_right, ws->ring_left, -1, top ? nullptr : &ws->coarse_right, setup, mp, &map_right);
+        MatchGridRow(j, ws->ring_right, ws->ring_left, -1, top ? nullptr : &ws->coarse_right, setup,
+                     mp, &map_right);
       }
     }
     if (o.left_right_check) {
       // Coarser levels check at 1 level px at least: they only guide the finer search.
-      const float tol = static_cast<float>(l == 0 ? o.left_right_tolerance_px : std::max(1.0, o.left_right_tolerance_px));
+      const float tol = static_cast<float>(l == 0 ? o.left_right_tolerance_px
+                                                  : std::max(1.0, o.left_right_tolerance_px));
       CrossCheck(&map_left, &map_right, tol);
     }
     if (l > 0) {
@@ -634,7 +679,8 @@ void PocDisparity(const cv::Mat& left_grey, const cv::Mat& right_grey, const Dis
       std::swap(ws->coarse_right, map_right);
     }
   }
-  Upsample(map_left, left_grey, right_grey, +1, o.poc_refine_edges, &out->disparity_px, &out->confidence);
+  Upsample(map_left, left_grey, right_grey, +1, o.poc_refine_edges, &out->disparity_px,
+           &out->confidence);
   out->valid = true;
   out->reason.clear();
 }
@@ -643,9 +689,12 @@ void PocDisparity(const cv::Mat& left_grey, const cv::Mat& right_grey, const Dis
 // OpenCV matchers: fixed point (1/16 px) output, negative where they found nothing. Settings of
 // OpenCV's stereo_match sample (samples/cpp/stereo_match.cpp).
 
-int OpenCvNumDisparities(const DisparityOptions& o) { return (o.max_disparity_px + 1 + 15) / 16 * 16; }
+int OpenCvNumDisparities(const DisparityOptions& o) {
+  return (o.max_disparity_px + 1 + 15) / 16 * 16;
+}
 int OpenCvDisp12MaxDiff(const DisparityOptions& o) {
-  return o.left_right_check ? std::max(1, static_cast<int>(std::lround(o.left_right_tolerance_px))) : -1;
+  return o.left_right_check ? std::max(1, static_cast<int>(std::lround(o.left_right_tolerance_px)))
+                            : -1;
 }
 
 void FixedToFloat(const cv::Mat& fixed, DisparityMap* out) {
@@ -726,16 +775,19 @@ std::optional<DisparityMethod> ParseDisparityMethod(std::string_view name) {
 }
 
 void DisparityOptions::Validate() const {
-  if (method != DisparityMethod::kPoc && method != DisparityMethod::kBm && method != DisparityMethod::kSgbm) {
+  if (method != DisparityMethod::kPoc && method != DisparityMethod::kBm &&
+      method != DisparityMethod::kSgbm) {
     throw std::invalid_argument("method: expected poc, bm or sgbm");
   }
   if (max_disparity_px < 1 || max_disparity_px > 1024) {
-    throw std::invalid_argument("max_disparity_px: expected an integer in [1, 1024], got " + std::to_string(max_disparity_px));
+    throw std::invalid_argument("max_disparity_px: expected an integer in [1, 1024], got " +
+                                std::to_string(max_disparity_px));
   }
   if (block_size_px != 0) {
     const int lo = method == DisparityMethod::kBm ? 5 : 1;
     if (block_size_px < lo || block_size_px > 255 || block_size_px % 2 == 0) {
-      throw std::invalid_argument("block_size_px: expected 0 or an odd integer in [" + std::to_string(lo) + ", 255], got " +
+      throw std::invalid_argument("block_size_px: expected 0 or an odd integer in [" +
+                                  std::to_string(lo) + ", 255], got " +
                                   std::to_string(block_size_px));
     }
   }
@@ -743,27 +795,36 @@ void DisparityOptions::Validate() const {
     throw std::invalid_argument("left_right_tolerance_px: expected a value in [0, 64]");
   }
   if (poc_window_width_px < 8 || poc_window_width_px > 128) {
-    throw std::invalid_argument("poc_window_width_px: expected an integer in [8, 128], got " + std::to_string(poc_window_width_px));
+    throw std::invalid_argument("poc_window_width_px: expected an integer in [8, 128], got " +
+                                std::to_string(poc_window_width_px));
   }
   if (poc_window_rows < 1 || poc_window_rows > 63 || poc_window_rows % 2 == 0) {
-    throw std::invalid_argument("poc_window_rows: expected an odd integer in [1, 63], got " + std::to_string(poc_window_rows));
+    throw std::invalid_argument("poc_window_rows: expected an odd integer in [1, 63], got " +
+                                std::to_string(poc_window_rows));
   }
   if (poc_row_step < 1 || poc_row_step > 8) {
-    throw std::invalid_argument("poc_row_step: expected an integer in [1, 8], got " + std::to_string(poc_row_step));
+    throw std::invalid_argument("poc_row_step: expected an integer in [1, 8], got " +
+                                std::to_string(poc_row_step));
   }
   if (poc_grid_step_px < 1 || poc_grid_step_px > 32) {
-    throw std::invalid_argument("poc_grid_step_px: expected an integer in [1, 32], got " + std::to_string(poc_grid_step_px));
+    throw std::invalid_argument("poc_grid_step_px: expected an integer in [1, 32], got " +
+                                std::to_string(poc_grid_step_px));
   }
-  if (!(poc_band_limit > 0 && poc_band_limit <= 1)) throw std::invalid_argument("poc_band_limit: expected a value in (0, 1]");
+  if (!(poc_band_limit > 0 && poc_band_limit <= 1))
+    throw std::invalid_argument("poc_band_limit: expected a value in (0, 1]");
   if (poc_search_radius_px < 1 || poc_search_radius_px > poc_window_width_px / 2 - 2) {
-    throw std::invalid_argument("poc_search_radius_px: expected an integer in [1, poc_window_width_px / 2 - 2], got " +
-                                std::to_string(poc_search_radius_px));
+    throw std::invalid_argument(
+        "poc_search_radius_px: expected an integer in [1, poc_window_width_px / 2 - 2], got " +
+        std::to_string(poc_search_radius_px));
   }
-  if (!(poc_min_confidence >= 0 && poc_min_confidence < 1)) throw std::invalid_argument("poc_min_confidence: expected a value in [0, 1)");
-  if (!(poc_phasor_floor >= 0 && poc_phasor_floor <= 1e6)) throw std::invalid_argument("poc_phasor_floor: expected a value in [0, 1e6]");
+  if (!(poc_min_confidence >= 0 && poc_min_confidence < 1))
+    throw std::invalid_argument("poc_min_confidence: expected a value in [0, 1)");
+  if (!(poc_phasor_floor >= 0 && poc_phasor_floor <= 1e6))
+    throw std::invalid_argument("poc_phasor_floor: expected a value in [0, 1e6]");
 }
 
-DisparityMatcher::DisparityMatcher(const DisparityOptions& options) : options_(options), scratch_(std::make_unique<Scratch>()) {
+DisparityMatcher::DisparityMatcher(const DisparityOptions& options)
+    : options_(options), scratch_(std::make_unique<Scratch>()) {
   options_.Validate();
   Scratch& ws = *scratch_;
   const int num = OpenCvNumDisparities(options_), lr = OpenCvDisp12MaxDiff(options_);
@@ -783,8 +844,8 @@ DisparityMatcher::DisparityMatcher(const DisparityOptions& options) : options_(o
     case DisparityMethod::kSgbm: {
       const int block = options_.block_size_px > 0 ? options_.block_size_px : 3;
       // P1, P2 for one channel (the sample's 8 cn b^2, 32 cn b^2); set again per call for BGR.
-      ws.sgbm = cv::StereoSGBM::create(0, num, block, 8 * block * block, 32 * block * block, lr, 63, 10, 100, 32,
-                                       cv::StereoSGBM::MODE_SGBM);
+      ws.sgbm = cv::StereoSGBM::create(0, num, block, 8 * block * block, 32 * block * block, lr, 63,
+                                       10, 100, 32, cv::StereoSGBM::MODE_SGBM);
       break;
     }
   }
@@ -800,22 +861,27 @@ void DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, Dispar
   if (left.empty() || right.empty()) return SetInvalid(left, "empty image", out);
   if (left.size() != right.size()) {
     return SetInvalid(left,
-                      "images differ in size: left " + std::to_string(left.cols) + " x " + std::to_string(left.rows) + ", right " +
-                          std::to_string(right.cols) + " x " + std::to_string(right.rows),
+                      "images differ in size: left " + std::to_string(left.cols) + " x " +
+                          std::to_string(left.rows) + ", right " + std::to_string(right.cols) +
+                          " x " + std::to_string(right.rows),
                       out);
   }
   if (left.type() != right.type()) return SetInvalid(left, "images differ in type", out);
   if (left.type() != CV_8UC1 && left.type() != CV_8UC3) {
-    return SetInvalid(left, "unsupported image type: expected 8-bit grey (CV_8UC1) or BGR (CV_8UC3)", out);
+    return SetInvalid(
+        left, "unsupported image type: expected 8-bit grey (CV_8UC1) or BGR (CV_8UC3)", out);
   }
   const bool poc = o.method == DisparityMethod::kPoc;
-  const int block = o.block_size_px > 0 ? o.block_size_px : (o.method == DisparityMethod::kBm ? 9 : 3);
+  const int block =
+      o.block_size_px > 0 ? o.block_size_px : (o.method == DisparityMethod::kBm ? 9 : 3);
   const int min_w = poc ? o.poc_window_width_px : std::max(block, 16);
   const int min_h = poc ? o.poc_window_rows : std::max(block, 16);
   if (left.cols < min_w || left.rows < min_h) {
     return SetInvalid(left,
-                      "image too small: " + std::to_string(left.cols) + " x " + std::to_string(left.rows) + " px, expected at least " +
-                          std::to_string(min_w) + " x " + std::to_string(min_h) + " for " + DisparityMethodName(o.method),
+                      "image too small: " + std::to_string(left.cols) + " x " +
+                          std::to_string(left.rows) + " px, expected at least " +
+                          std::to_string(min_w) + " x " + std::to_string(min_h) + " for " +
+                          DisparityMethodName(o.method),
                       out);
   }
   const cv::Mat* lg = &left;
@@ -830,7 +896,9 @@ void DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, Dispar
   cv::meanStdDev(*lg, mean, sd_left);
   cv::meanStdDev(*rg, mean, sd_right);
   if (sd_left[0] < 0.5 || sd_right[0] < 0.5) {
-    return SetInvalid(left, std::string("flat image: the ") + (sd_left[0] < 0.5 ? "left" : "right") + " image has no texture to match",
+    return SetInvalid(left,
+                      std::string("flat image: the ") + (sd_left[0] < 0.5 ? "left" : "right") +
+                          " image has no texture to match",
                       out);
   }
   try {
@@ -850,7 +918,8 @@ void DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, Dispar
         break;
     }
   } catch (const cv::Exception& e) {
-    return SetInvalid(left, std::string("OpenCV ") + DisparityMethodName(o.method) + " failed: " + e.err, out);
+    return SetInvalid(
+        left, std::string("OpenCV ") + DisparityMethodName(o.method) + " failed: " + e.err, out);
   }
   // No NaN, ever; +inf is the only non-finite value.
   cv::patchNaNs(out->disparity_px, static_cast<double>(kInf));
@@ -865,14 +934,17 @@ void DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, Dispar
     const double median = MedianConfidence(*out);
     if (median < kMinMedianPeak) {
       char why[160];
-      std::snprintf(why, sizeof why, "the images do not match: median POC peak %.2f < %.2f (unrelated images, or left and right swapped?)",
+      std::snprintf(why, sizeof why,
+                    "the images do not match: median POC peak %.2f < %.2f (unrelated images, or "
+                    "left and right swapped?)",
                     median, kMinMedianPeak);
       return SetInvalid(left, why, out);
     }
   }
 }
 
-DisparityMap ComputeDisparity(const cv::Mat& left, const cv::Mat& right, const DisparityOptions& options) {
+DisparityMap ComputeDisparity(const cv::Mat& left, const cv::Mat& right,
+                              const DisparityOptions& options) {
   DisparityMatcher matcher(options);
   DisparityMap out;
   matcher.Compute(left, right, &out);
