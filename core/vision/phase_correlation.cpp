@@ -153,7 +153,7 @@ PeakFit FitPeak(const cv::Mat& r, const Eigen::Vector2d& d0, int R, int L1, int 
         cost = evaluate(q, true);
         lambda = std::max(1e-9, lambda * 0.3);
         improved = true;
-        if (moved < 1e-5) it = 12;  // 1e-5 px: far below any error that matters
+        if (moved < 2e-4) it = 12;  // 2e-4 px: far below the errors that matter (0.002 px and up)
       } else {
         lambda *= 10;
       }
@@ -291,29 +291,46 @@ cv::Mat PhaseCorrelator::Prepare(const cv::Mat& in, const cv::Mat& window) const
   } else {
     throw std::invalid_argument("PhaseCorrelator: expected CV_8UC1, CV_8UC3 or CV_32FC1 windows");
   }
-  cv::Mat f;
-  grey.convertTo(f, CV_32F);
-  f -= cv::mean(f)[0];
-  return f.mul(window);
+  // One pass: (grey - mean) * window, in float.
+  const double mean = cv::mean(grey)[0];
+  cv::Mat f(size_, CV_32F);
+  for (int y = 0; y < size_.height; ++y) {
+    const float* w = window.ptr<float>(y);
+    float* o = f.ptr<float>(y);
+    if (grey.type() == CV_32FC1) {
+      const float* g = grey.ptr<float>(y);
+      for (int x = 0; x < size_.width; ++x) o[x] = (g[x] - static_cast<float>(mean)) * w[x];
+    } else {
+      const uchar* g = grey.ptr<uchar>(y);
+      for (int x = 0; x < size_.width; ++x) o[x] = (static_cast<float>(g[x]) - static_cast<float>(mean)) * w[x];
+    }
+  }
+  return f;
 }
 
 PocResult PhaseCorrelator::Correlate(const cv::Mat& a, const cv::Mat& b, cv::Mat* surface) const {
   PocResult out;
   const cv::Mat pa = Prepare(a, hann_), pb = Prepare(b, hann_);
-  if (cv::norm(pa, cv::NORM_L2SQR) < 1e-6 * pa.total() || cv::norm(pb, cv::NORM_L2SQR) < 1e-6 * pb.total()) {
-    out.reason = "flat window: no texture to correlate";
-    return out;
-  }
   cv::Mat fa, fb, r;
   if (use_ccs_) {
     // Packed real transforms: half the work of complex ones.
     cv::dft(pa, fa);
     cv::dft(pb, fb);
+    // Parseval: the spectrum's energy is the window's; a flat window has (almost) none.
+    if (cv::norm(fa, cv::NORM_L2SQR) < 1e-6 * static_cast<double>(pa.total()) * static_cast<double>(pa.total()) ||
+        cv::norm(fb, cv::NORM_L2SQR) < 1e-6 * static_cast<double>(pb.total()) * static_cast<double>(pb.total())) {
+      out.reason = "flat window: no texture to correlate";
+      return out;
+    }
     cv::Mat prod;
     cv::mulSpectrums(fb, fa, prod, 0, true);  // B conj(A)
     NormaliseCcs(&prod, band_ccs_);
     cv::dft(prod, r, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
   } else {
+    if (cv::norm(pa, cv::NORM_L2SQR) < 1e-6 * pa.total() || cv::norm(pb, cv::NORM_L2SQR) < 1e-6 * pb.total()) {
+      out.reason = "flat window: no texture to correlate";
+      return out;
+    }
     cv::dft(pa, fa, cv::DFT_COMPLEX_OUTPUT);
     cv::dft(pb, fb, cv::DFT_COMPLEX_OUTPUT);
     CrossPower(fa, fb, band_);
@@ -321,7 +338,7 @@ PocResult PhaseCorrelator::Correlate(const cv::Mat& a, const cv::Mat& b, cv::Mat
   }
   // With a band limit, the peak of a perfect match is L1 L2 / (N1 N2), not 1: normalise to alpha.
   const double full = static_cast<double>(band_l_[0]) * band_l_[1] / (static_cast<double>(size_.width) * size_.height);
-  r /= full;
+  if (full != 1.0) r /= full;
   if (surface) {
     // Zero shift at the centre, as people read correlation surfaces.
     const int cx = size_.width / 2, cy = size_.height / 2;
