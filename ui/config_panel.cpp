@@ -54,43 +54,24 @@ class ImGuiFieldEditor {
     } else if (ImGui::BeginCombo(key, x.c_str())) {
       for (const auto& c : spec.choices) {
         if (ImGui::Selectable(c.c_str(), c == x) && c != x) {
-      Changed();
-      x = c;
-    }
+          Changed();
+          x = c;
+        }
       }
       ImGui::EndCombo();
     }
     Tooltip(spec);
   }
-  template <std::size_t N>
-  void Field(const char* key, std::array<double, N>& x, const FieldSpec& spec) {
+  // A row of small inputs for a fixed-size list of numbers (positions, angles, colours).
+  template <class T, std::size_t N>
+  void Field(const char* key, std::array<T, N>& x, const FieldSpec& spec) {
     ImGui::PushID(key);
     ImGui::TextUnformatted(key);
     for (std::size_t i = 0; i < N; ++i) {
       ImGui::PushID(static_cast<int>(i));
       ImGui::SetNextItemWidth(56.0f);
       ImGui::SameLine();
-      if (ImGui::InputDouble("", &x[i], 0.0, 0.0, "%.4g")) {
-      Changed();
-      Clamp(x[i], spec);
-    }
-      ImGui::PopID();
-    }
-    ImGui::PopID();
-    Tooltip(spec);
-  }
-  template <std::size_t N>
-  void Field(const char* key, std::array<int, N>& x, const FieldSpec& spec) {
-    ImGui::PushID(key);
-    ImGui::TextUnformatted(key);
-    for (std::size_t i = 0; i < N; ++i) {
-      ImGui::PushID(static_cast<int>(i));
-      ImGui::SetNextItemWidth(56.0f);
-      ImGui::SameLine();
-      if (ImGui::InputInt("", &x[i], 0)) {
-      Changed();
-      x[i] = static_cast<int>(ClampedInteger(x[i], spec));
-    }
+      if (Element(&x[i], spec)) Changed();
       ImGui::PopID();
     }
     ImGui::PopID();
@@ -99,12 +80,23 @@ class ImGuiFieldEditor {
 
  private:
   void Changed() { changed = true; }
+  static bool Element(double* v, const FieldSpec& spec) {
+    if (!ImGui::InputDouble("", v, 0.0, 0.0, "%.4g")) return false;
+    Clamp(*v, spec);
+    return true;
+  }
+  static bool Element(int* v, const FieldSpec& spec) {
+    if (!ImGui::InputInt("", v, 0)) return false;
+    *v = static_cast<int>(ClampedInteger(*v, spec));
+    return true;
+  }
   static void Clamp(double& x, const FieldSpec& s) {
     if (!std::isfinite(x)) x = std::isfinite(s.lo) ? s.lo : 0.0;
     x = std::clamp(x, s.lo, s.hi);  // open bounds are caught by Validate() on Apply
   }
   static long long ClampedInteger(long long x, const FieldSpec& s) {
-    const double lo = std::isfinite(s.lo) ? s.lo : -9.0e18, hi = std::isfinite(s.hi) ? s.hi : 9.0e18;
+    const double lo = std::isfinite(s.lo) ? s.lo : -9.0e18,
+                 hi = std::isfinite(s.hi) ? s.hi : 9.0e18;
     return static_cast<long long>(std::clamp(static_cast<double>(x), lo, hi));
   }
   static void Tooltip(const FieldSpec& spec) {
