@@ -5,7 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
-#include <regex>
+#include <cctype>
 #include <sstream>
 
 #include "core/io/pfm.h"
@@ -60,14 +60,28 @@ int ReadNdisp(const std::filesystem::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string text = ss.str();
-  static const std::regex kNdisp(R"((^|[^a-zA-Z_])ndisp\s*=\s*([0-9]+))");
-  std::smatch m;
-  if (!std::regex_search(text, m, kNdisp))
-    throw MiddleburyError(p.string() + ": ndisp: expected 'ndisp= N'");
-  const int n = std::stoi(m[2].str());
-  if (n <= 0 || n > 10000)
-    throw MiddleburyError(p.string() + ": ndisp: expected a positive integer, got " + m[2].str());
-  return n;
+  // Find "ndisp" as a whole key, then "=" and digits, skipping whitespace (no std::regex: GCC 12
+  // warns inside it under the sanitizer build).
+  std::size_t pos = 0;
+  while ((pos = text.find("ndisp", pos)) != std::string::npos) {
+    const bool starts_key = pos == 0 || !(std::isalnum(static_cast<unsigned char>(text[pos - 1])) || text[pos - 1] == '_');
+    std::size_t i = pos + 5;
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    if (starts_key && i < text.size() && text[i] == '=') {
+      ++i;
+      while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+      std::size_t j = i;
+      while (j < text.size() && std::isdigit(static_cast<unsigned char>(text[j]))) ++j;
+      if (j > i) {
+        const std::string digits = text.substr(i, j - i);
+        const int n = digits.size() > 6 ? -1 : std::stoi(digits);
+        if (n <= 0 || n > 10000) throw MiddleburyError(p.string() + ": ndisp: expected a positive integer, got " + digits);
+        return n;
+      }
+    }
+    pos += 5;
+  }
+  throw MiddleburyError(p.string() + ": ndisp: expected 'ndisp= N'");
 }
 
 int RangeFromTruth(const cv::Mat& gt) {
