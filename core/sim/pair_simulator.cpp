@@ -27,6 +27,20 @@ RigidTransform BodyPoseForRigHeight(const RigidTransform& X_BS, double x_m, doub
   return RigidTransform(R_WB, Eigen::Vector3d(x_m - offset_W.x(), y_m - offset_W.y(), height_m - offset_W.z()));
 }
 
+namespace {
+
+// The landmark's image in both cameras, the rig's height and the landmark's depth: the parts
+// of the truth both rigs share (the camera poses must already be set).
+void FillLandmarkTruth(const Scene& scene, const PinholeCamera& camera, FramePairTruth* truth) {
+  const Eigen::Vector3d c_W(scene.landmark.center_W.x(), scene.landmark.center_W.y(), 0.0);
+  truth->landmark_left = ImageOfDisk(camera, truth->X_WCl, c_W, scene.landmark.radius_m);
+  truth->landmark_right = ImageOfDisk(camera, truth->X_WCr, c_W, scene.landmark.radius_m);
+  truth->height_m = truth->X_WS.translation().z();
+  truth->depth_m = (truth->X_WS.inverse() * c_W).z();
+}
+
+}  // namespace
+
 StereoPairSimulator::StereoPairSimulator(const StereoRig& rig, const SensorModel& sensor)
     : rig_(rig), sensor_(sensor), renderer_(rig.camera) {
   rig_.Validate("stereo.");
@@ -46,12 +60,9 @@ FramePair StereoPairSimulator::Render(const Scene& scene, const RigidTransform& 
   renderer_.Render(scene, truth.X_WCl, sensor_, ImageSeed(seed, 0), &pair.left, nullptr, motion);
   renderer_.Render(scene, truth.X_WCr, sensor_, ImageSeed(seed, 1), &pair.right, nullptr, motion);
 
-  const Eigen::Vector3d c_W(scene.landmark.center_W.x(), scene.landmark.center_W.y(), 0.0);
-  truth.landmark_left = ImageOfDisk(renderer_.camera(), truth.X_WCl, c_W, scene.landmark.radius_m);
-  truth.landmark_right = ImageOfDisk(renderer_.camera(), truth.X_WCr, c_W, scene.landmark.radius_m);
-  truth.height_m = truth.X_WS.translation().z();
-  truth.depth_m = (truth.X_WS.inverse() * c_W).z();
+  FillLandmarkTruth(scene, renderer_.camera(), &truth);
   // The centre's disparity from the geometry (valid whenever it is in front of both cameras).
+  const Eigen::Vector3d c_W(scene.landmark.center_W.x(), scene.landmark.center_W.y(), 0.0);
   const StereoRig::PixelPair px = rig_.Project(truth.X_WS.inverse() * c_W);
   truth.disparity_px = (px.left && px.right) ? px.left->x() - px.right->x() : 0.0;
   pair.truth = truth;
@@ -79,11 +90,7 @@ FramePair VergencePairSimulator::Render(const Scene& scene, const RigidTransform
   truth.heads = true_angles;
   renderer_.Render(scene, truth.X_WCl, sensor_, ImageSeed(seed, 0), &pair.left);
   renderer_.Render(scene, truth.X_WCr, sensor_, ImageSeed(seed, 1), &pair.right);
-  const Eigen::Vector3d c_W(scene.landmark.center_W.x(), scene.landmark.center_W.y(), 0.0);
-  truth.landmark_left = ImageOfDisk(renderer_.camera(), truth.X_WCl, c_W, scene.landmark.radius_m);
-  truth.landmark_right = ImageOfDisk(renderer_.camera(), truth.X_WCr, c_W, scene.landmark.radius_m);
-  truth.height_m = truth.X_WS.translation().z();
-  truth.depth_m = (truth.X_WS.inverse() * c_W).z();
+  FillLandmarkTruth(scene, renderer_.camera(), &truth);
   pair.truth = truth;
   return pair;
 }
