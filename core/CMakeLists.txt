@@ -28,6 +28,9 @@ add_library(quadsight_core STATIC
   sim/truth.cpp
   sim/pair_simulator.cpp
   sim/servo.cpp
+  # dynamics and flight control (issue 7)
+  # ground-station pipeline and frame sources (issue 9)
+  # vergence, monocular, fusion, pan-tilt tracking (issue 6)
 )
 add_library(quadsight::core ALIAS quadsight_core)
 

@@ -26,6 +26,9 @@ if(QS_BUILD_TESTS)
     sim/renderer_test.cpp
     sim/scene_test.cpp
     sim/pair_simulator_test.cpp
+    # dynamics and flight control (issue 7)
+    # ground-station pipeline and frame sources (issue 9)
+    # vergence, monocular, fusion, pan-tilt tracking (issue 6)
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES
@@ -35,6 +38,7 @@ if(QS_BUILD_TESTS)
     vision/disparity_data_test.cpp
     vision/threshold_suggestion_data_test.cpp
     io/calibration_data_test.cpp
+    # dynamics data tests (issue 7)
   )
   if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
     list(APPEND QS_TEST_SOURCES ${QS_DATA_TEST_SOURCES})

@@ -15,6 +15,8 @@ qs_add_bench(vision_bench vision_bench.cpp)
 qs_add_bench(poc_eval poc_eval.cpp)
 qs_add_bench(stereo_eval stereo_eval.cpp)
 qs_add_bench(disparity_eval disparity_eval.cpp)
+# dynamics and flight control (issue 7)
+# vergence, monocular, fusion (issue 6)
 
 get_property(_benches GLOBAL PROPERTY QS_BENCH_TARGETS)
 set(_run_cmds)
