@@ -31,6 +31,13 @@ add_library(quadsight_core STATIC
   # dynamics and flight control (issue 7)
   # ground-station pipeline and frame sources (issue 9)
   # vergence, monocular, fusion, pan-tilt tracking (issue 6)
+  geometry/ray_triangulation.cpp
+  estimation/vergence.cpp
+  estimation/vergence_calibration.cpp
+  estimation/monocular.cpp
+  estimation/fusion.cpp
+  sim/servo_heads.cpp
+  control/pantilt_tracking.cpp
 )
 add_library(quadsight::core ALIAS quadsight_core)
 

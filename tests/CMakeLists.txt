@@ -29,6 +29,12 @@ if(QS_BUILD_TESTS)
     # dynamics and flight control (issue 7)
     # ground-station pipeline and frame sources (issue 9)
     # vergence, monocular, fusion, pan-tilt tracking (issue 6)
+    geometry/ray_triangulation_test.cpp
+    estimation/vergence_test.cpp
+    estimation/vergence_calibration_test.cpp
+    estimation/monocular_test.cpp
+    estimation/fusion_test.cpp
+    control/pantilt_tracking_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES

@@ -111,6 +111,7 @@ LandmarkMeasurement MeasureLandmark(const cv::Mat& bgr, const cv::Mat& mask, con
   const double binary_sigma = std::sqrt(2 * kPi * std::max(1.0, blob.radius_px) / 12.0) *
                               std::max(1.0, blob.radius_px) / std::max(1, blob.area_px) / std::sqrt(2.0);
   out.sigma_px = {binary_sigma, binary_sigma};
+  out.sigma_area_px2 = std::sqrt(2 * kPi * std::max(1.0, blob.radius_px) / 12.0);
   const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
   constexpr int kBand = 2, kRing = 4;
   const cv::Rect box = (blob.bbox - cv::Point(kRing + 1, kRing + 1) + cv::Size(2 * kRing + 2, 2 * kRing + 2)) & frame;
@@ -183,10 +184,12 @@ LandmarkMeasurement MeasureLandmark(const cv::Mat& bgr, const cv::Mat& mask, con
   // sigma_c = sigma_f sqrt(sum over the band of (x - c)^2) / area.
   const double sigma_f = ring_n > 0 ? std::sqrt(ring_f2 / ring_n) : 0.0;
   double sxx = 0, syy = 0;
+  int band_n = 0;
   for (int y = 0; y < box.height; ++y) {
     const uchar* in_band = band.ptr<uchar>(y);
     for (int x = 0; x < box.width; ++x) {
       if (!in_band[x]) continue;
+      ++band_n;
       const double dx = x + box.x - out.centroid_px.x(), dy = y + box.y - out.centroid_px.y();
       sxx += dx * dx;
       syy += dy * dy;
@@ -194,6 +197,7 @@ LandmarkMeasurement MeasureLandmark(const cv::Mat& bgr, const cv::Mat& mask, con
   }
   out.sigma_px = {sigma_f * std::sqrt(sxx) / m00, sigma_f * std::sqrt(syy) / m00};
   out.area_px2 = m00;
+  out.sigma_area_px2 = sigma_f * std::sqrt(band_n);
   out.radius_px = std::sqrt(m00 / kPi);
   out.subpixel = true;
   return out;

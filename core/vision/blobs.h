@@ -52,6 +52,10 @@ struct LandmarkMeasurement {
   // for a binary measurement.
   Eigen::Vector2d sigma_px = Eigen::Vector2d::Zero();
   double area_px2 = 0.0;
+  // Standard deviation of the area from the same fraction noise, sigma_f sqrt(band pixels);
+  // for a binary measurement sqrt(2 pi r / 12) (each edge pixel in or out). It leaves out
+  // systematic edge errors (blur, the colour model); the monocular estimator adds a floor.
+  double sigma_area_px2 = 0.0;
   double radius_px = 0.0;
   bool subpixel = false;  // false: the binary moments were used (blob too small or no contrast)
 };

@@ -1,0 +1,75 @@
+// Height fusion: one Kalman filter over every height source, whose output is the HeightEstimate
+// the controller flies on (source "fused").
+//
+// State x = (h, v): the height of the rig origin (m) and its rate (m/s). Prediction over dt:
+// constant velocity with white acceleration noise of accel_sigma_m_s2, or, when the dynamics (an
+// IMU) provide the vertical acceleration a, x += (a dt^2 / 2, a dt) with the smaller noise of
+// that measurement, accel_input_sigma_m_s2. Q = sigma_a^2 [dt^4/4, dt^3/2; dt^3/2, dt^2].
+// Updates: each valid source in turn, z = h_m with R = sigma_m^2, in Joseph form (P stays
+// symmetric positive definite). A measurement whose normalised innovation y^2 / S exceeds
+// gate_sigma^2 is rejected as an outlier; after reset_after_rejections steps in a row in which
+// every measurement was rejected, the filter restarts from the measurements (a real jump, or a
+// diverged filter). Two sources of one step disagree when they differ by more than
+// disagreement_sigma combined sigmas; the output says which.
+// All sources must refer to the same point (the rigs' origins coincide in the default mounts;
+// otherwise the caller moves each to a common point first).
+//
+// The output is valid once initialised and while the last accepted update is at most
+// max_coast_s old; sigma_m = sqrt(P_hh). State lives in HeightFusionState (owned by the caller);
+// StepHeightFusion never throws and never stores a non-finite value (a non-finite input is
+// ignored, a time going backwards only updates).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/estimation/height_estimate.h"
+
+namespace qs {
+
+struct HeightFusionParams {
+  double accel_sigma_m_s2 = 1.0;        // vertical acceleration noise without an IMU
+  double accel_input_sigma_m_s2 = 0.2;  // with the acceleration as an input
+  double gate_sigma = 4.0;
+  double disagreement_sigma = 4.0;
+  double max_coast_s = 0.5;
+  double initial_velocity_sigma_m_s = 1.0;
+  int reset_after_rejections = 5;
+
+  void Validate() const;  // throws std::invalid_argument naming the field
+};
+
+struct HeightFusionState {
+  bool initialized = false;
+  std::int64_t t_ns = 0;                 // time of x
+  Eigen::Vector2d x = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d P = Eigen::Matrix2d::Identity();
+  std::int64_t last_update_ns = 0;
+  int rejected_steps = 0;                // consecutive steps with every measurement rejected
+};
+
+struct SourceReport {
+  HeightSource source = HeightSource::kStereo;
+  bool valid = false;     // the source's own validity
+  bool used = false;      // accepted by the gate
+  double nis = 0.0;       // y^2 / S (0 when not valid)
+};
+
+struct HeightFusionOutput {
+  HeightEstimate estimate;          // source kFused
+  double velocity_m_s = 0.0;
+  std::vector<SourceReport> sources;
+  bool disagreement = false;
+  bool reset = false;               // the filter (re)started from the measurements this step
+  std::string warning;              // "" or what went wrong (disagreement, outliers)
+};
+
+HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
+                                    const std::vector<HeightEstimate>& measurements,
+                                    const std::optional<double>& vertical_accel_m_s2, const HeightFusionParams& params);
+
+}  // namespace qs

@@ -1,0 +1,115 @@
+#include "core/estimation/monocular.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "core/sim/truth.h"
+
+namespace qs {
+
+HeightEstimate MonocularMeasurement::ToHeightEstimate(std::int64_t t_ns) const {
+  HeightEstimate e;
+  e.t_ns = t_ns;
+  e.source = HeightSource::kMonocular;
+  e.valid = valid;
+  if (valid) {
+    e.h_m = height_m;
+    e.sigma_m = sigma_height_m;
+  } else {
+    e.reason = reason;
+  }
+  return e;
+}
+
+MonocularHeightEstimator::MonocularHeightEstimator(const CameraIntrinsics& camera, const MonocularHeightOptions& options)
+    : camera_(camera), options_(options) {
+  camera_.Validate("monocular estimator: camera.");
+  auto require = [](bool ok, const char* field, const char* expected) {
+    if (!ok) throw std::invalid_argument(std::string("monocular estimator: ") + field + ": expected " + expected);
+  };
+  require(std::isfinite(options.landmark_radius_m) && options.landmark_radius_m > 0, "landmark_radius_m", "a radius > 0 (m)");
+  require(std::isfinite(options.radius_rel_sigma) && options.radius_rel_sigma >= 0, "radius_rel_sigma", "a value >= 0");
+  require(std::isfinite(options.edge_sigma_px) && options.edge_sigma_px >= 0, "edge_sigma_px", "a value >= 0 (px)");
+  require(std::isfinite(options.min_radius_px) && options.min_radius_px > 0, "min_radius_px", "a value > 0 (px)");
+  require(std::isfinite(options.border_margin_px) && options.border_margin_px >= 0, "border_margin_px", "a value >= 0 (px)");
+}
+
+MonocularMeasurement MonocularHeightEstimator::Estimate(bool found, const LandmarkMeasurement& l,
+                                                        const RigidTransform& X_SC, const Eigen::Matrix3d& R_WS) const {
+  MonocularMeasurement m;
+  if (!found) {
+    m.reason = "landmark not found";
+    return m;
+  }
+  if (!(l.area_px2 > 0) || !(l.radius_px >= options_.min_radius_px)) {
+    m.reason = "landmark too small for its size to tell the range (radius " + std::to_string(l.radius_px) + " px)";
+    return m;
+  }
+  const PinholeCamera cam(camera_);
+  const double margin = l.radius_px * 1.5 + options_.border_margin_px;
+  if (!cam.InImage(l.centroid_px, margin)) {
+    m.reason = "landmark too close to the image border to measure its size";
+    return m;
+  }
+  const Eigen::Matrix3d R_WC = R_WS * X_SC.rotation();
+  const double r = options_.landmark_radius_m;
+  const double f = std::sqrt(camera_.fx_px * camera_.fy_px);
+  Eigen::Vector2d centroid = l.centroid_px;
+  double s = 0.0;
+  Eigen::Vector3d ray_C;
+  for (int it = 0; it < 8; ++it) {
+    const auto ray = cam.PixelRay(centroid);
+    if (!ray) {
+      m.reason = "the landmark pixel cannot be undistorted";
+      return m;
+    }
+    ray_C = ray->normalized();
+    const double cos_theta = std::abs((R_WC * ray_C).z());
+    if (!(cos_theta > 0.05)) {
+      m.reason = "the landmark is seen almost edge-on";
+      return m;
+    }
+    if (it == 0) s = f * r * std::sqrt(M_PI * cos_theta / l.area_px2);
+    // The disk centre at s along the ray; the camera posed so that the centre is the origin.
+    const RigidTransform X_WC(R_WC, -(R_WC * (s * ray_C)));
+    const auto e = ConicImageOfCircle(camera_, X_WC, Eigen::Vector3d::Zero(), r);
+    const auto c = cam.Project(X_WC.inverse() * Eigen::Vector3d::Zero());
+    if (!e || !c || !(e->area_px2 > 0)) {
+      m.reason = "degenerate view of the landmark";
+      return m;
+    }
+    const double s_new = s * std::sqrt(e->area_px2 / l.area_px2);
+    centroid = l.centroid_px - (e->center_px - *c);  // the image of the disk's centre
+    const bool done = std::abs(s_new - s) < 1e-9 * s;
+    s = s_new;
+    if (done) break;
+  }
+  const double camera_height = -(R_WC * (s * ray_C)).z();
+  const double h = camera_height - (R_WS * X_SC.translation()).z();
+  if (!std::isfinite(h) || !(h > 0)) {
+    m.reason = "the landmark is not below the camera";
+    return m;
+  }
+  const double sigma_A = std::hypot(l.sigma_area_px2, 2 * M_PI * l.radius_px * options_.edge_sigma_px);
+  const double rel = std::hypot(0.5 * sigma_A / l.area_px2, options_.radius_rel_sigma);
+  m.valid = true;
+  m.height_m = h;
+  m.range_m = s;
+  m.sigma_height_m = camera_height * rel;
+  return m;
+}
+
+MonocularMeasurement MonocularHeightEstimator::Combine(const MonocularMeasurement& a, const MonocularMeasurement& b) {
+  if (!a.valid) return b.valid ? b : a;
+  if (!b.valid) return a;
+  const double wa = 1.0 / (a.sigma_height_m * a.sigma_height_m), wb = 1.0 / (b.sigma_height_m * b.sigma_height_m);
+  MonocularMeasurement m = a;
+  m.height_m = (wa * a.height_m + wb * b.height_m) / (wa + wb);
+  m.range_m = 0.5 * (a.range_m + b.range_m);
+  // The two cameras' size errors are mostly common (same blur, same colour model): do not
+  // claim the sqrt(2) of independent errors; report the better camera's sigma.
+  m.sigma_height_m = std::min(a.sigma_height_m, b.sigma_height_m);
+  return m;
+}
+
+}  // namespace qs

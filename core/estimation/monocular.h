@@ -1,0 +1,65 @@
+// Height from one camera and the landmark's known size (DESIGN.md: the 10 cm radius disk).
+//
+// A disk of radius r at range s along the ray through its image centroid covers, to first order,
+// A = pi f^2 r^2 cos(theta) / s^2 px^2 (theta: the angle between the ray and the disk's normal).
+// Starting from that, the range is refined so that the exact image of the disk (the conic of
+// truth.h, for the camera's attitude) has the measured area: s <- s sqrt(A_pred / A_meas), a few
+// iterations. The disk centre is then at s along the ray (the centroid corrected for perspective
+// the same way), and the height of the rig origin is
+//   h = -(R_WC s ray_C).z - (R_WS p_SC).z,   i.e. the camera's height minus its offset in the rig.
+// Uncertainty: h scales as A^(-1/2), so sigma_h / h = sigma_A / (2 A), with sigma_A the tracker's
+// area sigma and an edge floor (a 1-D edge position error of edge_sigma_px all round the rim:
+// 2 pi r_px edge_sigma_px), in quadrature, plus the relative error of the radius itself.
+// With two cameras (the stereo pair), the two estimates are averaged by their variances.
+//
+// Units: m, px, rad. Invalid (with a reason, never NaN) when the landmark is missing, too small
+// (radius below min_radius_px), clipped by the image border or the geometry degenerates.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+
+#include "core/estimation/height_estimate.h"
+#include "core/geometry/camera.h"
+#include "core/geometry/rigid_transform.h"
+#include "core/vision/blobs.h"
+
+namespace qs {
+
+struct MonocularHeightOptions {
+  double landmark_radius_m = 0.10;
+  double radius_rel_sigma = 0.0;    // relative uncertainty of the landmark's true radius
+  double edge_sigma_px = 0.05;      // systematic edge position error (blur, colour model)
+  double min_radius_px = 3.0;
+  double border_margin_px = 2.0;    // the disk must be this far inside the frame
+};
+
+struct MonocularMeasurement {
+  bool valid = false;
+  std::string reason;
+  double height_m = 0.0, sigma_height_m = 0.0;
+  double range_m = 0.0;  // camera to disk centre
+  HeightEstimate ToHeightEstimate(std::int64_t t_ns) const;
+};
+
+class MonocularHeightEstimator {
+ public:
+  // Throws std::invalid_argument naming the field for bad options or camera.
+  MonocularHeightEstimator(const CameraIntrinsics& camera, const MonocularHeightOptions& options = {});
+
+  // One camera: X_SC its pose in the rig, R_WS the rig's attitude.
+  MonocularMeasurement Estimate(bool found, const LandmarkMeasurement& l, const RigidTransform& X_SC,
+                                const Eigen::Matrix3d& R_WS) const;
+  // Several cameras (e.g. the stereo pair): inverse-variance mean of the valid ones; invalid
+  // when none is, with the first camera's reason.
+  static MonocularMeasurement Combine(const MonocularMeasurement& a, const MonocularMeasurement& b);
+
+  const MonocularHeightOptions& options() const { return options_; }
+
+ private:
+  CameraIntrinsics camera_;
+  MonocularHeightOptions options_;
+};
+
+}  // namespace qs

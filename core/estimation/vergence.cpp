@@ -1,0 +1,234 @@
+#include "core/estimation/vergence.h"
+
+#include <array>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+
+#include "core/geometry/ray_triangulation.h"
+#include "core/sim/truth.h"
+
+namespace qs {
+namespace {
+
+// The estimator's inputs as one vector: pan1, tilt1, pan2, tilt2 (rad), u1, v1, u2, v2 (px).
+using Inputs = Eigen::Matrix<double, 8, 1>;
+
+struct Point {
+  bool valid = false;
+  std::string reason;
+  Eigen::Vector3d p_S = Eigen::Vector3d::Zero();
+  double miss_m = 0.0;
+};
+
+double HeightOf(const Eigen::Vector3d& p_SL, const Eigen::Matrix3d& R_WS) { return -(R_WS * p_SL).z(); }
+
+Point ClosedFormPoint(const Inputs& x, double D) {
+  const ClosedFormVergence c = VergenceClosedForm(x[0], x[2], x[3], D);
+  return {c.valid, c.reason, c.p_SL, 0.0};
+}
+
+Point RefinedPoint(const Inputs& x, const VergenceRig& rig, const PinholeCamera& cam) {
+  std::vector<Ray> rays(2);
+  for (int i = 0; i < 2; ++i) {
+    const PanTiltHead& head = rig.head(i + 1);
+    const RigidTransform X_SC = head.X_SC({x[2 * i], x[2 * i + 1]});
+    const auto ray_C = cam.PixelRay(Eigen::Vector2d(x[4 + 2 * i], x[5 + 2 * i]));
+    if (!ray_C) return {false, "head " + std::to_string(i + 1) + ": the landmark pixel cannot be undistorted", {}, 0};
+    rays[static_cast<std::size_t>(i)] = {X_SC.translation(), X_SC.rotation() * *ray_C, 1.0};
+  }
+  const RayIntersection r = TriangulateRays(rays);
+  if (!r.valid) return {false, r.reason, {}, 0};
+  return {true, "", r.point, r.max_miss_m};
+}
+
+}  // namespace
+
+const char* VergenceMethodName(VergenceMethod m) {
+  return m == VergenceMethod::kClosedForm ? "closed_form" : "refined";
+}
+
+ClosedFormVergence VergenceClosedForm(double a1_rad, double a2_rad, double a3_rad, double separation_m) {
+  ClosedFormVergence c;
+  const double D = separation_m;
+  if (!(std::isfinite(a1_rad) && std::isfinite(a2_rad) && std::isfinite(a3_rad) && std::isfinite(D) && D > 0)) {
+    c.reason = "non-finite joint angle or separation";
+    return c;
+  }
+  if (std::abs(a1_rad) >= 0.5 * M_PI - 1e-9 || std::abs(a2_rad) >= 0.5 * M_PI - 1e-9 ||
+      std::abs(a3_rad) >= 0.5 * M_PI - 1e-9) {
+    c.reason = "a joint angle at or beyond 90 deg";
+    return c;
+  }
+  const double sum = std::tan(a1_rad) + std::tan(a2_rad);
+  if (!(sum > 1e-12)) {
+    c.reason = "the lines of sight are parallel or diverge (tan a1 + tan a2 <= 0)";
+    return c;
+  }
+  c.depth_m = D / sum;
+  c.p_m = c.depth_m * std::tan(a1_rad);
+  c.R_m = std::hypot(D - c.p_m, c.depth_m);
+  c.Q_m = c.R_m * std::tan(a3_rad);
+  c.p_SL = Eigen::Vector3d(-0.5 * D + c.p_m, c.Q_m, c.depth_m);
+  if (!c.p_SL.allFinite()) {
+    c.reason = "non-finite result";
+    return c;
+  }
+  c.valid = true;
+  return c;
+}
+
+VergenceNoise VergenceNoise::FromServo(const ServoParams& servo) {
+  VergenceNoise n;
+  n.encoder_sigma_rad = servo.encoder_step_rad / std::sqrt(12.0);
+  n.backlash_sigma_rad = servo.backlash_rad / std::sqrt(12.0);
+  return n;
+}
+
+double VergenceNoise::AngleSigma() const {
+  return std::sqrt(encoder_sigma_rad * encoder_sigma_rad + backlash_sigma_rad * backlash_sigma_rad +
+                   offset_sigma_rad * offset_sigma_rad);
+}
+
+HeightEstimate VergenceMeasurement::ToHeightEstimate(std::int64_t t_ns) const {
+  HeightEstimate e;
+  e.t_ns = t_ns;
+  e.source = HeightSource::kVergence;
+  e.valid = valid;
+  if (valid) {
+    e.h_m = height_m;
+    e.sigma_m = sigma_height_m;
+  } else {
+    e.reason = reason;
+  }
+  return e;
+}
+
+VergenceHeightEstimator::VergenceHeightEstimator(const VergenceRig& rig, const VergenceNoise& noise,
+                                                 const VergenceHeightOptions& options)
+    : rig_(rig), noise_(noise), options_(options) {
+  rig_.Validate("vergence rig: ");
+  auto require = [](bool ok, const char* field, const char* expected) {
+    if (!ok) throw std::invalid_argument(std::string("vergence estimator: ") + field + ": expected " + expected);
+  };
+  require(std::isfinite(noise.encoder_sigma_rad) && noise.encoder_sigma_rad >= 0, "encoder_sigma_rad", "a finite value >= 0");
+  require(std::isfinite(noise.backlash_sigma_rad) && noise.backlash_sigma_rad >= 0, "backlash_sigma_rad", "a finite value >= 0");
+  require(std::isfinite(noise.offset_sigma_rad) && noise.offset_sigma_rad >= 0, "offset_sigma_rad", "a finite value >= 0");
+  require(std::isfinite(noise.pixel_sigma_floor_px) && noise.pixel_sigma_floor_px >= 0, "pixel_sigma_floor_px",
+          "a finite value >= 0");
+  require(std::isfinite(options.landmark_radius_m) && options.landmark_radius_m >= 0, "landmark_radius_m",
+          "a finite value >= 0");
+  require(options.max_miss_m > 0, "max_miss_m", "a value > 0");
+}
+
+VergenceMeasurement VergenceHeightEstimator::Estimate(bool found1, const LandmarkMeasurement& l1, bool found2,
+                                                      const LandmarkMeasurement& l2, const HeadAngles& measured,
+                                                      const Eigen::Matrix3d& R_WB) const {
+  VergenceMeasurement m;
+  m.method = options_.method;
+  if (!found1 || !found2) {
+    m.reason = !found1 && !found2 ? "landmark in neither head's image"
+                                  : (!found1 ? "landmark not in head 1's image" : "landmark not in head 2's image");
+    return m;
+  }
+  Inputs x;
+  x << measured.head1.pan_rad, measured.head1.tilt_rad, measured.head2.pan_rad, measured.head2.tilt_rad,
+      l1.centroid_px.x(), l1.centroid_px.y(), l2.centroid_px.x(), l2.centroid_px.y();
+  if (!x.allFinite()) {
+    m.reason = "non-finite joint angle or centroid";
+    return m;
+  }
+  const PinholeCamera cam(rig_.camera);
+  const Eigen::Matrix3d R_WS = R_WB * rig_.X_BS.rotation();
+  const double D = rig_.separation_m();
+  const bool closed = options_.method == VergenceMethod::kClosedForm;
+
+  // Perspective correction of the centroids, from a first refined estimate: the offset of the
+  // disk's image centroid from the image of its centre, in each camera (as in stereo_height.h).
+  Point first = RefinedPoint(x, rig_, cam);
+  if (!closed && first.valid && options_.landmark_radius_m > 0) {
+    const RigidTransform X_WS(R_WS, -(R_WS * first.p_S));  // the disk centre at the world origin
+    for (int i = 0; i < 2; ++i) {
+      const RigidTransform X_WC = X_WS * rig_.head(i + 1).X_SC({x[2 * i], x[2 * i + 1]});
+      const auto e = ConicImageOfCircle(rig_.camera, X_WC, Eigen::Vector3d::Zero(), options_.landmark_radius_m);
+      const auto c = cam.Project(X_WC.inverse() * Eigen::Vector3d::Zero());
+      if (e && c) x.segment<2>(4 + 2 * i) -= e->center_px - *c;
+    }
+  }
+  auto evaluate = [&](const Inputs& xi) { return closed ? ClosedFormPoint(xi, D) : RefinedPoint(xi, rig_, cam); };
+  const Point p = evaluate(x);
+  if (!p.valid) {
+    m.reason = p.reason;
+    return m;
+  }
+  if (!closed && p.miss_m > options_.max_miss_m) {
+    m.reason = "the two lines of sight miss each other by " + std::to_string(p.miss_m) + " m";
+    return m;
+  }
+  if (!(p.p_S.z() > 0)) {
+    m.reason = "the landmark is behind the rig";
+    return m;
+  }
+  const double h = HeightOf(p.p_S, R_WS);
+  if (!(h > 0) || !std::isfinite(h)) {
+    m.reason = "the landmark is not below the rig";
+    return m;
+  }
+
+  // First-order uncertainty by central differences.
+  std::array<double, 8> sigma{};
+  const double sa = noise_.AngleSigma();
+  for (int i = 0; i < 4; ++i) sigma[static_cast<std::size_t>(i)] = sa;
+  const std::array<const LandmarkMeasurement*, 2> lm{&l1, &l2};
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Vector2d s = lm[static_cast<std::size_t>(i)]->sigma_px;
+    sigma[static_cast<std::size_t>(4 + 2 * i)] = std::hypot(s.x(), noise_.pixel_sigma_floor_px);
+    sigma[static_cast<std::size_t>(5 + 2 * i)] = std::hypot(s.y(), noise_.pixel_sigma_floor_px);
+  }
+  std::array<double, 8> J{};
+  double var = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const double step = k < 4 ? 1e-6 : 1e-3;
+    Inputs xp = x, xm = x;
+    xp[k] += step;
+    xm[k] -= step;
+    const Point pp = evaluate(xp), pm = evaluate(xm);
+    if (!pp.valid || !pm.valid) {
+      m.reason = "degenerate geometry: the estimate is not differentiable here";
+      return m;
+    }
+    J[static_cast<std::size_t>(k)] = (HeightOf(pp.p_S, R_WS) - HeightOf(pm.p_S, R_WS)) / (2 * step);
+    var += J[static_cast<std::size_t>(k)] * J[static_cast<std::size_t>(k)] * sigma[static_cast<std::size_t>(k)] *
+           sigma[static_cast<std::size_t>(k)];
+  }
+  // How far each landmark sits off its camera's optical axis, as angles.
+  for (int i = 0; i < 2; ++i) {
+    const auto ray = cam.PixelRay(lm[static_cast<std::size_t>(i)]->centroid_px);
+    if (ray) m.pointing_error_rad[i] = std::atan2(ray->head<2>().norm(), ray->z());
+  }
+  if (closed) {
+    // The residual the closed form ignores: each landmark's offset from the principal point as
+    // pan and tilt errors, through the sensitivity of h to those joints (a1, a2, a3).
+    const auto r1 = cam.PixelRay(l1.centroid_px), r2 = cam.PixelRay(l2.centroid_px);
+    if (r1 && r2) {
+      const double e_a1 = std::atan2(r1->x(), r1->z()), e_a2 = std::atan2(r2->x(), r2->z());
+      const double e_a3 = std::atan2(r2->y(), r2->z());
+      var += J[0] * J[0] * e_a1 * e_a1 + J[2] * J[2] * e_a2 * e_a2 + J[3] * J[3] * e_a3 * e_a3;
+    }
+  }
+  m.sigma_height_m = std::sqrt(var);
+  if (!std::isfinite(m.sigma_height_m)) {
+    m.reason = "non-finite uncertainty";
+    return m;
+  }
+  m.valid = true;
+  m.height_m = h;
+  m.depth_m = p.p_S.z();
+  m.p_SL = p.p_S;
+  m.miss_m = p.miss_m;
+  const ClosedFormVergence cf = VergenceClosedForm(x[0], x[2], x[3], D);
+  if (cf.valid) m.closed_form_height_m = HeightOf(cf.p_SL, R_WS);
+  return m;
+}
+
+}  // namespace qs
