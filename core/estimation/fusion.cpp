@@ -11,10 +11,7 @@ bool Usable(const HeightEstimate& e) {
   return e.valid && std::isfinite(e.h_m) && std::isfinite(e.sigma_m) && e.sigma_m > 0;
 }
 
-void Symmetrize(Eigen::Matrix2d* P) {
-  const double off = 0.5 * ((*P)(0, 1) + (*P)(1, 0));
-  (*P)(0, 1) = (*P)(1, 0) = off;
-}
+void Symmetrize(Eigen::Matrix3d* P) { *P = 0.5 * (*P + P->transpose()).eval(); }
 
 std::string Format(const char* fmt, double a, double b) {
   char buf[160];
@@ -35,6 +32,8 @@ void HeightFusionParams::Validate() const {
   require(std::isfinite(max_coast_s) && max_coast_s > 0, "max_coast_s", "a value > 0 (s)");
   require(std::isfinite(initial_velocity_sigma_m_s) && initial_velocity_sigma_m_s > 0, "initial_velocity_sigma_m_s",
           "a value > 0 (m/s)");
+  require(std::isfinite(monocular_bias_prior) && monocular_bias_prior > 0, "monocular_bias_prior", "a value > 0");
+  require(std::isfinite(monocular_bias_drift) && monocular_bias_drift >= 0, "monocular_bias_drift", "a value >= 0");
   require(reset_after_rejections >= 1, "reset_after_rejections", "an integer >= 1");
 }
 
@@ -67,22 +66,47 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     }
   }
 
+  // Monocular measurements see h + b; the bias gets its prior with the first one.
+  for (const HeightEstimate* e : usable) {
+    if (e->source != HeightSource::kMonocular) continue;
+    s.monocular_sigma_m = e->sigma_m;
+    if (!s.bias_initialized) {
+      s.bias_initialized = true;
+      s.x(2) = 0.0;
+      s.P.row(2).setZero();
+      s.P.col(2).setZero();
+      s.P(2, 2) = std::pow(p.monocular_bias_prior * e->sigma_m, 2);
+    }
+  }
+  const double bias_var = s.bias_initialized ? s.P(2, 2) : 0.0;
   auto start = [&]() {
+    // From this step's measurements; the monocular ones only when nothing else is valid.
+    bool others = false;
+    for (const HeightEstimate* e : usable) others = others || e->source != HeightSource::kMonocular;
     double w = 0, wh = 0;
     for (const HeightEstimate* e : usable) {
-      const double wi = 1.0 / (e->sigma_m * e->sigma_m);
+      const bool mono = e->source == HeightSource::kMonocular;
+      if (mono && others) continue;
+      const double wi = 1.0 / (e->sigma_m * e->sigma_m + (mono ? bias_var : 0.0));
       w += wi;
-      wh += wi * e->h_m;
+      wh += wi * (e->h_m - (mono ? s.x(2) : 0.0));
     }
     s.initialized = true;
     s.t_ns = t_ns;
-    s.x = Eigen::Vector2d(wh / w, 0.0);
-    s.P = Eigen::Matrix2d::Zero();
+    s.x(0) = wh / w;
+    s.x(1) = 0.0;
+    s.P.topLeftCorner<2, 2>().setZero();
+    s.P.block<2, 1>(0, 2).setZero();
+    s.P.block<1, 2>(2, 0).setZero();
     s.P(0, 0) = 1.0 / w;
     s.P(1, 1) = p.initial_velocity_sigma_m_s * p.initial_velocity_sigma_m_s;
+    if (!s.bias_initialized) s.P(2, 2) = 1.0;  // unused until a monocular source appears
     s.last_update_ns = t_ns;
     s.rejected_steps = 0;
-    for (SourceReport& r : out.sources) r.used = r.valid;
+    for (std::size_t i = 0; i < measurements.size(); ++i) {
+      const bool mono = measurements[i].source == HeightSource::kMonocular;
+      out.sources[i].used = out.sources[i].valid && (!mono || !others);
+    }
     out.reset = true;
   };
 
@@ -95,11 +119,12 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
       const bool accel = vertical_accel_m_s2.has_value() && std::isfinite(*vertical_accel_m_s2);
       const double a = accel ? *vertical_accel_m_s2 : 0.0;
       const double q = accel ? p.accel_input_sigma_m_s2 : p.accel_sigma_m_s2;
-      Eigen::Matrix2d F;
-      F << 1, dt, 0, 1;
-      Eigen::Vector2d G(0.5 * dt * dt, dt);
-      const Eigen::Vector2d x = F * s.x + G * a;
-      const Eigen::Matrix2d P = F * s.P * F.transpose() + q * q * G * G.transpose();
+      Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+      F(0, 1) = dt;
+      const Eigen::Vector3d G(0.5 * dt * dt, dt, 0.0);
+      const Eigen::Vector3d x = F * s.x + G * a;
+      Eigen::Matrix3d P = F * s.P * F.transpose() + q * q * G * G.transpose();
+      if (s.bias_initialized) P(2, 2) += std::pow(p.monocular_bias_drift * s.monocular_sigma_m, 2) * dt;
       if (x.allFinite() && P.allFinite()) {
         s.x = x;
         s.P = P;
@@ -109,27 +134,32 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     }
     // Update, one source at a time.
     bool any_used = false;
+    double info = 0.0;  // sum of 1 / sigma^2 of the accepted measurements
     std::size_t k = 0;
     for (std::size_t i = 0; i < measurements.size(); ++i) {
       SourceReport& r = out.sources[i];
       if (!r.valid) continue;
       const HeightEstimate& e = *usable[k++];
       const double R = e.sigma_m * e.sigma_m;
-      const double S = s.P(0, 0) + R;
-      const double y = e.h_m - s.x(0);
+      const bool mono = e.source == HeightSource::kMonocular;
+      const Eigen::RowVector3d H(1.0, 0.0, mono ? 1.0 : 0.0);
+      const double S = (H * s.P * H.transpose())(0, 0) + R;
+      const double y = e.h_m - (H * s.x)(0, 0);
       r.nis = y * y / S;
       if (!(r.nis <= p.gate_sigma * p.gate_sigma)) continue;
-      const Eigen::Vector2d K = s.P.col(0) / S;
-      const Eigen::Matrix2d IKH = Eigen::Matrix2d::Identity() - K * Eigen::RowVector2d(1, 0);
-      const Eigen::Matrix2d P = IKH * s.P * IKH.transpose() + R * K * K.transpose();
-      const Eigen::Vector2d x = s.x + K * y;
+      const Eigen::Vector3d K = s.P * H.transpose() / S;
+      const Eigen::Matrix3d IKH = Eigen::Matrix3d::Identity() - K * H;
+      const Eigen::Matrix3d P = IKH * s.P * IKH.transpose() + R * K * K.transpose();
+      const Eigen::Vector3d x = s.x + K * y;
       if (!x.allFinite() || !P.allFinite()) continue;
       s.x = x;
       s.P = P;
       Symmetrize(&s.P);
       r.used = true;
       any_used = true;
+      info += 1.0 / (R + (mono ? bias_var : 0.0));
     }
+    if (any_used && !p.credit_temporal_averaging && s.P(0, 0) < 1.0 / info) s.P(0, 0) = 1.0 / info;
     if (any_used) {
       s.last_update_ns = t_ns;
       s.rejected_steps = 0;

@@ -1,11 +1,16 @@
 // Height fusion: one Kalman filter over every height source, whose output is the HeightEstimate
 // the controller flies on (source "fused").
 //
-// State x = (h, v): the height of the rig origin (m) and its rate (m/s). Prediction over dt:
+// State x = (h, v, b): the height of the rig origin (m), its rate (m/s), and the bias of the
+// monocular source (m): the size-based height carries a systematic error (the image area of a
+// disk is biased by about a pixel squared, see monocular.h), which the filter learns while
+// stereo or vergence are valid and removes, instead of letting it pull the fused height.
+// b starts at 0 with the first monocular sigma (times monocular_bias_prior) as its standard
+// deviation and walks with monocular_bias_drift of that sigma per sqrt(s). Prediction over dt:
 // constant velocity with white acceleration noise of accel_sigma_m_s2, or, when the dynamics (an
 // IMU) provide the vertical acceleration a, x += (a dt^2 / 2, a dt) with the smaller noise of
 // that measurement, accel_input_sigma_m_s2. Q = sigma_a^2 [dt^4/4, dt^3/2; dt^3/2, dt^2].
-// Updates: each valid source in turn, z = h_m with R = sigma_m^2, in Joseph form (P stays
+// Updates: each valid source in turn, z = h_m (monocular: z = h + b) with R = sigma_m^2, in Joseph form (P stays
 // symmetric positive definite). A measurement whose normalised innovation y^2 / S exceeds
 // gate_sigma^2 is rejected as an outlier; after reset_after_rejections steps in a row in which
 // every measurement was rejected, the filter restarts from the measurements (a real jump, or a
@@ -32,13 +37,21 @@
 namespace qs {
 
 struct HeightFusionParams {
-  double accel_sigma_m_s2 = 1.0;        // vertical acceleration noise without an IMU
+  double accel_sigma_m_s2 = 3.0;        // vertical acceleration noise without an IMU
   double accel_input_sigma_m_s2 = 0.2;  // with the acceleration as an input
   double gate_sigma = 4.0;
   double disagreement_sigma = 4.0;
   double max_coast_s = 0.5;
   double initial_velocity_sigma_m_s = 1.0;
   int reset_after_rejections = 5;
+  // The sources' errors are correlated from frame to frame (a hovering craft sees nearly the
+  // same pixels for a second; the monocular size error is a bias): the filter then must not
+  // claim that averaging frames beat them down. false: P_hh is floored at the variance of this
+  // step's accepted measurements combined, 1 / sum(1 / sigma_i^2). true: the textbook filter,
+  // right for errors that are white in time (and what the NEES test checks).
+  bool credit_temporal_averaging = false;
+  double monocular_bias_prior = 1.0;   // prior sigma of b, in monocular sigmas
+  double monocular_bias_drift = 0.2;   // random walk of b, in monocular sigmas per sqrt(s)
 
   void Validate() const;  // throws std::invalid_argument naming the field
 };
@@ -46,8 +59,10 @@ struct HeightFusionParams {
 struct HeightFusionState {
   bool initialized = false;
   std::int64_t t_ns = 0;                 // time of x
-  Eigen::Vector2d x = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d P = Eigen::Matrix2d::Identity();
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();   // h, v, monocular bias
+  Eigen::Matrix3d P = Eigen::Matrix3d::Identity();
+  bool bias_initialized = false;                  // b has its prior (a monocular source was seen)
+  double monocular_sigma_m = 0.0;                 // latest monocular sigma, scales b's random walk
   std::int64_t last_update_ns = 0;
   int rejected_steps = 0;                // consecutive steps with every measurement rejected
 };

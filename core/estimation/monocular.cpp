@@ -30,6 +30,7 @@ MonocularHeightEstimator::MonocularHeightEstimator(const CameraIntrinsics& camer
   require(std::isfinite(options.landmark_radius_m) && options.landmark_radius_m > 0, "landmark_radius_m", "a radius > 0 (m)");
   require(std::isfinite(options.radius_rel_sigma) && options.radius_rel_sigma >= 0, "radius_rel_sigma", "a value >= 0");
   require(std::isfinite(options.edge_sigma_px) && options.edge_sigma_px >= 0, "edge_sigma_px", "a value >= 0 (px)");
+  require(std::isfinite(options.area_floor_px2) && options.area_floor_px2 >= 0, "area_floor_px2", "a value >= 0 (px^2)");
   require(std::isfinite(options.min_radius_px) && options.min_radius_px > 0, "min_radius_px", "a value > 0 (px)");
   require(std::isfinite(options.border_margin_px) && options.border_margin_px >= 0, "border_margin_px", "a value >= 0 (px)");
 }
@@ -90,7 +91,8 @@ MonocularMeasurement MonocularHeightEstimator::Estimate(bool found, const Landma
     m.reason = "the landmark is not below the camera";
     return m;
   }
-  const double sigma_A = std::hypot(l.sigma_area_px2, 2 * M_PI * l.radius_px * options_.edge_sigma_px);
+  const double sigma_A =
+      std::hypot(std::hypot(l.sigma_area_px2, 2 * M_PI * l.radius_px * options_.edge_sigma_px), options_.area_floor_px2);
   const double rel = std::hypot(0.5 * sigma_A / l.area_px2, options_.radius_rel_sigma);
   m.valid = true;
   m.height_m = h;

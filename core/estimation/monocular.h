@@ -7,9 +7,12 @@
 // iterations. The disk centre is then at s along the ray (the centroid corrected for perspective
 // the same way), and the height of the rig origin is
 //   h = -(R_WC s ray_C).z - (R_WS p_SC).z,   i.e. the camera's height minus its offset in the rig.
-// Uncertainty: h scales as A^(-1/2), so sigma_h / h = sigma_A / (2 A), with sigma_A the tracker's
-// area sigma and an edge floor (a 1-D edge position error of edge_sigma_px all round the rim:
-// 2 pi r_px edge_sigma_px), in quadrature, plus the relative error of the radius itself.
+// Uncertainty: h scales as A^(-1/2), so sigma_h / h = sigma_A / (2 A), with sigma_A in quadrature
+// of the tracker's area sigma (noise), an edge term (an edge position error of edge_sigma_px all
+// round the rim: 2 pi r_px edge_sigma_px) and an area floor (area_floor_px2), plus the relative
+// error of the radius itself. The floors are measured, not derived: on rendered sequences
+// (tests/bench/height_eval) the area error is between 0.9 and 1.4 px^2 from 12 to 111 px
+// radius (the rim's partial pixels and the colour unmixing), which dominates the noise.
 // With two cameras (the stereo pair), the two estimates are averaged by their variances.
 //
 // Units: m, px, rad. Invalid (with a reason, never NaN) when the landmark is missing, too small
@@ -30,7 +33,8 @@ namespace qs {
 struct MonocularHeightOptions {
   double landmark_radius_m = 0.10;
   double radius_rel_sigma = 0.0;    // relative uncertainty of the landmark's true radius
-  double edge_sigma_px = 0.05;      // systematic edge position error (blur, colour model)
+  double edge_sigma_px = 0.003;     // systematic edge position error (blur, colour model)
+  double area_floor_px2 = 1.1;      // systematic area error independent of the size (px^2)
   double min_radius_px = 3.0;
   double border_margin_px = 2.0;    // the disk must be this far inside the frame
 };

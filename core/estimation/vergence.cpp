@@ -143,16 +143,23 @@ VergenceMeasurement VergenceHeightEstimator::Estimate(bool found1, const Landmar
   const double D = rig_.separation_m();
   const bool closed = options_.method == VergenceMethod::kClosedForm;
 
-  // Perspective correction of the centroids, from a first refined estimate: the offset of the
-  // disk's image centroid from the image of its centre, in each camera (as in stereo_height.h).
-  Point first = RefinedPoint(x, rig_, cam);
-  if (!closed && first.valid && options_.landmark_radius_m > 0) {
-    const RigidTransform X_WS(R_WS, -(R_WS * first.p_S));  // the disk centre at the world origin
-    for (int i = 0; i < 2; ++i) {
-      const RigidTransform X_WC = X_WS * rig_.head(i + 1).X_SC({x[2 * i], x[2 * i + 1]});
-      const auto e = ConicImageOfCircle(rig_.camera, X_WC, Eigen::Vector3d::Zero(), options_.landmark_radius_m);
-      const auto c = cam.Project(X_WC.inverse() * Eigen::Vector3d::Zero());
-      if (e && c) x.segment<2>(4 + 2 * i) -= e->center_px - *c;
+  // Perspective correction of the centroids: the offset of the disk's image centroid from the
+  // image of its centre, in each camera (as in stereo_height.h). It depends on the landmark's
+  // position, so it is computed from a refined estimate and iterated (the offset falls as 1/Z^3,
+  // the first estimate can be 4 % off at 0.5 m; three rounds converge to well below 0.01 px).
+  // The corrected pixels also give the closed form its pointing error (below).
+  const Inputs measured_x = x;
+  if (options_.landmark_radius_m > 0) {
+    for (int round = 0; round < 3; ++round) {
+      const Point est = RefinedPoint(x, rig_, cam);
+      if (!est.valid) break;
+      const RigidTransform X_WS(R_WS, -(R_WS * est.p_S));  // the disk centre at the world origin
+      for (int i = 0; i < 2; ++i) {
+        const RigidTransform X_WC = X_WS * rig_.head(i + 1).X_SC({x[2 * i], x[2 * i + 1]});
+        const auto e = ConicImageOfCircle(rig_.camera, X_WC, Eigen::Vector3d::Zero(), options_.landmark_radius_m);
+        const auto c = cam.Project(X_WC.inverse() * Eigen::Vector3d::Zero());
+        if (e && c) x.segment<2>(4 + 2 * i) = measured_x.segment<2>(4 + 2 * i) - (e->center_px - *c);
+      }
     }
   }
   auto evaluate = [&](const Inputs& xi) { return closed ? ClosedFormPoint(xi, D) : RefinedPoint(xi, rig_, cam); };
@@ -207,13 +214,22 @@ VergenceMeasurement VergenceHeightEstimator::Estimate(bool found1, const Landmar
     if (ray) m.pointing_error_rad[i] = std::atan2(ray->head<2>().norm(), ray->z());
   }
   if (closed) {
-    // The residual the closed form ignores: each landmark's offset from the principal point as
-    // pan and tilt errors, through the sensitivity of h to those joints (a1, a2, a3).
-    const auto r1 = cam.PixelRay(l1.centroid_px), r2 = cam.PixelRay(l2.centroid_px);
-    if (r1 && r2) {
-      const double e_a1 = std::atan2(r1->x(), r1->z()), e_a2 = std::atan2(r2->x(), r2->z());
-      const double e_a3 = std::atan2(r2->y(), r2->z());
-      var += J[0] * J[0] * e_a1 * e_a1 + J[2] * J[2] * e_a2 * e_a2 + J[3] * J[3] * e_a3 * e_a3;
+    // The error the closed form makes by ignoring where the landmark's centre is in each image
+    // (the pointing residual of the tracking loop, and the perspective offset of the centroid):
+    // the joint angles that would fixate it minus the measured ones, through the sensitivity of
+    // h to a1, a2, a3. This frame's error, known to first order, so it adds linearly (signed):
+    // a lateral lag of both heads cancels in tan a1 + tan a2, a vergence error does not.
+    const Point at = RefinedPoint(x, rig_, cam);
+    if (at.valid) {
+      double bias = 0.0;
+      for (int i = 0; i < 2; ++i) {
+        const PanTiltHead& head = rig_.head(i + 1);
+        const auto q = head.FixationAngles(at.p_S);
+        if (!q) continue;
+        if (i == 0) bias += J[0] * (q->pan_rad - x[0]);
+        if (i == 1) bias += J[2] * (q->pan_rad - x[2]) + J[3] * (q->tilt_rad - x[3]);
+      }
+      var += bias * bias;
     }
   }
   m.sigma_height_m = std::sqrt(var);

@@ -17,6 +17,7 @@ qs_add_bench(stereo_eval stereo_eval.cpp)
 qs_add_bench(disparity_eval disparity_eval.cpp)
 # dynamics and flight control (issue 7)
 # vergence, monocular, fusion (issue 6)
+qs_add_bench(height_eval height_eval.cpp)
 
 get_property(_benches GLOBAL PROPERTY QS_BENCH_TARGETS)
 set(_run_cmds)

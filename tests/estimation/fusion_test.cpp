@@ -25,6 +25,7 @@ constexpr std::int64_t kFrameNs = 33'333'333;
 TEST(HeightFusion, NeesIsConsistentAndCovarianceStaysPositiveDefinite) {
   HeightFusionParams p;
   p.accel_sigma_m_s2 = 0.5;
+  p.credit_temporal_averaging = true;  // the errors here are white
   std::mt19937 rng(9);
   std::normal_distribution<double> n(0, 1);
   double nees_sum = 0;
@@ -43,17 +44,37 @@ TEST(HeightFusion, NeesIsConsistentAndCovarianceStaysPositiveDefinite) {
                                           Meas(HeightSource::kVergence, t, x(0) + 0.03 * n(rng), 0.03)};
       const HeightFusionOutput o = StepHeightFusion(&s, t, z, std::nullopt, p);
       ASSERT_TRUE(o.estimate.valid);
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(s.P);
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(s.P);
       ASSERT_GT(eig.eigenvalues().minCoeff(), 0.0) << "run " << run << " step " << k;
       if (k >= 20) {  // past the start-up, where v is still the prior
-        const Eigen::Vector2d e = s.x - x;
-        nees_sum += e.dot(s.P.inverse() * e);
+        const Eigen::Vector2d e = s.x.head<2>() - x;
+        nees_sum += e.dot(s.P.topLeftCorner<2, 2>().inverse() * e);
         ++count;
       }
     }
   }
   // E[NEES] = 2 for a consistent 2-state filter.
   EXPECT_NEAR(nees_sum / count, 2.0, 0.2);
+}
+
+TEST(HeightFusion, WithoutCreditForAveragingSigmaStaysAtOneFramesCombination) {
+  HeightFusionState s;
+  HeightFusionParams p;  // the default: errors correlated in time
+  HeightFusionOutput o;
+  for (int k = 0; k < 100; ++k) {
+    const std::int64_t t = k * kFrameNs;
+    o = StepHeightFusion(&s, t, {Meas(HeightSource::kStereo, t, 2.0, 0.01), Meas(HeightSource::kVergence, t, 2.0, 0.02)},
+                         std::nullopt, p);
+  }
+  EXPECT_NEAR(o.estimate.sigma_m, 1.0 / std::sqrt(1 / 1e-4 + 1 / 4e-4), 1e-9);
+  p.credit_temporal_averaging = true;
+  HeightFusionState t;
+  for (int k = 0; k < 100; ++k) {
+    const std::int64_t tk = k * kFrameNs;
+    o = StepHeightFusion(&t, tk, {Meas(HeightSource::kStereo, tk, 2.0, 0.01), Meas(HeightSource::kVergence, tk, 2.0, 0.02)},
+                         std::nullopt, p);
+  }
+  EXPECT_LT(o.estimate.sigma_m, 0.8 / std::sqrt(1 / 1e-4 + 1 / 4e-4));
 }
 
 TEST(HeightFusion, FusedSigmaIsBelowEverySourceAndStartsFromTheWeightedMean) {
@@ -67,6 +88,29 @@ TEST(HeightFusion, FusedSigmaIsBelowEverySourceAndStartsFromTheWeightedMean) {
   EXPECT_LT(o.estimate.sigma_m, 0.01);
   EXPECT_TRUE(o.reset);
   EXPECT_FALSE(o.disagreement);
+}
+
+TEST(HeightFusion, LearnsTheMonocularBiasWhileStereoIsValidAndKeepsItAfter) {
+  HeightFusionState s;
+  const HeightFusionParams p;
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n(0, 1);
+  HeightFusionOutput o;
+  int k = 0;
+  for (; k < 150; ++k) {  // 5 s with both: the monocular reads 6 mm high
+    const std::int64_t t = k * kFrameNs;
+    o = StepHeightFusion(&s, t, {Meas(HeightSource::kStereo, t, 3.0 + 0.002 * n(rng), 0.002),
+                                 Meas(HeightSource::kMonocular, t, 3.006 + 0.001 * n(rng), 0.005)},
+                         std::nullopt, p);
+  }
+  EXPECT_NEAR(o.estimate.h_m, 3.0, 0.002);
+  EXPECT_NEAR(s.x(2), 0.006, 0.002);
+  for (; k < 170; ++k) {  // stereo lost: the monocular alone, its bias removed
+    const std::int64_t t = k * kFrameNs;
+    o = StepHeightFusion(&s, t, {Meas(HeightSource::kMonocular, t, 3.006 + 0.001 * n(rng), 0.005)}, std::nullopt, p);
+  }
+  ASSERT_TRUE(o.estimate.valid);
+  EXPECT_NEAR(o.estimate.h_m, 3.0, 0.003);
 }
 
 TEST(HeightFusion, GatesOutliersAndFlagsDisagreement) {

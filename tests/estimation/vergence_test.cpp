@@ -145,6 +145,7 @@ TEST(VergenceHeight, AnalyticSigmaMatchesMonteCarlo) {
     VergenceHeightOptions ro, co;
     ro.landmark_radius_m = 0.0;
     co.method = VergenceMethod::kClosedForm;
+    co.landmark_radius_m = 0.0;  // points, not disks
     const VergenceHeightEstimator refined(rig, noise, ro), closed(rig, noise, co);
     for (double Z : {0.5, 1.65, 4.5}) {
       double analytic = 0;
