@@ -8,6 +8,7 @@ add_executable(quadsight-cli
   cli/shift_command.cpp
   cli/calibrate_command.cpp
   cli/disparity_command.cpp
+  cli/height_command.cpp
 )
 target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 quadsight_warnings)
 

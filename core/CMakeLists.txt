@@ -38,6 +38,9 @@ add_library(quadsight_core STATIC
   estimation/fusion.cpp
   sim/servo_heads.cpp
   control/pantilt_tracking.cpp
+  # height from the user's images (issue 10)
+  estimation/image_height.cpp
+  io/height_report.cpp
 )
 add_library(quadsight::core ALIAS quadsight_core)
 

@@ -35,6 +35,8 @@ if(QS_BUILD_TESTS)
     estimation/monocular_test.cpp
     estimation/fusion_test.cpp
     control/pantilt_tracking_test.cpp
+    # height from the user's images (issue 10)
+    estimation/image_height_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES
@@ -44,6 +46,7 @@ if(QS_BUILD_TESTS)
     vision/disparity_data_test.cpp
     vision/threshold_suggestion_data_test.cpp
     io/calibration_data_test.cpp
+    estimation/image_height_data_test.cpp
     # dynamics data tests (issue 7)
   )
   if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
@@ -59,6 +62,10 @@ if(QS_BUILD_TESTS)
   target_compile_definitions(quadsight_tests PRIVATE
     QS_DATA_DIR="${QS_DATA_DIR}"
     QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # image_height_test runs the CLI on the files it checks in process.
+  target_compile_definitions(quadsight_tests PRIVATE QS_CLI="$<TARGET_FILE:quadsight-cli>")
+  target_link_libraries(quadsight_tests PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(quadsight_tests quadsight-cli)
   gtest_discover_tests(quadsight_tests DISCOVERY_MODE PRE_TEST
                        PROPERTIES ENVIRONMENT "QS_DATA_DIR=${QS_DATA_DIR}")
 

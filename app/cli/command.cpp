@@ -1,6 +1,9 @@
 #include "app/cli/command.h"
 
+#include <cmath>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
 
 namespace qs::cli {
 
@@ -12,6 +15,48 @@ std::optional<Config> LoadConfigOrReport(const std::string& path) {
     std::cerr << e.what() << "\n";
     return std::nullopt;
   }
+}
+
+bool ParseHsv(const std::string& text, HsvThresholds* t, std::string* error) {
+  std::vector<double> v;
+  const std::string expected = "--hsv: expected six integers H0,H1,S0,S1,V0,V1, got '" + text + "'";
+  if (!ParseNumberList(text, &v) || v.size() != 6) {
+    *error = expected;
+    return false;
+  }
+  for (double x : v) {
+    if (x != std::floor(x) || std::abs(x) > 1e6) {
+      *error = expected;
+      return false;
+    }
+  }
+  auto i = [&](int k) { return static_cast<int>(v[static_cast<std::size_t>(k)]); };
+  *t = HsvThresholds{i(0), i(1), i(2), i(3), i(4), i(5)};
+  try {
+    t->Validate("--hsv ");
+  } catch (const std::invalid_argument& e) {
+    *error = e.what();
+    return false;
+  }
+  return true;
+}
+
+bool ParseNumberList(const std::string& text, std::vector<double>* values) {
+  values->clear();
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      const double x = std::stod(item, &used);
+      while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+      if (used != item.size() || !std::isfinite(x)) return false;
+      values->push_back(x);
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+  return !values->empty() && (text.empty() || text.back() != ',');
 }
 
 }  // namespace qs::cli

@@ -6,6 +6,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/io/config.h"
 
@@ -21,11 +22,17 @@ using Action = std::function<int()>;
 // is reported on stderr in one line (file, line, field) and gives nullopt: exit 2.
 std::optional<Config> LoadConfigOrReport(const std::string& path);
 
+// --hsv H0,H1,S0,S1,V0,V1 -> thresholds; false with *error naming the option when malformed.
+bool ParseHsv(const std::string& text, HsvThresholds* t, std::string* error);
+// A comma-separated list of finite numbers ("0.1,-0.2,3"); false when any item is not one.
+bool ParseNumberList(const std::string& text, std::vector<double>* values);
+
 void RegisterConfigCommand(CLI::App& app, Action& action);
 void RegisterRenderCommand(CLI::App& app, Action& action);
 void RegisterTrackCommand(CLI::App& app, Action& action);
 void RegisterShiftCommand(CLI::App& app, Action& action);
 void RegisterCalibrateCommand(CLI::App& app, Action& action);
 void RegisterDisparityCommand(CLI::App& app, Action& action);
+void RegisterHeightCommand(CLI::App& app, Action& action);
 
 }  // namespace qs::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   qs::cli::RegisterShiftCommand(app, action);
   qs::cli::RegisterCalibrateCommand(app, action);
   qs::cli::RegisterDisparityCommand(app, action);
+  qs::cli::RegisterHeightCommand(app, action);
 
   try {
     app.parse(argc, argv);

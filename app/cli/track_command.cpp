@@ -42,35 +42,6 @@ bool IsImageName(const std::filesystem::path& p) {
   return false;
 }
 
-// H0,H1,S0,S1,V0,V1 -> thresholds; the error names the field.
-bool ParseHsv(const std::string& text, HsvThresholds* t, std::string* error) {
-  std::vector<int> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stoi(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      *error = "--hsv: expected six integers H0,H1,S0,S1,V0,V1, got '" + text + "'";
-      return false;
-    }
-  }
-  if (v.size() != 6) {
-    *error = "--hsv: expected six integers H0,H1,S0,S1,V0,V1, got '" + text + "'";
-    return false;
-  }
-  *t = HsvThresholds{v[0], v[1], v[2], v[3], v[4], v[5]};
-  try {
-    t->Validate("--hsv ");
-  } catch (const std::invalid_argument& e) {
-    *error = e.what();
-    return false;
-  }
-  return true;
-}
-
 int RunTrack(const TrackOptions& o) {
   const std::optional<Config> loaded = LoadConfigOrReport(o.config_path);
   if (!loaded) return 2;

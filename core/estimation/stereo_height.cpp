@@ -63,6 +63,14 @@ StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv:
     m.reason = "landmarks not on one epipolar line (rows differ by more than " + std::to_string(row_tol) + " px)";
     return m;
   }
+  // Both cameras of a rectified pair see the disk at nearly one size (the ranges differ by about
+  // b/2 sin(tilt)); a clearly different size is another blob or not a rectified pair.
+  const double r_max = std::max(l.radius_px, r.radius_px), r_min = std::min(l.radius_px, r.radius_px);
+  if (r_max - r_min > std::max(1.0, options_.max_radius_mismatch * r_max)) {
+    m.reason = "the landmarks differ in size (" + std::to_string(l.radius_px) + " and " + std::to_string(r.radius_px) +
+               " px radius): not the same landmark, or not a rectified pair";
+    return m;
+  }
   const double fx = rig_.camera.fx_px, b = rig_.baseline_m;
   const Eigen::Matrix3d R_WS = R_WB * rig_.X_BS.rotation();
   const PinholeCamera cam(rig_.camera);

@@ -19,7 +19,7 @@
 // see (see StereoHeightOptions).
 //
 // Invalid (with a reason, never NaN) when a landmark is missing in either image, the two are
-// not on one epipolar line, d <= 0, the POC peak is weak, or the result is not finite.
+// not on one epipolar line or differ in size by more than max_radius_mismatch, d <= 0, the POC peak is weak, or the result is not finite.
 // Inputs are rectified images (rectify live cameras first with their calibration).
 #pragma once
 
@@ -42,6 +42,7 @@ struct StereoHeightOptions {
   double window_radii = 3.0;      // window side in landmark radii (then a power of two in [32, 256])
   bool poc_1d = false;            // 1-D POC along the epipolar line (rows averaged) instead of 2-D
   double max_row_mismatch_px = 2.0;  // |v_left - v_right| allowed on the rectified pair (plus 5% of r)
+  double max_radius_mismatch = 0.1;  // |r_left - r_right| allowed, as a fraction of the larger (or 1 px)
   double poc_sigma_floor_px = 0.008;      // added in quadrature to the POC fit's sigma_d
   double centroid_sigma_floor_px = 0.002;  // ... and to the centroids' sigma_d
   bool combine = true;                    // false: POC alone when it is available

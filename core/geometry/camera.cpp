@@ -35,10 +35,12 @@ void CameraIntrinsics::Validate(const std::string& prefix) const {
   Require(height_px >= 1 && height_px <= 65536, prefix + "height_px", "an integer in [1, 65536]");
   Require(std::isfinite(fx_px) && fx_px > 0, prefix + "fx_px", "a finite focal length > 0 px");
   Require(std::isfinite(fy_px) && fy_px > 0, prefix + "fy_px", "a finite focal length > 0 px");
-  Require(std::isfinite(cx_px) && cx_px >= -0.5 && cx_px <= width_px - 0.5, prefix + "cx_px",
-          "a principal point inside the image, in [-0.5, width_px - 0.5]");
-  Require(std::isfinite(cy_px) && cy_px >= -0.5 && cy_px <= height_px - 0.5, prefix + "cy_px",
-          "a principal point inside the image, in [-0.5, height_px - 0.5]");
+  // Outside the image is legal (a wide lens rectified to a narrower, shifted view, as OpenCV's
+  // stereoRectify and ROS calibrations produce); farther than one image size is a unit error.
+  Require(std::isfinite(cx_px) && cx_px >= -width_px && cx_px <= 2.0 * width_px, prefix + "cx_px",
+          "a principal point within one image size of the image, in [-width_px, 2 width_px]");
+  Require(std::isfinite(cy_px) && cy_px >= -height_px && cy_px <= 2.0 * height_px, prefix + "cy_px",
+          "a principal point within one image size of the image, in [-height_px, 2 height_px]");
   const Distortion& d = distortion;
   Require(std::isfinite(d.k1) && std::isfinite(d.k2) && std::isfinite(d.p1) &&
               std::isfinite(d.p2) && std::isfinite(d.k3),

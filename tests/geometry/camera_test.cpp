@@ -49,7 +49,7 @@ TEST(CameraIntrinsics, ValidateNamesTheField) {
     EXPECT_NE(std::string(e.what()).find("camera.fx_px"), std::string::npos) << e.what();
   }
   k = CameraIntrinsics{};
-  k.cy_px = 900;
+  k.cy_px = 1000;  // more than one image height below the image
   EXPECT_THROW(k.Validate(), std::invalid_argument);
   k = CameraIntrinsics{};
   k.distortion.k2 = std::nan("");

@@ -71,14 +71,11 @@ TEST(CalibrationData, RosPairOfTheFisheyeRig) {
   ASSERT_TRUE(c.rectification);
   EXPECT_EQ(c.rectification->P2(0, 3), -11.405056);
   EXPECT_NEAR(c.rectification->Q(3, 2), 1.0 / c.baseline_m(), 1e-9);
-  // Its rectified principal point lies outside the image (cx = -65.9 px), which the project's
-  // camera model rejects.
-  try {
-    RectifiedStereoRig(c);
-    ADD_FAILURE() << "accepted a rectified camera with cx < 0";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("cx_px"), std::string::npos) << e.what();
-  }
+  // Its rectified principal point lies outside the image (cx = -65.9 px): a wide fisheye
+  // rectified to a narrower, shifted view. Legal, and kept.
+  const StereoRig rig = RectifiedStereoRig(c);
+  EXPECT_EQ(rig.camera.cx_px, -65.870115);
+  EXPECT_NEAR(rig.baseline_m, 11.405056 / 97.442957, 1e-12);
   // The maps build with the fisheye model, and rectify an image of the rig's size.
   const StereoRectifier rectifier(c);
   const RectifiedPair out = rectifier.Rectify(cv::Mat(503, 800, CV_8U, cv::Scalar(200)),

@@ -111,7 +111,7 @@ TEST(StereoCalibration, ValidateNamesTheField) {
     EXPECT_EQ(what.rfind(field + ": expected", 0), 0u) << field << " -> " << what;
   };
   expect([](StereoCalibration& c) { c.left.fx_px = std::nan(""); }, "left.fx_px");
-  expect([](StereoCalibration& c) { c.right.cx_px = 700; }, "right.cx_px");
+  expect([](StereoCalibration& c) { c.right.cx_px = 1300; }, "right.cx_px");
   expect([](StereoCalibration& c) { c.right.width_px = 800; }, "right.width_px");
   expect([](StereoCalibration& c) { c.R_CrCl(0, 1) += 0.01; }, "R_CrCl");
   expect([](StereoCalibration& c) { c.R_CrCl = -c.R_CrCl; }, "R_CrCl");
@@ -477,8 +477,8 @@ TEST(RosCalibrationFiles, BrokenFilesGiveAClearError) {
          "rectification_matrix", "expected a rotation matrix");
   expect("ros_skew.yaml", with_data("camera_matrix", "[500, 2, 320, 0, 500, 240, 0, 0, 1]"),
          "camera_matrix", "no skew");
-  expect("ros_cx.yaml", with_data("camera_matrix", "[500, 0, 900, 0, 500, 240, 0, 0, 1]"),
-         "camera_matrix", "cx_px: expected a principal point inside the image");
+  expect("ros_cx.yaml", with_data("camera_matrix", "[500, 0, 1900, 0, 500, 240, 0, 0, 1]"),
+         "camera_matrix", "cx_px: expected a principal point within one image size of the image");
   expect("ros_text.yaml", with_data("distortion_coefficients", "[0.1, x, 0, 0, 0]"),
          "distortion_coefficients.data", "got 'x' at element 2");
   expect("ros_list.yaml", "- 1\n- 2\n", "", "expected a ROS camera_info mapping");

@@ -1,0 +1,306 @@
+// `quadsight-cli height --rig stereo|vergence LEFT RIGHT ...`: the height from the user's own
+// images (core/estimation/image_height.h), as JSON (--json) or one line; many pairs with --list.
+//
+// Exit codes: 2 for bad usage, a missing or unreadable image, images of different sizes, or a
+// calibration file that cannot be read; 0 otherwise, also when no landmark is found or the
+// calibration does not fit the images (then valid = false and the reason). With --list every row
+// is written; the exit code is 2 if any row had an unreadable pair (named on stderr).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/cli/command.h"
+#include "core/estimation/image_height.h"
+#include "core/geometry/rotation.h"
+#include "core/io/calibration.h"
+#include "core/io/height_report.h"
+#include "core/sim/servo.h"
+
+namespace qs::cli {
+namespace {
+
+struct HeightOptions {
+  std::string rig = "stereo";
+  std::string left, right;
+  std::string calib;
+  double fx_px = 0.0, baseline_m = 0.0;
+  std::string hsv, attitude, angles, method = "refined";
+  std::string config_path, list_path, out_path;
+  bool json = false;
+};
+
+int Fail(const std::string& message) {
+  std::cerr << "quadsight-cli height: " << message << "\n";
+  return 2;
+}
+
+// What stays the same for every pair of a run.
+struct Setup {
+  Config config;
+  HsvThresholds hsv;
+  Eigen::Matrix3d R_WB = Eigen::Matrix3d::Identity();
+  std::optional<StereoCalibration> calib;
+  std::unique_ptr<StereoRectifier> rectifier;
+  VergenceNoise noise;
+  VergenceHeightOptions vergence_options;
+};
+
+// Reads one image; "" on success, else the one-line error.
+std::string ReadImage(const std::string& path, cv::Mat* image) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return path + ": no such file";
+  *image = cv::imread(path, cv::IMREAD_COLOR);
+  if (image->empty()) return path + ": cannot read the image";
+  return "";
+}
+
+std::string SizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
+
+// The camera for images of this size: the calibration's, --fx's, or the config's field of view
+// at this size with the principal point at the centre.
+CameraIntrinsics CameraFor(const HeightOptions& o, const Setup& s, const cv::Mat& image) {
+  if (s.calib) {
+    CameraIntrinsics k = s.calib->left;
+    k.distortion = Distortion{};  // the images are rectified
+    if (!s.calib->has_image_size()) {
+      k.width_px = image.cols;
+      k.height_px = image.rows;
+    }
+    return k;
+  }
+  const CameraConfig& c = s.config.camera;
+  CameraIntrinsics k = (image.cols == c.width_px && image.rows == c.height_px)
+                           ? c.ToIntrinsics()
+                           : CameraIntrinsics::FromFov(image.cols, image.rows, c.fov_x_deg);
+  if (o.fx_px > 0) k.fx_px = k.fy_px = o.fx_px;
+  return k;
+}
+
+// One pair. `error` gets the exit-2 cases (unreadable, different sizes); otherwise the result.
+ImageHeightResult RunPair(const HeightOptions& o, const Setup& s, const std::string& left_path,
+                          const std::string& right_path, const std::optional<HeadAngles>& angles, std::string* error) {
+  cv::Mat left, right;
+  *error = ReadImage(left_path, &left);
+  if (error->empty()) *error = ReadImage(right_path, &right);
+  if (!error->empty()) return {};
+  if (left.size() != right.size()) {
+    *error = left_path + " and " + right_path + " differ in size (" + SizeText(left) + " and " + SizeText(right) + ")";
+    return {};
+  }
+  if (o.rig == "stereo") {
+    StereoRig rig = s.config.MakeStereoRig();
+    if (s.rectifier) {
+      const StereoRig rectified = RectifiedStereoRig(*s.calib);
+      rig.camera = rectified.camera;
+      rig.baseline_m = rectified.baseline_m;
+    } else {
+      rig.camera = CameraFor(o, s, left);
+      if (s.calib) rig.baseline_m = s.calib->baseline_m();
+      if (o.baseline_m > 0) rig.baseline_m = o.baseline_m;
+    }
+    StereoHeightOptions so;
+    so.landmark_radius_m = s.config.landmark.radius_m;
+    return StereoHeightFromImages(left, right, rig, s.rectifier.get(), s.hsv, s.R_WB, so);
+  }
+  VergenceRig rig = s.config.MakeVergenceRig();
+  rig.camera = CameraFor(o, s, left);
+  return VergenceHeightFromImages(left, right, rig, *angles, s.noise, s.hsv, s.R_WB, s.vergence_options);
+}
+
+// A1,A2,A3[,A4]: pans of heads 1 and 2, tilt of head 2 (the paper's a3), and optionally head 1's
+// tilt (taken equal to a3 when absent, as for heads that tilt together).
+std::optional<HeadAngles> ParseAngles(const std::string& text) {
+  std::vector<double> a;
+  if (!ParseNumberList(text, &a) || (a.size() != 3 && a.size() != 4)) return std::nullopt;
+  return HeadAngles{{a[0], a.size() == 4 ? a[3] : a[2]}, {a[1], a[2]}};
+}
+
+void PrintOne(const HeightOptions& o, const ImageHeightResult& r) {
+  if (o.json) {
+    std::cout << ImageHeightToJson(r) << "\n";
+    return;
+  }
+  if (!r.valid) {
+    std::printf("%s: no height: %s\n", r.system.c_str(), r.reason.c_str());
+    return;
+  }
+  std::printf("%s: h = %.4f m +- %.2f mm", r.system.c_str(), r.h_m, 1000 * r.sigma_m);
+  if (r.disparity_px) std::printf(" (disparity %.3f px)", *r.disparity_px);
+  std::printf("\n");
+}
+
+// Splits one CSV line (no quoting in the list files: paths with commas are not supported).
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    while (!item.empty() && (item.back() == '\r' || item.back() == ' ')) item.pop_back();
+    while (!item.empty() && item.front() == ' ') item.erase(item.begin());
+    f.push_back(item);
+  }
+  return f;
+}
+
+int RunList(const HeightOptions& o, const Setup& s) {
+  std::ifstream in(o.list_path);
+  if (!in) return Fail(o.list_path + ": cannot read the list");
+  std::string line;
+  if (!std::getline(in, line)) return Fail(o.list_path + ": empty list (expected a header: left,right[,a1,a2,a3])");
+  const std::vector<std::string> header = SplitCsv(line);
+  auto column = [&](const std::string& name) -> int {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    return -1;
+  };
+  const int cl = column("left"), cr = column("right"), a1 = column("a1"), a2 = column("a2"), a3 = column("a3"),
+            a4 = column("a4");
+  if (cl < 0 || cr < 0) return Fail(o.list_path + ":1: expected a header with columns left,right (got '" + line + "')");
+  if (o.rig == "vergence" && (a1 < 0 || a2 < 0 || a3 < 0))
+    return Fail(o.list_path + ":1: --rig vergence needs columns a1,a2,a3 (joint angles, rad)");
+  std::ofstream file;
+  if (!o.out_path.empty()) {
+    file.open(o.out_path);
+    if (!file) return Fail("--out: cannot write " + o.out_path);
+  }
+  std::ostream& out = o.out_path.empty() ? std::cout : file;
+  out << ImageHeightCsvHeader() << "\n";
+  const std::filesystem::path base = std::filesystem::path(o.list_path).parent_path();
+  auto resolve = [&](const std::string& p) {
+    const std::filesystem::path path(p);
+    return (path.is_absolute() || base.empty() ? path : base / path).string();
+  };
+  int row = 1, pairs = 0, valid = 0;
+  std::string first_error;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.find_first_not_of(" \r\t") == std::string::npos) continue;
+    const std::vector<std::string> f = SplitCsv(line);
+    auto field = [&](int c) { return c >= 0 && c < static_cast<int>(f.size()) ? f[static_cast<std::size_t>(c)] : std::string(); };
+    const std::string where = o.list_path + ":" + std::to_string(row) + ": ";
+    std::optional<HeadAngles> angles;
+    std::string error;
+    ImageHeightResult r;
+    r.system = o.rig;
+    if (o.rig == "vergence") {
+      std::string text = field(a1) + "," + field(a2) + "," + field(a3);
+      if (a4 >= 0 && !field(a4).empty()) text += "," + field(a4);
+      angles = ParseAngles(text);
+      if (!angles) error = where + "a1,a2,a3: expected joint angles in rad, got '" + text + "'";
+    }
+    if (error.empty()) {
+      r = RunPair(o, s, resolve(field(cl)), resolve(field(cr)), angles, &error);
+      if (!error.empty()) error = where + error;
+    }
+    if (!error.empty()) {
+      r = ImageHeightResult{};
+      r.system = o.rig;
+      r.reason = error;
+      if (first_error.empty()) first_error = error;
+      std::cerr << "quadsight-cli height: " << error << "\n";
+    }
+    out << ImageHeightToCsvRow(field(cl), field(cr), r) << "\n";
+    ++pairs;
+    valid += r.valid ? 1 : 0;
+  }
+  out.flush();
+  std::cerr << "height: " << pairs << " pairs, " << valid << " with a height"
+            << (o.out_path.empty() ? "" : " -> " + o.out_path) << "\n";
+  return first_error.empty() ? 0 : 2;
+}
+
+int RunHeight(const HeightOptions& o) {
+  if (o.rig != "stereo" && o.rig != "vergence") return Fail("--rig: expected stereo or vergence, got '" + o.rig + "'");
+  const bool list = !o.list_path.empty();
+  if (list && (!o.left.empty() || !o.right.empty())) return Fail("give LEFT RIGHT or --list, not both");
+  if (!list && (o.left.empty() || o.right.empty())) return Fail("expected LEFT and RIGHT images (or --list FILE.csv)");
+  if (!o.calib.empty() && (o.fx_px > 0 || o.baseline_m > 0)) return Fail("--calib and --fx/--baseline exclude each other");
+  if (o.rig == "vergence" && (!o.calib.empty() || o.baseline_m > 0))
+    return Fail("--calib and --baseline are for --rig stereo (the vergence rig comes from --config)");
+  if (o.fx_px < 0 || o.baseline_m < 0) return Fail("--fx and --baseline: expected positive values");
+  const std::optional<Config> config = LoadConfigOrReport(o.config_path);
+  if (!config) return 2;
+  Setup s;
+  s.config = *config;
+  s.hsv = config->hsv;
+  std::string error;
+  if (!o.hsv.empty() && !ParseHsv(o.hsv, &s.hsv, &error)) return Fail(error);
+  if (!o.attitude.empty()) {
+    std::vector<double> a;
+    if (!ParseNumberList(o.attitude, &a) || a.size() != 3)
+      return Fail("--attitude: expected ROLL,PITCH,YAW in rad, got '" + o.attitude + "'");
+    s.R_WB = RotationFromEulerZyx({a[0], a[1], a[2]});
+  }
+  if (!o.calib.empty()) {
+    try {
+      const std::size_t comma = o.calib.find(',');
+      s.calib = comma == std::string::npos
+                    ? LoadOpenCvStereoCalibration(o.calib)
+                    : LoadRosStereoCalibration(o.calib.substr(0, comma), o.calib.substr(comma + 1));
+      if (s.calib->rectification) s.rectifier = std::make_unique<StereoRectifier>(*s.calib);
+    } catch (const CalibrationError& e) {
+      return Fail(e.what());
+    } catch (const std::invalid_argument& e) {
+      return Fail(o.calib + ": " + e.what());
+    }
+  }
+  if (o.method != "refined" && o.method != "closed")
+    return Fail("--method: expected refined or closed, got '" + o.method + "'");
+  s.vergence_options.method = o.method == "closed" ? VergenceMethod::kClosedForm : VergenceMethod::kRefined;
+  s.vergence_options.landmark_radius_m = config->landmark.radius_m;
+  s.noise = VergenceNoise::FromServo(ServoParams::Profile(config->vergence.servo_profile));
+  if (list) return RunList(o, s);
+
+  std::optional<HeadAngles> angles;
+  if (o.rig == "vergence") {
+    if (o.angles.empty()) return Fail("--rig vergence needs --angles A1,A2,A3 (the encoders' joint angles, rad)");
+    angles = ParseAngles(o.angles);
+    if (!angles) return Fail("--angles: expected A1,A2,A3 or A1,A2,A3,A4 in rad, got '" + o.angles + "'");
+  }
+  const ImageHeightResult r = RunPair(o, s, o.left, o.right, angles, &error);
+  if (!error.empty()) return Fail(error);
+  PrintOne(o, r);
+  return 0;
+}
+
+}  // namespace
+
+void RegisterHeightCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<HeightOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "height",
+      "Height from your own images: a rectified stereo pair, or two head images with their joint angles");
+  cmd->add_option("LEFT", o->left, "left image (vergence: head 1, at -D/2)");
+  cmd->add_option("RIGHT", o->right, "right image (vergence: head 2), the same size");
+  cmd->add_option("--rig", o->rig, "stereo (default) or vergence");
+  cmd->add_option("--calib", o->calib,
+                  "stereo calibration: an OpenCV file (K1 D1 K2 D2 R T [R1 R2 P1 P2 Q]) or two ROS camera_info "
+                  "files LEFT.yaml,RIGHT.yaml; with a rectification (R1..P2) the pair is rectified first, "
+                  "otherwise it is taken as rectified");
+  cmd->add_option("--fx", o->fx_px, "focal length (px) instead of the config's 60 deg field of view");
+  cmd->add_option("--baseline", o->baseline_m, "stereo baseline (m), default the config's 0.15");
+  cmd->add_option("--hsv", o->hsv, "thresholds H0,H1,S0,S1,V0,V1 (OpenCV 8-bit scale); default the config's");
+  cmd->add_option("--attitude", o->attitude, "craft attitude ROLL,PITCH,YAW (rad, Z-Y-X); default level");
+  cmd->add_option("--angles", o->angles,
+                  "vergence: encoder angles A1,A2,A3[,A4] (rad): pan of head 1, pan of head 2 (inwards "
+                  "positive), tilt of head 2, and head 1's tilt (default: A3)");
+  cmd->add_option("--method", o->method, "vergence estimator: refined (default, two-ray triangulation) or closed "
+                                         "(the paper's closed form)");
+  cmd->add_option("--config", o->config_path, "configuration (camera, rigs, landmark, servo profile); default built-in");
+  cmd->add_option("--list", o->list_path,
+                  "CSV with a header: left,right (and a1,a2,a3[,a4] for vergence); relative paths are relative to "
+                  "the list's folder. Writes one CSV row per pair");
+  cmd->add_option("--out", o->out_path, "with --list: the CSV to write (default stdout)");
+  cmd->add_flag("--json", o->json, "print the result as JSON");
+  cmd->callback([&action, o] { action = [o] { return RunHeight(*o); }; });
+}
+
+}  // namespace qs::cli
