@@ -9,6 +9,7 @@ add_executable(quadsight-cli
   cli/calibrate_command.cpp
   cli/disparity_command.cpp
   cli/height_command.cpp
+  cli/sweep_command.cpp
 )
 target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 quadsight_warnings)
 

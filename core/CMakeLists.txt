@@ -3,6 +3,7 @@
 # hidapi/ headers stop the build with #error, because GL and GLFW would otherwise be reachable
 # through /usr/include. VTK and ImGui are simply not on its path. tests/cli/core_boundary.cmake
 # checks both facts at test time.
+find_package(Threads REQUIRED)
 add_library(quadsight_core STATIC
   geometry/rotation.cpp
   geometry/rigid_transform.cpp
@@ -41,6 +42,9 @@ add_library(quadsight_core STATIC
   # height from the user's images (issue 10)
   estimation/image_height.cpp
   io/height_report.cpp
+  # sweep and plots (issue 8)
+  sim/hover_sweep.cpp
+  io/plot.cpp
 )
 add_library(quadsight::core ALIAS quadsight_core)
 
@@ -49,7 +53,7 @@ target_include_directories(quadsight_core
   PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
 target_compile_definitions(quadsight_core PUBLIC QS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(quadsight_core
-  PUBLIC Eigen3::Eigen ${OpenCV_LIBS}
+  PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json quadsight_warnings)
 target_include_directories(quadsight_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 set_target_properties(quadsight_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

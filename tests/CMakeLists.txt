@@ -37,6 +37,8 @@ if(QS_BUILD_TESTS)
     control/pantilt_tracking_test.cpp
     # height from the user's images (issue 10)
     estimation/image_height_test.cpp
+    # sweep and plots (issue 8)
+    sim/hover_sweep_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES

@@ -34,5 +34,6 @@ void RegisterShiftCommand(CLI::App& app, Action& action);
 void RegisterCalibrateCommand(CLI::App& app, Action& action);
 void RegisterDisparityCommand(CLI::App& app, Action& action);
 void RegisterHeightCommand(CLI::App& app, Action& action);
+void RegisterSweepCommand(CLI::App& app, Action& action);
 
 }  // namespace qs::cli

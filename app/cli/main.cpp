@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   qs::cli::RegisterCalibrateCommand(app, action);
   qs::cli::RegisterDisparityCommand(app, action);
   qs::cli::RegisterHeightCommand(app, action);
+  qs::cli::RegisterSweepCommand(app, action);
 
   try {
     app.parse(argc, argv);

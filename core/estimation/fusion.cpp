@@ -34,6 +34,8 @@ void HeightFusionParams::Validate() const {
           "a value > 0 (m/s)");
   require(std::isfinite(monocular_bias_prior) && monocular_bias_prior > 0, "monocular_bias_prior", "a value > 0");
   require(std::isfinite(monocular_bias_drift) && monocular_bias_drift >= 0, "monocular_bias_drift", "a value >= 0");
+  require(std::isfinite(correlated_error_fraction) && correlated_error_fraction >= 0 && correlated_error_fraction <= 1,
+          "correlated_error_fraction", "a value in [0, 1]");
   require(reset_after_rejections >= 1, "reset_after_rejections", "an integer >= 1");
 }
 
@@ -159,7 +161,8 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
       any_used = true;
       info += 1.0 / (R + (mono ? bias_var : 0.0));
     }
-    if (any_used && !p.credit_temporal_averaging && s.P(0, 0) < 1.0 / info) s.P(0, 0) = 1.0 / info;
+    const double floor_var = p.correlated_error_fraction * p.correlated_error_fraction / info;
+    if (any_used && s.P(0, 0) < floor_var) s.P(0, 0) = floor_var;
     if (any_used) {
       s.last_update_ns = t_ns;
       s.rejected_steps = 0;

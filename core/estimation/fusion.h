@@ -44,12 +44,15 @@ struct HeightFusionParams {
   double max_coast_s = 0.5;
   double initial_velocity_sigma_m_s = 1.0;
   int reset_after_rejections = 5;
-  // The sources' errors are correlated from frame to frame (a hovering craft sees nearly the
-  // same pixels for a second; the monocular size error is a bias): the filter then must not
-  // claim that averaging frames beat them down. false: P_hh is floored at the variance of this
-  // step's accepted measurements combined, 1 / sum(1 / sigma_i^2). true: the textbook filter,
-  // right for errors that are white in time (and what the NEES test checks).
-  bool credit_temporal_averaging = false;
+  // The sources' errors are partly correlated from frame to frame (a hovering craft sees nearly
+  // the same pixels for a second; the monocular size error is a bias), so averaging frames beats
+  // them down less than a white-noise filter claims. P_hh is floored at
+  // (correlated_error_fraction)^2 / sum(1 / sigma_i^2), the accepted measurements of this step
+  // combined: 1 credits no averaging at all, 0 is the textbook filter (right for errors white in
+  // time, and what the NEES test checks). 0.85 is measured, not derived: on the rendered hover
+  // sequences of tests/bench/height_eval, the fused RMSE is 0.75 to 0.95 of the best single
+  // source's.
+  double correlated_error_fraction = 0.85;
   double monocular_bias_prior = 1.0;   // prior sigma of b, in monocular sigmas
   double monocular_bias_drift = 0.2;   // random walk of b, in monocular sigmas per sqrt(s)
 

@@ -43,8 +43,8 @@ struct StereoHeightOptions {
   bool poc_1d = false;            // 1-D POC along the epipolar line (rows averaged) instead of 2-D
   double max_row_mismatch_px = 2.0;  // |v_left - v_right| allowed on the rectified pair (plus 5% of r)
   double max_radius_mismatch = 0.1;  // |r_left - r_right| allowed, as a fraction of the larger (or 1 px)
-  double poc_sigma_floor_px = 0.008;      // added in quadrature to the POC fit's sigma_d
-  double centroid_sigma_floor_px = 0.002;  // ... and to the centroids' sigma_d
+  double poc_sigma_floor_px = 0.006;       // added in quadrature to the POC fit's sigma_d
+  double centroid_sigma_floor_px = 0.0015;  // ... and to the centroids' sigma_d
   bool combine = true;                    // false: POC alone when it is available
   // Radius of the landmark disk (m), for the perspective correction: a tilted view puts the
   // disk's image centroid off the image of its centre, differently in the two cameras; the

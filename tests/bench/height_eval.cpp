@@ -1,7 +1,7 @@
 // Every height source on rendered sequences (the vergence issue's accuracy check): the default
 // scene and webcams, heights 0.5 to 4.5 m, 50 frames per height at 30 Hz, the craft hovering as
-// a real hover does (smooth: x, y 3 cm and z 1 cm amplitude, roll and pitch 2 deg, a slow yaw
-// drift; random phases per height). Both rigs fly together:
+// a real hover does (HoverMotion of core/sim/hover_sweep.h: smooth, x, y 3 cm and z 1 cm
+// amplitude, roll and pitch 2 deg, a slow yaw drift). Both rigs fly together:
 //   stereo:     the stereo pair, StereoHeightEstimator;
 //   monocular:  the same two images, MonocularHeightEstimator (both cameras combined);
 //   vergence:   two vergence rigs, one with "14bit" servos (refined estimator, the default) and
@@ -11,17 +11,15 @@
 //               settle for 20 frames before scoring;
 //   fused:      the height filter over stereo, vergence (14bit refined) and monocular.
 // Prints per source and height the bias, RMSE, RMS reported sigma and their ratio, then the
-// issue's criteria as PASS/FAIL. Usage: height_eval [frames] [height step m].
+// issue's criteria as PASS/FAIL. Usage: height_eval [frames] [height step m] [seed].
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
-#include <random>
 #include <string>
 #include <vector>
 
-#include "core/control/pantilt_tracking.h"
 #include "core/estimation/fusion.h"
 #include "core/estimation/monocular.h"
 #include "core/estimation/stereo_height.h"
@@ -29,12 +27,11 @@
 #include "core/geometry/rotation.h"
 #include "core/io/config.h"
 #include "core/sim/pair_simulator.h"
-#include "core/sim/servo_heads.h"
+#include "core/sim/hover_sweep.h"
 #include "core/vision/tracker.h"
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct Stats {
   int n = 0, valid = 0;
@@ -52,62 +49,14 @@ struct Stats {
   double Sigma() const { return valid ? std::sqrt(s2 / valid) : NAN; }
 };
 
-// One vergence rig with its servos, trackers and pan-tilt loops.
-struct VergenceUnit {
-  qs::VergenceRig rig;
-  qs::HeadServos servos;
-  qs::VergencePairSimulator sim;
-  qs::VergenceHeightEstimator refined, closed;
-  qs::ServoHeadsState heads;
-  qs::TrackerState t1, t2;
-  qs::PanTiltTrackingState p1, p2;
-
-  static qs::VergenceHeightOptions Closed() {
-    qs::VergenceHeightOptions o;
-    o.method = qs::VergenceMethod::kClosedForm;
-    return o;
-  }
-  VergenceUnit(const qs::Config& c, const std::string& profile)
-      : rig(c.MakeVergenceRig()),
-        servos(qs::HeadServos::FromProfile(profile)),
-        sim(rig, qs::SensorModel::FromConfig(c.sensor)),
-        refined(rig, qs::VergenceNoise::FromServo(servos.joint[0])),
-        closed(rig, qs::VergenceNoise::FromServo(servos.joint[0]), Closed()) {}
-
-  void Start(const qs::RigidTransform& X_WB) {
-    const Eigen::Vector3d p_SL = (X_WB * rig.X_BS).inverse() * Eigen::Vector3d::Zero();
-    const qs::HeadAngles q{*rig.head1.FixationAngles(p_SL), *rig.head2.FixationAngles(p_SL)};
-    heads = qs::ServoHeadsAt(q);
-    t1 = t2 = {};
-    p1 = p2 = {};
-    p1.command = q.head1;
-    p2.command = q.head2;
-  }
-
-  // Renders, tracks, estimates, then commands the heads and steps the servos for dt.
-  void Step(const qs::Scene& scene, const qs::LandmarkTracker& tracker, const qs::RigidTransform& X_WB, std::int64_t t_ns,
-            std::uint64_t seed, double dt, qs::VergenceMeasurement* r, qs::VergenceMeasurement* c, double* h_true) {
-    const qs::HeadAngles measured = qs::MeasuredHeadAngles(heads, servos);
-    const qs::FramePair pair = sim.Render(scene, X_WB, qs::TrueHeadAngles(heads), measured, t_ns, seed);
-    *h_true = pair.truth->height_m;
-    const qs::TrackResult a = tracker.Step(pair.left, t_ns, &t1), b = tracker.Step(pair.right, t_ns, &t2);
-    *r = refined.Estimate(a.found, a.landmark, b.found, b.landmark, measured, X_WB.rotation());
-    *c = closed.Estimate(a.found, a.landmark, b.found, b.landmark, measured, X_WB.rotation());
-    const qs::PinholeCamera cam(rig.camera);
-    const qs::PanTiltTrackingParams params;
-    const auto o1 = qs::StepPanTiltTracking(&p1, rig.head1, cam, a.found, a.landmark.centroid_px, measured.head1, dt, params);
-    const auto o2 = qs::StepPanTiltTracking(&p2, rig.head2, cam, b.found, b.landmark.centroid_px, measured.head2, dt, params);
-    heads = qs::StepServoHeads(heads, {o1.command, o2.command}, dt, servos);
-  }
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
   const int frames = argc > 1 ? std::atoi(argv[1]) : 50;
   const double step = argc > 2 ? std::atof(argv[2]) : 0.5;
+  const std::uint64_t seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 17;
   if (frames < 2 || !(step > 0)) {
-    std::fprintf(stderr, "usage: height_eval [frames >= 2] [height step m > 0]\n");
+    std::fprintf(stderr, "usage: height_eval [frames >= 2] [height step m > 0] [seed]\n");
     return 2;
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -118,7 +67,8 @@ int main(int argc, char** argv) {
   const qs::StereoHeightEstimator stereo(srig);
   const qs::MonocularHeightEstimator mono(srig.camera);
   const qs::LandmarkTracker tracker(config.hsv);
-  VergenceUnit v14(config, "14bit"), vax(config, "ax12");
+  qs::VergenceHeadsLoop v14(config, "14bit", qs::VergenceMethod::kRefined),
+      vax(config, "ax12", qs::VergenceMethod::kClosedForm);
   const qs::HeightFusionParams fusion_params;
   const double dt = 1.0 / 30.0;
   const int settle = 20;
@@ -128,18 +78,11 @@ int main(int argc, char** argv) {
   std::map<std::string, std::vector<Stats>> table;
   std::vector<double> heights;
   for (double h = 0.5; h <= 4.5 + 1e-9; h += step) heights.push_back(h);
-  std::mt19937 rng(17);
-  std::uniform_real_distribution<double> phase(0, 2 * kPi);
+  std::uint64_t height_index = 0;
   for (double h : heights) {
     for (const auto& n : names) table[n].emplace_back();
-    const double ph[6] = {phase(rng), phase(rng), phase(rng), phase(rng), phase(rng), phase(rng)};
-    const double yaw0 = phase(rng);
-    auto pose = [&](double t) {
-      const double deg = kPi / 180;
-      return qs::BodyPoseForRigHeight(srig.X_BS, 0.03 * std::sin(2.1 * t + ph[0]), 0.03 * std::sin(1.7 * t + ph[1]),
-                                      h + 0.01 * std::sin(2.9 * t + ph[2]), 2 * deg * std::sin(3.3 * t + ph[3]),
-                                      2 * deg * std::sin(2.7 * t + ph[4]), yaw0 + 0.2 * t);
-    };
+    const qs::HoverMotion motion(srig.X_BS, h, seed + height_index++);
+    auto pose = [&](double t) { return motion.X_WB(t); };
     v14.Start(pose(0));
     vax.Start(pose(0));
     qs::TrackerState sl, sr;
@@ -148,8 +91,8 @@ int main(int argc, char** argv) {
       const double t = i * dt;
       const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
       const qs::RigidTransform X_WB = pose(t);
-      const std::uint64_t seed = static_cast<std::uint64_t>(h * 1000) * 100000u + static_cast<std::uint64_t>(i) * 10u;
-      const qs::FramePair pair = ssim.Render(scene, X_WB, t_ns, seed);
+      const std::uint64_t frame_seed = seed * 1000003u + static_cast<std::uint64_t>(h * 1000) * 100000u + static_cast<std::uint64_t>(i) * 10u;
+      const qs::FramePair pair = ssim.Render(scene, X_WB, t_ns, frame_seed);
       const qs::TrackResult tl = tracker.Step(pair.left, t_ns, &sl), tr = tracker.Step(pair.right, t_ns, &sr);
       const qs::StereoMeasurement sm =
           stereo.Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, X_WB.rotation());
@@ -158,8 +101,8 @@ int main(int argc, char** argv) {
           mono.Estimate(tl.found, tl.landmark, srig.X_SCl(), R_WS), mono.Estimate(tr.found, tr.landmark, srig.X_SCr(), R_WS));
       qs::VergenceMeasurement r14, c14, rax, cax;
       double h14 = 0, hax = 0;
-      v14.Step(scene, tracker, X_WB, t_ns, seed + 1, dt, &r14, &c14, &h14);
-      vax.Step(scene, tracker, X_WB, t_ns, seed + 5, dt, &rax, &cax, &hax);
+      r14 = v14.Step(scene, tracker, X_WB, t_ns, frame_seed + 1, dt, &h14, &c14);
+      cax = vax.Step(scene, tracker, X_WB, t_ns, frame_seed + 5, dt, &hax, &rax);
       const qs::HeightFusionOutput fo = qs::StepHeightFusion(
           &fusion, t_ns, {sm.ToHeightEstimate(t_ns), r14.ToHeightEstimate(t_ns), mm.ToHeightEstimate(t_ns)}, std::nullopt,
           fusion_params);

@@ -25,7 +25,7 @@ constexpr std::int64_t kFrameNs = 33'333'333;
 TEST(HeightFusion, NeesIsConsistentAndCovarianceStaysPositiveDefinite) {
   HeightFusionParams p;
   p.accel_sigma_m_s2 = 0.5;
-  p.credit_temporal_averaging = true;  // the errors here are white
+  p.correlated_error_fraction = 0.0;  // the errors here are white
   std::mt19937 rng(9);
   std::normal_distribution<double> n(0, 1);
   double nees_sum = 0;
@@ -57,7 +57,7 @@ TEST(HeightFusion, NeesIsConsistentAndCovarianceStaysPositiveDefinite) {
   EXPECT_NEAR(nees_sum / count, 2.0, 0.2);
 }
 
-TEST(HeightFusion, WithoutCreditForAveragingSigmaStaysAtOneFramesCombination) {
+TEST(HeightFusion, SigmaIsFlooredAtTheCorrelatedPartOfOneFramesCombination) {
   HeightFusionState s;
   HeightFusionParams p;  // the default: errors correlated in time
   HeightFusionOutput o;
@@ -66,15 +66,15 @@ TEST(HeightFusion, WithoutCreditForAveragingSigmaStaysAtOneFramesCombination) {
     o = StepHeightFusion(&s, t, {Meas(HeightSource::kStereo, t, 2.0, 0.01), Meas(HeightSource::kVergence, t, 2.0, 0.02)},
                          std::nullopt, p);
   }
-  EXPECT_NEAR(o.estimate.sigma_m, 1.0 / std::sqrt(1 / 1e-4 + 1 / 4e-4), 1e-9);
-  p.credit_temporal_averaging = true;
+  EXPECT_NEAR(o.estimate.sigma_m, p.correlated_error_fraction / std::sqrt(1 / 1e-4 + 1 / 4e-4), 1e-9);
+  p.correlated_error_fraction = 0.0;
   HeightFusionState t;
   for (int k = 0; k < 100; ++k) {
     const std::int64_t tk = k * kFrameNs;
     o = StepHeightFusion(&t, tk, {Meas(HeightSource::kStereo, tk, 2.0, 0.01), Meas(HeightSource::kVergence, tk, 2.0, 0.02)},
                          std::nullopt, p);
   }
-  EXPECT_LT(o.estimate.sigma_m, 0.8 / std::sqrt(1 / 1e-4 + 1 / 4e-4));
+  EXPECT_LT(o.estimate.sigma_m, 0.8 / std::sqrt(1 / 1e-4 + 1 / 4e-4));  // below the default floor
 }
 
 TEST(HeightFusion, FusedSigmaIsBelowEverySourceAndStartsFromTheWeightedMean) {

@@ -1,0 +1,224 @@
+// `quadsight-cli sweep --system stereo|vergence|monocular|fused|all --heights A:B:STEP --frames N
+//  [--profile default|paper] [--lighting indoor|outdoor] [--seed S] [--threads T] --out DIR`:
+// the paper's Figure 15 headless (core/sim/hover_sweep.h). Writes DIR/sweep.csv and DIR/sweep.png
+// (RMSE against height for each system, a band of the RMSE's own statistical uncertainty, the
+// reported sigma dashed, the paper's points overlaid), with a progress bar on stderr.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/cli/command.h"
+#include "core/io/plot.h"
+#include "core/sim/hover_sweep.h"
+
+namespace qs::cli {
+namespace {
+
+struct SweepCommandOptions {
+  std::string system = "all", heights = "0.5:4.5:0.25", profile = "default", lighting, config_path, out_dir;
+  int frames = 50;
+  std::int64_t seed = 1;
+  int threads = 0;
+};
+
+int Fail(const std::string& message) {
+  std::cerr << "quadsight-cli sweep: " << message << "\n";
+  return 2;
+}
+
+bool ParseHeights(const std::string& text, std::vector<double>* heights) {
+  std::vector<double> v;
+  std::string t = text;
+  for (char& c : t)
+    if (c == ':') c = ',';
+  if (!ParseNumberList(t, &v) || v.size() != 3) return false;
+  const double a = v[0], b = v[1], step = v[2];
+  if (!(a > 0) || !(b >= a) || !(step > 0) || (b - a) / step > 1000) return false;
+  heights->clear();
+  for (int k = 0; a + k * step <= b + 1e-9 * step; ++k) heights->push_back(a + k * step);
+  return true;
+}
+
+cv::Scalar Color(const std::string& system) {
+  if (system == "stereo") return {200, 100, 30};
+  if (system == "vergence") return {30, 130, 240};
+  if (system == "monocular") return {60, 160, 60};
+  return {150, 50, 150};
+}
+
+void Progress(int done, int total, double seconds) {
+  const int width = 30, filled = total > 0 ? width * done / total : width;
+  std::fprintf(stderr, "\rsweep [%s%s] %d/%d heights, %.0f s", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(width - filled), ' ').c_str(), done, total, seconds);
+  if (done == total) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+int RunSweepCommand(const SweepCommandOptions& o) {
+  std::vector<HeightSource> systems;
+  if (o.system == "all") {
+    // The paper had the two rigs only; the monocular and fused estimates are ours (ask for them
+    // by name to see them on the paper's hardware).
+    if (o.profile == "paper")
+      systems = {HeightSource::kStereo, HeightSource::kVergence};
+    else
+      systems = {HeightSource::kStereo, HeightSource::kVergence, HeightSource::kMonocular, HeightSource::kFused};
+  } else {
+    for (HeightSource s : {HeightSource::kStereo, HeightSource::kVergence, HeightSource::kMonocular, HeightSource::kFused})
+      if (o.system == HeightSourceName(s)) systems = {s};
+    if (systems.empty()) return Fail("--system: expected stereo, vergence, monocular, fused or all, got '" + o.system + "'");
+  }
+  std::vector<double> heights;
+  if (!ParseHeights(o.heights, &heights))
+    return Fail("--heights: expected A:B:STEP with 0 < A <= B and STEP > 0 (m), got '" + o.heights + "'");
+  if (o.frames < 1 || o.frames > 100000) return Fail("--frames: expected 1 to 100000, got " + std::to_string(o.frames));
+  if (o.threads < 0 || o.threads > 256) return Fail("--threads: expected 1 to 256 (0: all cores)");
+  if (o.seed < 0) return Fail("--seed: expected a seed >= 0");
+  std::optional<Config> config = LoadConfigOrReport(o.config_path);
+  if (!config) return 2;
+  if (!o.lighting.empty()) {
+    if (o.lighting != "indoor" && o.lighting != "outdoor")
+      return Fail("--lighting: expected indoor or outdoor, got '" + o.lighting + "'");
+    config->simulation.lighting = o.lighting;
+  }
+  SweepProfile profile;
+  try {
+    profile = SweepProfile::Named(o.profile, *config);
+  } catch (const std::invalid_argument& e) {
+    return Fail(std::string("--") + e.what());
+  }
+  const std::filesystem::path dir(o.out_dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) return Fail("--out: cannot create the folder " + o.out_dir);
+
+  SweepOptions so;
+  so.systems = systems;
+  so.frames = o.frames;
+  so.seed = static_cast<std::uint64_t>(o.seed);
+  so.camera_rate_hz = config->simulation.camera_rate_hz;
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  std::vector<SweepRow> rows;
+  try {
+    Progress(0, static_cast<int>(heights.size()), 0);
+    rows = RunSweep(*config, profile, heights, so, threads, [&](int done, int total) { Progress(done, total, elapsed()); });
+  } catch (const std::exception& e) {
+    return Fail(e.what());
+  }
+
+  const std::string csv_path = (dir / "sweep.csv").string();
+  std::ofstream csv(csv_path);
+  csv << "system,profile,h_true_m,n,n_valid,mean_m,bias_m,rmse_m,std_m,sigma_reported_m\n";
+  std::map<std::string, std::vector<const SweepRow*>> by_system;
+  for (const SweepRow& r : rows) by_system[r.system].push_back(&r);
+  char line[512];
+  for (HeightSource s : systems) {
+    for (const SweepRow* r : by_system[HeightSourceName(s)]) {
+      std::snprintf(line, sizeof line, "%s,%s,%.6g,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", r->system.c_str(), profile.name.c_str(),
+                    r->h_true_m, r->n, r->n_valid, r->mean_m, r->bias_m, r->rmse_m, r->std_m, r->sigma_reported_m);
+      csv << line;
+    }
+  }
+  csv.close();
+  if (!csv) return Fail("cannot write " + csv_path);
+
+  std::vector<PlotSeries> series;
+  for (HeightSource s : systems) {
+    const std::string name = HeightSourceName(s);
+    PlotSeries rmse, sigma;
+    rmse.label = name;
+    rmse.color = sigma.color = Color(name);
+    rmse.marker = PlotMarker::kCircle;
+    sigma.dashed = true;
+    sigma.thickness = 1;
+    for (const SweepRow* r : by_system[name]) {
+      if (r->n_valid == 0) continue;
+      const double se = r->rmse_m / std::sqrt(2.0 * r->n_valid);  // of an RMSE from n samples
+      rmse.x.push_back(r->h_true_m);
+      rmse.y.push_back(r->rmse_m);
+      rmse.band_lo.push_back(std::max(r->rmse_m - 2 * se, 0.5 * r->rmse_m));
+      rmse.band_hi.push_back(r->rmse_m + 2 * se);
+      sigma.x.push_back(r->h_true_m);
+      sigma.y.push_back(r->sigma_reported_m);
+    }
+    series.push_back(rmse);
+    series.push_back(sigma);
+  }
+  PlotSeries paper_stereo, paper_humanoid;
+  paper_stereo.label = "paper stereo (Fig. 15; 3.5 m outdoor)";
+  paper_stereo.x = {1.65, 3.5, 4.5};
+  paper_stereo.y = {0.07, 0.41, 0.70};
+  paper_humanoid.label = "paper humanoid (1.95 m; 3.9 m outdoor; ~4.5 m)";
+  paper_humanoid.x = {1.95, 3.9, 4.5};
+  paper_humanoid.y = {0.06, 0.29, 0.40};
+  for (PlotSeries* p : {&paper_stereo, &paper_humanoid}) {
+    p->line = false;
+    p->color = cv::Scalar(30, 30, 30);
+  }
+  paper_stereo.marker = PlotMarker::kSquare;
+  paper_humanoid.marker = PlotMarker::kTriangle;
+  series.push_back(paper_stereo);
+  series.push_back(paper_humanoid);
+  PlotSeries key;
+  key.label = "solid: RMSE, band +-2 standard errors";
+  PlotSeries key2;
+  key2.label = "dashed: reported sigma";
+  key2.line = false;
+  key.line = false;
+  series.push_back(key);
+  series.push_back(key2);
+  PlotOptions po;
+  po.title = "Height error against height (" + profile.name + " profile, " + config->simulation.lighting + ", " +
+             std::to_string(o.frames) + " frames per height)";
+  po.x_label = "true height (m)";
+  po.y_label = "height error, RMSE (m)";
+  po.log_y = true;
+  po.x_range = std::make_pair(0.0, std::max(5.0, heights.back() + 0.25));
+  po.legend_position = "outside right";
+  po.width_px = 1280;
+  po.height_px = 640;
+  const std::string png_path = (dir / "sweep.png").string();
+  try {
+    WritePlotPng(png_path, series, po);
+  } catch (const std::exception& e) {
+    return Fail(e.what());
+  }
+  std::printf("sweep %s profile: %zu heights x %zu systems, %d frames each, %d threads, %.1f s -> %s, %s\n",
+              profile.name.c_str(), heights.size(), systems.size(), o.frames, threads, elapsed(), csv_path.c_str(),
+              png_path.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void RegisterSweepCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<SweepCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("sweep", "The paper's height sweep (Fig. 15): sweep.csv and sweep.png in --out");
+  cmd->add_option("--system", o->system,
+                  "stereo, vergence, monocular, fused or all (default; with --profile paper: stereo and vergence)");
+  cmd->add_option("--heights", o->heights, "A:B:STEP in m (default 0.5:4.5:0.25)");
+  cmd->add_option("--frames", o->frames, "scored frames per height at the camera rate (default 50)");
+  cmd->add_option("--profile", o->profile, "default (our methods) or paper (the paper's hardware and methods, "
+                                           "docs/paper_profile.md)");
+  cmd->add_option("--lighting", o->lighting, "indoor or outdoor (default: the config's)");
+  cmd->add_option("--seed", o->seed, "seed of the hover motion and the sensor noise (default 1)");
+  cmd->add_option("--threads", o->threads, "worker threads (default: all cores); the numbers do not depend on it");
+  cmd->add_option("--config", o->config_path, "configuration (default built-in)");
+  cmd->add_option("--out", o->out_dir, "folder for sweep.csv and sweep.png")->required();
+  cmd->callback([&action, o] { action = [o] { return RunSweepCommand(*o); }; });
+}
+
+}  // namespace qs::cli

@@ -1,0 +1,244 @@
+#include "core/io/plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace qs {
+namespace {
+
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+
+struct Axis {
+  double lo = 0, hi = 1;
+  bool log = false;
+  double T(double v) const { return log ? std::log10(v) : v; }
+  bool Usable(double v) const { return std::isfinite(v) && (!log || v > 0); }
+};
+
+std::string TickText(double v) {
+  char buf[32];
+  if (v != 0 && (std::abs(v) < 1e-3 || std::abs(v) >= 1e5)) {
+    std::snprintf(buf, sizeof buf, "%.0e", v);
+  } else {
+    std::snprintf(buf, sizeof buf, "%g", v);
+  }
+  return buf;
+}
+
+// Tick values: decades on a log axis, 1-2-5 steps on a linear one.
+std::vector<double> Ticks(const Axis& a) {
+  std::vector<double> t;
+  if (a.log) {
+    for (int e = static_cast<int>(std::floor(a.T(a.lo))); e <= static_cast<int>(std::ceil(a.T(a.hi))); ++e) {
+      const double v = std::pow(10.0, e);
+      if (v >= a.lo * 0.999 && v <= a.hi * 1.001) t.push_back(v);
+    }
+    return t;
+  }
+  const double span = a.hi - a.lo;
+  if (!(span > 0)) return {a.lo};
+  const double raw = span / 6, mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = mag;
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (raw <= m * mag) {
+      step = m * mag;
+      break;
+    }
+  for (double v = std::ceil(a.lo / step) * step; v <= a.hi + 1e-9 * span; v += step) t.push_back(std::abs(v) < 1e-12 * span ? 0 : v);
+  return t;
+}
+
+Axis MakeAxis(const std::vector<PlotSeries>& series, bool x, bool log, const std::optional<std::pair<double, double>>& range) {
+  Axis a;
+  a.log = log;
+  if (range) {
+    a.lo = range->first;
+    a.hi = range->second;
+    return a;
+  }
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const PlotSeries& s : series) {
+    const auto& v = x ? s.x : s.y;
+    for (double d : v)
+      if (a.Usable(d)) lo = std::min(lo, d), hi = std::max(hi, d);
+    if (!x)
+      for (const auto* b : {&s.band_lo, &s.band_hi})
+        for (double d : *b)
+          if (a.Usable(d)) lo = std::min(lo, d), hi = std::max(hi, d);
+  }
+  if (!std::isfinite(lo)) lo = log ? 0.1 : 0, hi = log ? 1 : 1;
+  if (log) {
+    a.lo = std::pow(10.0, std::floor(std::log10(lo)));
+    a.hi = std::pow(10.0, std::ceil(std::log10(hi)));
+    if (a.hi <= a.lo) a.hi = a.lo * 10;
+  } else {
+    const double pad = hi > lo ? 0.05 * (hi - lo) : std::max(1.0, std::abs(lo)) * 0.1;
+    a.lo = lo - pad;
+    a.hi = hi + pad;
+  }
+  return a;
+}
+
+void DrawMarker(cv::Mat& img, cv::Point p, PlotMarker m, const cv::Scalar& c) {
+  const int r = 5;
+  switch (m) {
+    case PlotMarker::kNone: break;
+    case PlotMarker::kCircle: cv::circle(img, p, r, c, cv::FILLED, cv::LINE_AA); break;
+    case PlotMarker::kSquare: cv::rectangle(img, p - cv::Point(r, r), p + cv::Point(r, r), c, cv::FILLED); break;
+    case PlotMarker::kTriangle: {
+      const std::vector<cv::Point> t{p + cv::Point(0, -r - 1), p + cv::Point(r + 1, r), p + cv::Point(-r - 1, r)};
+      cv::fillConvexPoly(img, t, c, cv::LINE_AA);
+      break;
+    }
+    case PlotMarker::kDiamond: {
+      const std::vector<cv::Point> d{p + cv::Point(0, -r - 1), p + cv::Point(r + 1, 0), p + cv::Point(0, r + 1), p + cv::Point(-r - 1, 0)};
+      cv::fillConvexPoly(img, d, c, cv::LINE_AA);
+      break;
+    }
+  }
+}
+
+}  // namespace
+
+cv::Mat RenderPlot(const std::vector<PlotSeries>& series, const PlotOptions& o) {
+  cv::Mat img(o.height_px, o.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
+  Axis ax = MakeAxis(series, true, o.log_x, o.x_range), ay = MakeAxis(series, false, o.log_y, o.y_range);
+  // Legend entries and their box size (placed outside, right of the axes, on request).
+  std::vector<const PlotSeries*> named;
+  for (const PlotSeries& s : series)
+    if (!s.label.empty()) named.push_back(&s);
+  int legend_w = 0;
+  for (const PlotSeries* s : named) legend_w = std::max(legend_w, cv::getTextSize(s->label, kFont, 0.48, 1, nullptr).width);
+  legend_w += 60;
+  const bool outside = o.legend_position == "outside right" && !named.empty();
+  const int left = 90, right = outside ? legend_w + 25 : 30, top = o.title.empty() ? 20 : 50, bottom = 60;
+  cv::Rect area(left, top, o.width_px - left - right, o.height_px - top - bottom);
+  if (o.equal_aspect && !ax.log && !ay.log) {
+    // Widen the axis whose units are longer so one unit is the same length on both.
+    const double sx = (ax.hi - ax.lo) / area.width, sy = (ay.hi - ay.lo) / area.height;
+    if (sx > sy) {
+      const double mid = 0.5 * (ay.lo + ay.hi), half = 0.5 * sx * area.height;
+      ay.lo = mid - half, ay.hi = mid + half;
+    } else {
+      const double mid = 0.5 * (ax.lo + ax.hi), half = 0.5 * sy * area.width;
+      ax.lo = mid - half, ax.hi = mid + half;
+    }
+  }
+  auto px = [&](double x, double y) {
+    const double u = (ax.T(x) - ax.T(ax.lo)) / (ax.T(ax.hi) - ax.T(ax.lo));
+    const double v = (ay.T(y) - ay.T(ay.lo)) / (ay.T(ay.hi) - ay.T(ay.lo));
+    return cv::Point(static_cast<int>(std::lround(area.x + u * area.width)),
+                     static_cast<int>(std::lround(area.y + (1 - v) * area.height)));
+  };
+  // Grid and ticks.
+  for (double t : Ticks(ax)) {
+    const cv::Point p = px(t, ay.lo);
+    cv::line(img, {p.x, area.y}, {p.x, area.y + area.height}, cv::Scalar(225, 225, 225), 1);
+    const std::string s = TickText(t);
+    const cv::Size ts = cv::getTextSize(s, kFont, 0.45, 1, nullptr);
+    cv::putText(img, s, {p.x - ts.width / 2, area.y + area.height + 20}, kFont, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  }
+  for (double t : Ticks(ay)) {
+    const cv::Point p = px(ax.lo, t);
+    cv::line(img, {area.x, p.y}, {area.x + area.width, p.y}, cv::Scalar(225, 225, 225), 1);
+    const std::string s = TickText(t);
+    const cv::Size ts = cv::getTextSize(s, kFont, 0.45, 1, nullptr);
+    cv::putText(img, s, {area.x - ts.width - 8, p.y + 5}, kFont, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  }
+  cv::Mat canvas = img(area);
+  // Bands (translucent), then lines and markers, clipped to the plot area.
+  for (const PlotSeries& s : series) {
+    if (s.band_lo.size() != s.x.size() || s.band_hi.size() != s.x.size() || s.x.empty()) continue;
+    std::vector<cv::Point> poly;
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      if (ax.Usable(s.x[i]) && ay.Usable(s.band_hi[i])) poly.push_back(px(s.x[i], std::min(s.band_hi[i], ay.hi)) - area.tl());
+    for (std::size_t i = s.x.size(); i-- > 0;)
+      if (ax.Usable(s.x[i]) && ay.Usable(s.band_lo[i])) poly.push_back(px(s.x[i], std::max(s.band_lo[i], ay.lo)) - area.tl());
+    if (poly.size() < 3) continue;
+    cv::Mat layer = canvas.clone();
+    cv::fillPoly(layer, std::vector<std::vector<cv::Point>>{poly}, s.color, cv::LINE_AA);
+    cv::addWeighted(layer, 0.18, canvas, 0.82, 0, canvas);
+  }
+  for (const PlotSeries& s : series) {
+    cv::Point prev;
+    bool have = false;
+    for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
+      if (!ax.Usable(s.x[i]) || !ay.Usable(s.y[i])) {
+        have = false;
+        continue;
+      }
+      const cv::Point p = px(s.x[i], s.y[i]) - area.tl();
+      if (s.line && have) {
+        if (s.dashed) {
+          const double len = std::hypot(p.x - prev.x, p.y - prev.y);
+          for (double d = 0; d < len; d += 12) {
+            const double e = std::min(len, d + 7);
+            cv::line(canvas, prev + (p - prev) * (d / len), prev + (p - prev) * (e / len), s.color, s.thickness, cv::LINE_AA);
+          }
+        } else {
+          cv::line(canvas, prev, p, s.color, s.thickness, cv::LINE_AA);
+        }
+      }
+      DrawMarker(canvas, p, s.marker, s.color);
+      prev = p;
+      have = true;
+    }
+  }
+  cv::rectangle(img, area, cv::Scalar(80, 80, 80), 1);
+  // Labels and title.
+  if (!o.title.empty()) {
+    const cv::Size ts = cv::getTextSize(o.title, kFont, 0.65, 2, nullptr);
+    cv::putText(img, o.title, {(o.width_px - ts.width) / 2, 32}, kFont, 0.65, cv::Scalar(20, 20, 20), 2, cv::LINE_AA);
+  }
+  const cv::Size xs = cv::getTextSize(o.x_label, kFont, 0.55, 1, nullptr);
+  cv::putText(img, o.x_label, {area.x + (area.width - xs.width) / 2, o.height_px - 15}, kFont, 0.55, cv::Scalar(20, 20, 20), 1,
+              cv::LINE_AA);
+  if (!o.y_label.empty()) {
+    const cv::Size ys = cv::getTextSize(o.y_label, kFont, 0.55, 1, nullptr);
+    cv::Mat label(ys.height + 10, ys.width + 4, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::putText(label, o.y_label, {2, ys.height + 2}, kFont, 0.55, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+    cv::Mat rotated;
+    cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+    const int y0 = std::max(0, area.y + (area.height - rotated.rows) / 2);
+    const cv::Rect dst(8, y0, rotated.cols, std::min(rotated.rows, o.height_px - y0));
+    rotated(cv::Rect(0, 0, dst.width, dst.height)).copyTo(img(dst));
+  }
+  // Legend.
+  if (!named.empty()) {
+    const int row = 22, bw = legend_w, bh = row * static_cast<int>(named.size()) + 10;
+    const bool r = o.legend_position.find("right") != std::string::npos;
+    const bool low = o.legend_position.find("lower") != std::string::npos;
+    const cv::Point tl = outside ? cv::Point(area.x + area.width + 15, area.y)
+                                 : cv::Point(r ? area.x + area.width - bw - 10 : area.x + 10,
+                                             low ? area.y + area.height - bh - 10 : area.y + 10);
+    cv::rectangle(img, cv::Rect(tl, cv::Size(bw, bh)), cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::rectangle(img, cv::Rect(tl, cv::Size(bw, bh)), cv::Scalar(160, 160, 160), 1);
+    for (std::size_t i = 0; i < named.size(); ++i) {
+      const PlotSeries& s = *named[i];
+      const int y = tl.y + 16 + row * static_cast<int>(i);
+      if (s.line) cv::line(img, {tl.x + 8, y - 4}, {tl.x + 38, y - 4}, s.color, s.thickness, cv::LINE_AA);
+      DrawMarker(img, {tl.x + 23, y - 4}, s.marker, s.color);
+      cv::putText(img, s.label, {tl.x + (s.line || s.marker != PlotMarker::kNone ? 48 : 8), y}, kFont, 0.48,
+                  cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+    }
+  }
+  return img;
+}
+
+void WritePlotPng(const std::string& path, const std::vector<PlotSeries>& series, const PlotOptions& options) {
+  const cv::Mat img = RenderPlot(series, options);
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, img);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) throw std::runtime_error(path + ": cannot write the PNG");
+}
+
+}  // namespace qs
