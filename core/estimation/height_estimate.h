@@ -20,4 +20,20 @@ struct HeightEstimate {
   std::string reason;    // why invalid ("" when valid)
 };
 
+// An estimate from an estimator's result: h and sigma when valid, the reason (and zeros) when not.
+inline HeightEstimate MakeHeightEstimate(std::int64_t t_ns, HeightSource source, bool valid, double h_m, double sigma_m,
+                                         const std::string& reason) {
+  HeightEstimate e;
+  e.t_ns = t_ns;
+  e.source = source;
+  e.valid = valid;
+  if (valid) {
+    e.h_m = h_m;
+    e.sigma_m = sigma_m;
+  } else {
+    e.reason = reason;
+  }
+  return e;
+}
+
 }  // namespace qs

@@ -8,17 +8,7 @@
 namespace qs {
 
 HeightEstimate MonocularMeasurement::ToHeightEstimate(std::int64_t t_ns) const {
-  HeightEstimate e;
-  e.t_ns = t_ns;
-  e.source = HeightSource::kMonocular;
-  e.valid = valid;
-  if (valid) {
-    e.h_m = height_m;
-    e.sigma_m = sigma_height_m;
-  } else {
-    e.reason = reason;
-  }
-  return e;
+  return MakeHeightEstimate(t_ns, HeightSource::kMonocular, valid, height_m, sigma_height_m, reason);
 }
 
 MonocularHeightEstimator::MonocularHeightEstimator(const CameraIntrinsics& camera, const MonocularHeightOptions& options)

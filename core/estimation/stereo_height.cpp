@@ -18,17 +18,7 @@ const char* HeightSourceName(HeightSource s) {
 }
 
 HeightEstimate StereoMeasurement::ToHeightEstimate(std::int64_t t_ns) const {
-  HeightEstimate e;
-  e.t_ns = t_ns;
-  e.source = HeightSource::kStereo;
-  e.valid = valid;
-  if (valid) {
-    e.h_m = height_m;
-    e.sigma_m = sigma_height_m;
-  } else {
-    e.reason = reason;
-  }
-  return e;
+  return MakeHeightEstimate(t_ns, HeightSource::kStereo, valid, height_m, sigma_height_m, reason);
 }
 
 StereoHeightEstimator::StereoHeightEstimator(const StereoRig& rig, const StereoHeightOptions& options)

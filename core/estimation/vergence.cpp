@@ -91,17 +91,7 @@ double VergenceNoise::AngleSigma() const {
 }
 
 HeightEstimate VergenceMeasurement::ToHeightEstimate(std::int64_t t_ns) const {
-  HeightEstimate e;
-  e.t_ns = t_ns;
-  e.source = HeightSource::kVergence;
-  e.valid = valid;
-  if (valid) {
-    e.h_m = height_m;
-    e.sigma_m = sigma_height_m;
-  } else {
-    e.reason = reason;
-  }
-  return e;
+  return MakeHeightEstimate(t_ns, HeightSource::kVergence, valid, height_m, sigma_height_m, reason);
 }
 
 VergenceHeightEstimator::VergenceHeightEstimator(const VergenceRig& rig, const VergenceNoise& noise,
