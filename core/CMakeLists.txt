@@ -30,6 +30,12 @@ add_library(quadsight_core STATIC
   sim/pair_simulator.cpp
   sim/servo.cpp
   # dynamics and flight control (issue 7)
+  dynamics/quad_params.cpp
+  dynamics/quad_model.cpp
+  dynamics/paper_model.cpp
+  control/mixer.cpp
+  control/cascade_controller.cpp
+  control/visual_hover.cpp
   # ground-station pipeline and frame sources (issue 9)
   # vergence, monocular, fusion, pan-tilt tracking (issue 6)
   geometry/ray_triangulation.cpp

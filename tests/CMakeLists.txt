@@ -27,6 +27,11 @@ if(QS_BUILD_TESTS)
     sim/scene_test.cpp
     sim/pair_simulator_test.cpp
     # dynamics and flight control (issue 7)
+    dynamics/quad_params_test.cpp
+    dynamics/quad_model_test.cpp
+    control/mixer_test.cpp
+    control/cascade_controller_test.cpp
+    control/visual_hover_test.cpp
     # ground-station pipeline and frame sources (issue 9)
     # vergence, monocular, fusion, pan-tilt tracking (issue 6)
     geometry/ray_triangulation_test.cpp
@@ -50,6 +55,7 @@ if(QS_BUILD_TESTS)
     io/calibration_data_test.cpp
     estimation/image_height_data_test.cpp
     # dynamics data tests (issue 7)
+    dynamics/quad_params_data_test.cpp
   )
   if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
     list(APPEND QS_TEST_SOURCES ${QS_DATA_TEST_SOURCES})
