@@ -10,8 +10,10 @@ add_executable(quadsight-cli
   cli/disparity_command.cpp
   cli/height_command.cpp
   cli/sweep_command.cpp
+  cli/fly_command.cpp
 )
 target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 quadsight_warnings)
+target_compile_definitions(quadsight-cli PRIVATE QS_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 
 if(QS_BUILD_UI)
   add_executable(quadsight gui/main.cpp)

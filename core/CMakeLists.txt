@@ -51,6 +51,8 @@ add_library(quadsight_core STATIC
   # sweep and plots (issue 8)
   sim/hover_sweep.cpp
   io/plot.cpp
+  # world stepping (issue 7)
+  sim/world.cpp
 )
 add_library(quadsight::core ALIAS quadsight_core)
 

@@ -44,6 +44,8 @@ if(QS_BUILD_TESTS)
     estimation/image_height_test.cpp
     # sweep and plots (issue 8)
     sim/hover_sweep_test.cpp
+    # world stepping (issue 7)
+    sim/world_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES

@@ -35,5 +35,6 @@ void RegisterCalibrateCommand(CLI::App& app, Action& action);
 void RegisterDisparityCommand(CLI::App& app, Action& action);
 void RegisterHeightCommand(CLI::App& app, Action& action);
 void RegisterSweepCommand(CLI::App& app, Action& action);
+void RegisterFlyCommand(CLI::App& app, Action& action);
 
 }  // namespace qs::cli

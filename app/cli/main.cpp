@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   qs::cli::RegisterDisparityCommand(app, action);
   qs::cli::RegisterHeightCommand(app, action);
   qs::cli::RegisterSweepCommand(app, action);
+  qs::cli::RegisterFlyCommand(app, action);
 
   try {
     app.parse(argc, argv);

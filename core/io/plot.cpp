@@ -221,7 +221,12 @@ cv::Mat RenderPlot(const std::vector<PlotSeries>& series, const PlotOptions& o) 
     for (std::size_t i = 0; i < named.size(); ++i) {
       const PlotSeries& s = *named[i];
       const int y = tl.y + 16 + row * static_cast<int>(i);
-      if (s.line) cv::line(img, {tl.x + 8, y - 4}, {tl.x + 38, y - 4}, s.color, s.thickness, cv::LINE_AA);
+      if (s.line && s.dashed) {
+        for (int x = tl.x + 8; x < tl.x + 38; x += 12)
+          cv::line(img, {x, y - 4}, {std::min(x + 7, tl.x + 38), y - 4}, s.color, s.thickness, cv::LINE_AA);
+      } else if (s.line) {
+        cv::line(img, {tl.x + 8, y - 4}, {tl.x + 38, y - 4}, s.color, s.thickness, cv::LINE_AA);
+      }
       DrawMarker(img, {tl.x + 23, y - 4}, s.marker, s.color);
       cv::putText(img, s.label, {tl.x + (s.line || s.marker != PlotMarker::kNone ? 48 : 8), y}, kFont, 0.48,
                   cv::Scalar(20, 20, 20), 1, cv::LINE_AA);

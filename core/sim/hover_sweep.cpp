@@ -115,7 +115,7 @@ void VergenceHeadsLoop::Start(const RigidTransform& X_WB) {
 
 VergenceMeasurement VergenceHeadsLoop::Step(const Scene& scene, const LandmarkTracker& tracker, const RigidTransform& X_WB,
                                             std::int64_t t_ns, std::uint64_t seed, double dt_s, double* h_true_m,
-                                            VergenceMeasurement* other_method) {
+                                            VergenceMeasurement* other_method, FramePair* pair_out) {
   const HeadAngles measured = MeasuredHeadAngles(heads_, servos_);
   const FramePair pair = sim_.Render(scene, X_WB, TrueHeadAngles(heads_), measured, t_ns, seed);
   *h_true_m = pair.truth->height_m;
@@ -126,6 +126,7 @@ VergenceMeasurement VergenceHeadsLoop::Step(const Scene& scene, const LandmarkTr
   const auto o1 = StepPanTiltTracking(&p1_, rig_.head1, cam, a.found, a.landmark.centroid_px, measured.head1, dt_s, params_);
   const auto o2 = StepPanTiltTracking(&p2_, rig_.head2, cam, b.found, b.landmark.centroid_px, measured.head2, dt_s, params_);
   heads_ = StepServoHeads(heads_, {o1.command, o2.command}, dt_s, servos_);
+  if (pair_out) *pair_out = pair;
   return m;
 }
 

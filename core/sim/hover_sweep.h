@@ -62,10 +62,11 @@ class VergenceHeadsLoop {
   void Start(const RigidTransform& X_WB);
   // Renders at the heads' true angles, tracks, estimates with the encoders' readings, then
   // commands the heads and steps the servos for dt_s. *h_true: the truth of this rig.
-  // other_method (optional): the same frame through the other estimator (closed form or refined).
+  // other_method (optional): the same frame through the other estimator (closed form or refined);
+  // pair_out (optional): the rendered head images and their truth.
   VergenceMeasurement Step(const Scene& scene, const LandmarkTracker& tracker, const RigidTransform& X_WB,
                            std::int64_t t_ns, std::uint64_t seed, double dt_s, double* h_true_m,
-                           VergenceMeasurement* other_method = nullptr);
+                           VergenceMeasurement* other_method = nullptr, FramePair* pair_out = nullptr);
   const VergenceRig& rig() const { return rig_; }
 
  private:

@@ -1,0 +1,273 @@
+// `quadsight-cli fly --scenario hover|staircase|step|figure17 --duration S [--params NAME]
+//  [--vision stereo|vergence|fused|truth] [--config F] [--seed S] --out DIR`: the closed visual
+// loop in simulation (core/sim/world.h). Writes DIR/trajectory.csv (100 Hz), DIR/estimates.csv
+// (every camera frame, every source), DIR/summary.json, and the flight figures
+// trajectory_xy.png, height.png and estimates.png.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/cli/command.h"
+#include "core/dynamics/quad_params.h"
+#include "core/geometry/rotation.h"
+#include "core/io/number_format.h"
+#include "core/io/plot.h"
+#include "core/sim/world.h"
+
+namespace qs::cli {
+namespace {
+
+struct FlyOptions {
+  std::string scenario, vision = "fused", params, config_path, out_dir;
+  double duration_s = 0.0;
+  std::int64_t seed = -1;
+};
+
+int Fail(const std::string& message) {
+  std::cerr << "quadsight-cli fly: " << message << "\n";
+  return 2;
+}
+
+// assets/: $QUADSIGHT_ASSETS, else the source tree's (where the build found it).
+std::string AssetsDir() {
+  if (const char* env = std::getenv("QUADSIGHT_ASSETS")) return env;
+  return QS_ASSETS_DIR;
+}
+
+struct ErrorStats {
+  int n = 0, valid = 0;
+  double se = 0, max_abs = 0;
+  void Add(const HeightEstimate& e, double h_true) {
+    ++n;
+    if (!e.valid) return;
+    ++valid;
+    const double d = e.h_m - h_true;
+    se += d * d;
+    max_abs = std::max(max_abs, std::abs(d));
+  }
+};
+
+std::string Num(double x) { return ShortestDecimal(x); }
+
+int RunFly(const FlyOptions& o) {
+  WorldOptions wo;
+  wo.scenario = o.scenario;
+  wo.duration_s = o.duration_s;
+  if (!ParseVisionMode(o.vision, &wo.vision))
+    return Fail("--vision: expected stereo, vergence, fused or truth, got '" + o.vision + "'");
+  try {
+    wo.Validate();
+  } catch (const std::invalid_argument& e) {
+    return Fail(std::string("--") + e.what());
+  }
+  std::optional<Config> config = LoadConfigOrReport(o.config_path);
+  if (!config) return 2;
+  if (o.seed >= 0) config->simulation.seed = o.seed;
+  const std::string params_name = o.params.empty() ? config->quadrotor.params : o.params;
+  QuadParams params;
+  try {
+    params = QuadParamsByName(params_name, AssetsDir());
+  } catch (const std::exception& e) {
+    return Fail(std::string("--params: ") + e.what());
+  }
+  const std::filesystem::path dir(o.out_dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) return Fail("--out: cannot create the folder " + o.out_dir);
+  std::unique_ptr<World> world;
+  try {
+    world = std::make_unique<World>(*config, params, wo);
+  } catch (const std::invalid_argument& e) {
+    return Fail(e.what());
+  }
+
+  std::ofstream traj(dir / "trajectory.csv"), est(dir / "estimates.csv");
+  if (!traj || !est) return Fail("--out: cannot write in " + o.out_dir);
+  traj << "t_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,roll_rad,pitch_rad,yaw_rad,wx_radps,wy_radps,wz_radps";
+  for (std::size_t i = 0; i < params.rotors.size(); ++i) traj << ",rotor" << i + 1 << "_radps";
+  traj << "\n";
+  est << "t_s,source,h_est_m,sigma_m,h_true_m,valid,h_cmd_m\n";
+
+  std::map<std::string, ErrorStats> stats;
+  std::vector<double> t_frames, h_true, h_cmd;
+  std::map<std::string, std::vector<double>> err_series;
+  std::vector<double> xs, ys;
+  const auto t0 = std::chrono::steady_clock::now();
+  int frames = 0, last_pct = -1;
+  while (!world->done()) {
+    const WorldFrame& f = world->StepFrame();
+    ++frames;
+    const double t = 1e-9 * static_cast<double>(f.t_ns);
+    t_frames.push_back(t);
+    h_true.push_back(f.h_true_m);
+    h_cmd.push_back(f.command.h_m);
+    for (const HeightEstimate* e : {&f.stereo, &f.vergence, &f.monocular, &f.fused}) {
+      const std::string name = HeightSourceName(e->source);
+      est << Num(t) << "," << name << "," << (e->valid ? Num(e->h_m) : "") << "," << (e->valid ? Num(e->sigma_m) : "")
+          << "," << Num(f.h_true_m) << "," << (e->valid ? 1 : 0) << "," << Num(f.command.h_m) << "\n";
+      stats[name].Add(*e, f.h_true_m);
+      err_series[name].push_back(e->valid ? e->h_m - f.h_true_m : NAN);
+    }
+    for (const auto& [ts, s] : world->TakeTrajectory()) {
+      const EulerZyx e = EulerZyxFromRotation(s.q_WB.toRotationMatrix());
+      traj << Num(ts) << "," << Num(s.p_WB.x()) << "," << Num(s.p_WB.y()) << "," << Num(s.p_WB.z()) << ","
+           << Num(s.v_WB_W.x()) << "," << Num(s.v_WB_W.y()) << "," << Num(s.v_WB_W.z()) << "," << Num(e.roll) << ","
+           << Num(e.pitch) << "," << Num(e.yaw) << "," << Num(s.w_WB_B.x()) << "," << Num(s.w_WB_B.y()) << ","
+           << Num(s.w_WB_B.z());
+      for (int i = 0; i < s.rotor_speed_radps.size(); ++i) traj << "," << Num(s.rotor_speed_radps[i]);
+      traj << "\n";
+      xs.push_back(s.p_WB.x());
+      ys.push_back(s.p_WB.y());
+    }
+    const int pct = static_cast<int>(100 * world->time_s() / o.duration_s);
+    if (pct != last_pct && pct % 5 == 0) {
+      std::fprintf(stderr, "\rfly %s [%-20s] %3d%%", o.scenario.c_str(), std::string(static_cast<std::size_t>(pct / 5), '#').c_str(), pct);
+      std::fflush(stderr);
+      last_pct = pct;
+    }
+  }
+  std::fprintf(stderr, "\n");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  traj.close();
+  est.close();
+
+  // The flight: true height against the command, after each command change has had 2 s to
+  // settle; settling time: from a change until the error stays within 5 cm (to the next change).
+  double se = 0, max_err = 0;
+  int n = 0;
+  std::vector<double> settling;
+  std::size_t change = 0;
+  for (std::size_t i = 0; i <= t_frames.size(); ++i) {
+    const bool end = i == t_frames.size();
+    if (end || (i > 0 && h_cmd[i] != h_cmd[i - 1])) {
+      if (i > change && change > 0) {
+        double settled_at = NAN;
+        for (std::size_t k = i; k-- > change;) {
+          if (std::abs(h_true[k] - h_cmd[k]) > 0.05) break;
+          settled_at = t_frames[k] - t_frames[change];
+        }
+        settling.push_back(settled_at);
+      }
+      change = i;
+      if (end) break;
+    }
+    if (t_frames[i] - t_frames[change] >= 2.0 || change == 0) {
+      const double d = h_true[i] - h_cmd[i];
+      se += d * d;
+      max_err = std::max(max_err, std::abs(d));
+      ++n;
+    }
+  }
+  const double sim_s = world->time_s();
+  std::ofstream js(dir / "summary.json");
+  js << "{\n  \"scenario\": \"" << o.scenario << "\",\n  \"vision\": \"" << o.vision << "\",\n  \"params\": \"" << params_name
+     << "\",\n  \"duration_s\": " << Num(sim_s) << ",\n  \"frames\": " << frames << ",\n  \"wall_s\": " << Num(wall)
+     << ",\n  \"real_time_factor\": " << Num(sim_s / wall) << ",\n  \"flight\": {\"height_rmse_m\": "
+     << (n ? Num(std::sqrt(se / n)) : "null") << ", \"max_error_m\": " << Num(max_err) << ", \"settling_times_s\": [";
+  for (std::size_t i = 0; i < settling.size(); ++i) js << (i ? ", " : "") << (std::isfinite(settling[i]) ? Num(settling[i]) : "null");
+  js << "]},\n  \"estimates\": {";
+  bool first = true;
+  for (const auto& [name, s] : stats) {
+    js << (first ? "\n" : ",\n") << "    \"" << name << "\": {\"n\": " << s.n << ", \"n_valid\": " << s.valid
+       << ", \"rmse_m\": " << (s.valid ? Num(std::sqrt(s.se / s.valid)) : "null") << ", \"max_error_m\": " << Num(s.max_abs) << "}";
+    first = false;
+  }
+  js << "\n  }\n}\n";
+  js.close();
+  if (!js) return Fail("cannot write " + (dir / "summary.json").string());
+
+  // Figures.
+  try {
+    PlotSeries path, mark;
+    path.label = "flown (true position of the body)";
+    path.x = xs;
+    path.y = ys;
+    path.color = cv::Scalar(200, 100, 30);
+    mark.label = "landmark";
+    mark.x = {0.0};
+    mark.y = {0.0};
+    mark.line = false;
+    mark.marker = PlotMarker::kCircle;
+    mark.color = cv::Scalar(40, 30, 200);
+    PlotOptions po;
+    po.title = "Trajectory from above (" + o.scenario + ", vision " + o.vision + ")";
+    po.x_label = "x (m)";
+    po.y_label = "y (m)";
+    po.equal_aspect = true;
+    po.legend_position = "upper right";
+    WritePlotPng((dir / "trajectory_xy.png").string(), {path, mark}, po);
+
+    PlotSeries ht, hc;
+    ht.label = "true height";
+    ht.x = hc.x = t_frames;
+    ht.y = h_true;
+    ht.color = cv::Scalar(30, 30, 30);
+    hc.label = "commanded";
+    hc.y = h_cmd;
+    hc.dashed = true;
+    hc.color = cv::Scalar(40, 30, 200);
+    PlotOptions ph;
+    ph.title = "Height against time (" + o.scenario + ", vision " + o.vision + ")";
+    ph.x_label = "t (s)";
+    ph.y_label = "height of the rig (m)";
+    ph.legend_position = "lower right";
+    WritePlotPng((dir / "height.png").string(), {ht, hc}, ph);
+
+    std::vector<PlotSeries> es;
+    const std::map<std::string, cv::Scalar> colors{{"stereo", {200, 100, 30}},
+                                                   {"vergence", {30, 130, 240}},
+                                                   {"monocular", {60, 160, 60}},
+                                                   {"fused", {150, 50, 150}}};
+    for (const auto& [name, v] : err_series) {
+      PlotSeries s;
+      s.label = name + " - truth";
+      s.x = t_frames;
+      s.y = v;
+      s.color = colors.at(name);
+      s.thickness = name == "fused" ? 2 : 1;
+      es.push_back(s);
+    }
+    PlotOptions pe;
+    pe.title = "Each estimate minus the truth (" + o.scenario + ")";
+    pe.x_label = "t (s)";
+    pe.y_label = "height error (m)";
+    pe.legend_position = "outside right";
+    pe.width_px = 1200;
+    WritePlotPng((dir / "estimates.png").string(), es, pe);
+  } catch (const std::exception& e) {
+    return Fail(e.what());
+  }
+  std::printf("fly %s, vision %s, %s: %.1f s simulated in %.1f s (x%.1f real time); height RMSE %.3f m; fused estimate "
+              "RMSE %.4f m -> %s\n",
+              o.scenario.c_str(), o.vision.c_str(), params_name.c_str(), sim_s, wall, sim_s / wall,
+              n ? std::sqrt(se / n) : NAN, stats["fused"].valid ? std::sqrt(stats["fused"].se / stats["fused"].valid) : NAN,
+              o.out_dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void RegisterFlyCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<FlyOptions>();
+  CLI::App* cmd = app.add_subcommand("fly", "Closed-loop flight in simulation: trajectory.csv, estimates.csv, "
+                                            "summary.json and flight figures in --out");
+  cmd->add_option("--scenario", o->scenario, "hover, staircase, step or figure17")->required();
+  cmd->add_option("--duration", o->duration_s, "simulated time (s)")->required();
+  cmd->add_option("--params", o->params, "quadrotor parameter set: paper, cf2x, hummingbird (default: the config's)");
+  cmd->add_option("--vision", o->vision, "what the controller flies on: stereo, vergence, fused (default) or truth");
+  cmd->add_option("--config", o->config_path, "configuration (default built-in)");
+  cmd->add_option("--seed", o->seed, "seed of the sensor noise (default: the config's)");
+  cmd->add_option("--out", o->out_dir, "folder for the outputs")->required();
+  cmd->callback([&action, o] { action = [o] { return RunFly(*o); }; });
+}
+
+}  // namespace qs::cli

@@ -1,0 +1,89 @@
+// The closed visual loop in simulated time: the quadrotor dynamics at dynamics_rate_hz (RK4),
+// the cameras at camera_rate_hz (both rigs rendered from the true pose), the vergence heads'
+// visual servo and servo model, the trackers and every height estimator, the fusion filter, the
+// visual hover controller and the cascade's attitude loops. Deterministic for a seed.
+//
+// Scenarios (the commanded height h_cmd(t) and the commanded horizontal offset of the rig from
+// the landmark, both in W; the craft starts hovering at the first command):
+//   hover      h = hover_height_m, over the landmark;
+//   staircase  0.5 to 4.5 m in 0.5 m steps, equal dwell (duration / 9, at least 2 s);
+//   step       hover_height_m, then +0.5 m at a third of the duration;
+//   figure17   a flight over the landmark like the paper's flight test (Fig. 17): at
+//              hover_height_m, a figure eight of 0.4 m by 0.2 m around the landmark, 20 s a loop.
+// Vision modes: the estimate the controller flies on: stereo, vergence, fused (the default) or
+// truth (the true rig height and offset; every estimator still runs and is logged).
+// IMU: the controller gets the true attitude and body rates, and the fusion filter the true
+// vertical acceleration, as a good IMU would give them.
+//
+// Units SI; t in s (t_ns in ns of simulated time). Frames per DESIGN.md. Throws
+// std::invalid_argument naming the field for a bad scenario, vision mode, rate or duration.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/dynamics/quad_model.h"
+#include "core/dynamics/quad_params.h"
+#include "core/estimation/height_estimate.h"
+#include "core/io/config.h"
+#include "core/sim/frame_pair.h"
+
+namespace qs {
+
+enum class VisionMode { kStereo, kVergence, kFused, kTruth };
+const char* VisionModeName(VisionMode m);                  // "stereo" | "vergence" | "fused" | "truth"
+bool ParseVisionMode(const std::string& s, VisionMode* m);
+
+struct WorldOptions {
+  std::string scenario = "hover";  // hover | staircase | step | figure17
+  double duration_s = 10.0;
+  VisionMode vision = VisionMode::kFused;
+  bool keep_images = false;        // keep the last frame's images in WorldFrame (for a display)
+
+  void Validate() const;
+};
+
+// The command of a scenario at time t.
+struct ScenarioCommand {
+  double h_m = 1.5;
+  Eigen::Vector2d offset_W = Eigen::Vector2d::Zero();  // rig minus landmark, x_W y_W (m)
+};
+ScenarioCommand ScenarioAt(const std::string& scenario, double t_s, double duration_s, double hover_height_m);
+
+// What happened at one camera frame.
+struct WorldFrame {
+  std::int64_t t_ns = 0;
+  QuadState state;                  // true state at the exposure
+  double h_true_m = 0.0;            // true height of the stereo rig's origin
+  ScenarioCommand command;
+  HeightEstimate stereo, vergence, monocular, fused;
+  HeightEstimate flown;             // what the controller used (one of the above, or truth)
+  FramePair stereo_pair, vergence_pair;  // images only with keep_images
+};
+
+class World {
+ public:
+  // config: camera, rigs, landmark, scene, sensor, simulation (rates, hover height, seed).
+  World(const Config& config, const QuadParams& params, const WorldOptions& options);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Frames are at t = k / camera_rate_hz for t < duration; after the last one the dynamics run
+  // to the duration.
+  bool done() const;
+  // Runs the dynamics up to the next camera frame and processes that frame.
+  const WorldFrame& StepFrame();
+  // States at every dynamics step since the last call, decimated to log_rate_hz (for the log).
+  std::vector<std::pair<double, QuadState>> TakeTrajectory();
+  double time_s() const;
+  const QuadParams& params() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace qs
