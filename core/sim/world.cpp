@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <thread>
 
 #include "core/control/cascade_controller.h"
 #include "core/control/visual_hover.h"
@@ -176,22 +177,34 @@ struct World::Impl {
     frame.t_ns = t_ns;
     frame.state = state;
     frame.command = cmd;
-    // Stereo and monocular.
-    const FramePair pair = ssim.Render(scene, X_WB_now, t_ns, FrameSeed(config.simulation.seed, frame_index, 0));
-    frame.h_true_m = pair.truth->height_m;
-    const TrackResult tl = tracker.Step(pair.left, t_ns, &sl), tr = tracker.Step(pair.right, t_ns, &sr);
-    const StereoMeasurement sm = stereo.Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, R_WB);
-    const Eigen::Matrix3d R_WS = R_WB * srig.X_BS.rotation();
-    const MonocularMeasurement mm = MonocularHeightEstimator::Combine(
-        mono.Estimate(tl.found, tl.landmark, srig.X_SCl(), R_WS), mono.Estimate(tr.found, tr.landmark, srig.X_SCr(), R_WS));
-    frame.stereo = sm.ToHeightEstimate(t_ns);
-    frame.monocular = mm.ToHeightEstimate(t_ns);
-    // Vergence, moved to the stereo rig's origin (the two mounts may differ).
+    // The two rigs are independent until fusion: the stereo branch (render, track, stereo and
+    // monocular) runs on a second thread while this one runs the vergence heads.
+    FramePair pair;
+    StereoMeasurement sm;
+    MonocularMeasurement mm;
+    auto stereo_branch = [&] {
+      pair = ssim.Render(scene, X_WB_now, t_ns, FrameSeed(config.simulation.seed, frame_index, 0));
+      const TrackResult tl = tracker.Step(pair.left, t_ns, &sl), tr = tracker.Step(pair.right, t_ns, &sr);
+      sm = stereo.Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, R_WB);
+      const Eigen::Matrix3d R_WS = R_WB * srig.X_BS.rotation();
+      mm = MonocularHeightEstimator::Combine(mono.Estimate(tl.found, tl.landmark, srig.X_SCl(), R_WS),
+                                             mono.Estimate(tr.found, tr.landmark, srig.X_SCr(), R_WS));
+    };
+    std::thread stereo_thread(stereo_branch);
     double hv_true = 0.0;
     FramePair vpair;
-    const VergenceMeasurement vm = heads.Step(scene, tracker, X_WB_now, t_ns, FrameSeed(config.simulation.seed, frame_index, 1),
-                                              1e-9 * static_cast<double>(frame_period_ns), &hv_true, nullptr,
-                                              options.keep_images ? &vpair : nullptr);
+    VergenceMeasurement vm;
+    try {
+      vm = heads.Step(scene, tracker, X_WB_now, t_ns, FrameSeed(config.simulation.seed, frame_index, 1),
+                      1e-9 * static_cast<double>(frame_period_ns), &hv_true, nullptr, options.keep_images ? &vpair : nullptr);
+    } catch (...) {
+      stereo_thread.join();
+      throw;
+    }
+    stereo_thread.join();
+    frame.h_true_m = pair.truth->height_m;
+    frame.stereo = sm.ToHeightEstimate(t_ns);
+    frame.monocular = mm.ToHeightEstimate(t_ns);
     const double mount_dz = (R_WB * (srig.X_BS.translation() - heads.rig().X_BS.translation())).z();
     frame.vergence = vm.ToHeightEstimate(t_ns);
     if (frame.vergence.valid) frame.vergence.h_m += mount_dz;
