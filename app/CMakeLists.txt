@@ -18,4 +18,12 @@ target_compile_definitions(quadsight-cli PRIVATE QS_ASSETS_DIR="${PROJECT_SOURCE
 if(QS_BUILD_UI)
   add_executable(quadsight gui/main.cpp)
   target_link_libraries(quadsight PRIVATE quadsight_ui quadsight_core CLI11::CLI11 quadsight_warnings)
+  # Run-time files beside the binary (<build>/app/shaders, <build>/app/assets), where the app
+  # looks first (ui/gl_util.h, ResourceDir); installed under share/quadsight.
+  add_custom_command(TARGET quadsight POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/shaders $<TARGET_FILE_DIR:quadsight>/shaders
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/assets $<TARGET_FILE_DIR:quadsight>/assets
+    VERBATIM)
+  install(TARGETS quadsight RUNTIME DESTINATION bin)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/shaders ${PROJECT_SOURCE_DIR}/assets DESTINATION share/quadsight)
 endif()

@@ -37,6 +37,8 @@ add_library(quadsight_core STATIC
   control/cascade_controller.cpp
   control/visual_hover.cpp
   # ground-station pipeline and frame sources (issue 9)
+  sim/frame_source.cpp
+  estimation/pipeline.cpp
   # vergence, monocular, fusion, pan-tilt tracking (issue 6)
   geometry/ray_triangulation.cpp
   estimation/vergence.cpp

@@ -33,6 +33,8 @@ if(QS_BUILD_TESTS)
     control/cascade_controller_test.cpp
     control/visual_hover_test.cpp
     # ground-station pipeline and frame sources (issue 9)
+    sim/frame_source_test.cpp
+    estimation/pipeline_test.cpp
     # vergence, monocular, fusion, pan-tilt tracking (issue 6)
     geometry/ray_triangulation_test.cpp
     estimation/vergence_test.cpp

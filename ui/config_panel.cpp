@@ -109,6 +109,16 @@ class ImGuiFieldEditor {
 ConfigPanel::ConfigPanel(Config config, std::string path)
     : applied_(config), edited_(std::move(config)), path_(std::move(path)) {}
 
+void ConfigPanel::SetApplied(const Config& config) {
+  if (!dirty_) {
+    edited_ = config;
+  } else {
+    edited_.hsv = config.hsv;
+    edited_.simulation.scenario = config.simulation.scenario;
+  }
+  applied_ = config;
+}
+
 bool ConfigPanel::Draw() {
   bool applied_now = false;
   ImGui::TextDisabled("%s", path_.empty() ? "built-in defaults" : path_.c_str());

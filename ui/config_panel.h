@@ -18,6 +18,9 @@ class ConfigPanel {
   bool Draw();
 
   const Config& applied() const { return applied_; }
+  // Another panel applied `config` (HSV thresholds, scenario): take it as the applied config and
+  // carry those sections into the edited copy too, keeping the operator's other edits.
+  void SetApplied(const Config& config);
 
  private:
   Config applied_;

@@ -1,26 +1,41 @@
 #include "ui/ground_station.h"
 
+// GLEW (VTK's header) before GLFW, which is built with GLFW_INCLUDE_NONE.
+#include <vtk_glew.h>
+
 #include <GLFW/glfw3.h>
-#include <GL/gl.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "ui/camera_panel.h"
 #include "ui/config_panel.h"
+#include "ui/disparity_panel.h"
 #include "ui/frame_stats.h"
+#include "ui/gl_util.h"
+#include "ui/height_plot.h"
+#include "ui/hsv_panel.h"
+#include "ui/pipeline_runner.h"
+#include "ui/scene_view.h"
+#include "ui/status_panel.h"
 
 namespace qs::ui {
 namespace {
 
-std::string g_glfw_error;  // last GLFW error text, for the one-line failure message
+// The last GLFW error text, for the one-line failure message. GLFW's error callback takes no
+// user pointer, so this one piece of process state is a file-local.
+std::string g_glfw_error;
 
 void OnGlfwError(int code, const char* description) {
   g_glfw_error = std::string(description) + " (GLFW error " + std::to_string(code) + ")";
@@ -37,6 +52,7 @@ bool WriteScreenshot(GLFWwindow* window, const std::string& path, std::string* e
   int w = 0, h = 0;
   glfwGetFramebufferSize(window, &w, &h);
   cv::Mat bgr(h, w, CV_8UC3);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadBuffer(GL_BACK);
   glReadPixels(0, 0, w, h, GL_BGR, GL_UNSIGNED_BYTE, bgr.data);
@@ -50,15 +66,51 @@ bool WriteScreenshot(GLFWwindow* window, const std::string& path, std::string* e
   return false;
 }
 
-// Tiled layout without the docking branch: panels are placed by fractions of the display.
-void PlaceWindow(float x, float y, float w, float h) {
-  const ImVec2 size = ImGui::GetIO().DisplaySize;
-  ImGui::SetNextWindowPos(ImVec2(x * size.x, y * size.y), ImGuiCond_Always);
-  ImGui::SetNextWindowSize(ImVec2(w * size.x, h * size.y), ImGuiCond_Always);
-}
+// Tiled, resizable layout without the docking branch: three columns, each split into rows, all
+// as fractions of the display. Each tile is an ImGui window placed on its cell every frame; when
+// the operator drags a tile's edge, End() moves the shared split, and the neighbours follow.
+class TileLayout {
+ public:
+  TileLayout() {
+    rows_[0] = {0.0f, 0.40f, 0.69f, 1.0f};  // camera pair, HSV, plots
+    rows_[1] = {0.0f, 0.52f, 1.0f};         // 3D view, disparity
+    rows_[2] = {0.0f, 0.56f, 1.0f};         // status, configuration
+  }
 
-constexpr ImGuiWindowFlags kTileFlags =
-    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse;
+  bool Begin(const char* name, int col, int row, ImGuiWindowFlags extra = 0) {
+    const ImVec2 d = ImGui::GetIO().DisplaySize;
+    set_pos_ = ImVec2(x_[col] * d.x, rows_[col][row] * d.y);
+    set_size_ = ImVec2((x_[col + 1] - x_[col]) * d.x, (rows_[col][row + 1] - rows_[col][row]) * d.y);
+    ImGui::SetNextWindowPos(set_pos_, ImGuiCond_Always);
+    ImGui::SetNextWindowSize(set_size_, ImGuiCond_Always);
+    return ImGui::Begin(name, nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings | extra);
+  }
+
+  void End(int col, int row) {
+    const ImVec2 d = ImGui::GetIO().DisplaySize;
+    const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+    auto moved = [](float a, float b) { return std::abs(a - b) > 0.5f; };
+    if (moved(pos.x, set_pos_.x)) Move(&x_[col], pos.x / d.x, x_[col - 1 < 0 ? 0 : col - 1], x_[col + 1], col > 0, d.x);
+    if (moved(pos.x + size.x, set_pos_.x + set_size_.x)) Move(&x_[col + 1], (pos.x + size.x) / d.x, x_[col], x_[std::min(col + 2, 3)], col + 1 < 3, d.x);
+    std::vector<float>& r = rows_[col];
+    const int last = static_cast<int>(r.size()) - 1;
+    if (moved(pos.y, set_pos_.y)) Move(&r[row], pos.y / d.y, r[std::max(row - 1, 0)], r[row + 1], row > 0, d.y);
+    if (moved(pos.y + size.y, set_pos_.y + set_size_.y)) Move(&r[row + 1], (pos.y + size.y) / d.y, r[row], r[std::min(row + 2, last)], row + 1 < last, d.y);
+    ImGui::End();
+  }
+
+ private:
+  // Moves an inner split to v, keeping 80 px to its neighbours lo and hi; outer edges stay.
+  static void Move(float* split, float v, float lo, float hi, bool inner, float extent) {
+    if (!inner) return;
+    const float margin = 80.0f / std::max(extent, 1.0f);
+    *split = std::clamp(v, lo + margin, hi - margin);
+  }
+
+  float x_[4] = {0.0f, 0.45f, 0.78f, 1.0f};
+  std::vector<float> rows_[3];
+  ImVec2 set_pos_, set_size_;
+};
 
 }  // namespace
 
@@ -75,6 +127,7 @@ int RunGroundStation(const GroundStationOptions& options) {
                  g_glfw_error.c_str());
     return 2;
   }
+  // A 3.2 core context that is not forward-compatible, so that wide lines (VTK) still work.
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 2);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
@@ -88,6 +141,15 @@ int RunGroundStation(const GroundStationOptions& options) {
     return 2;
   }
   glfwMakeContextCurrent(window);
+  glewExperimental = GL_TRUE;  // core profile: GLEW must not rely on glGetString(GL_EXTENSIONS)
+  if (glewInit() != GLEW_OK) {
+    std::fprintf(stderr, "quadsight: cannot load the OpenGL functions (GLEW); use quadsight-cli for headless work\n");
+    glfwDestroyWindow(window);
+    glfwTerminate();
+    return 2;
+  }
+  while (glGetError() != GL_NO_ERROR) {
+  }  // glewInit leaves GL_INVALID_ENUM on core profiles
   // Offscreen runs (--frames) should not wait for vertical sync.
   glfwSwapInterval(options.frames > 0 ? 0 : 1);
 
@@ -96,70 +158,149 @@ int RunGroundStation(const GroundStationOptions& options) {
   ImGuiIO& io = ImGui::GetIO();
   io.IniFilename = nullptr;  // the layout is tiled by code, nothing to remember
   ImGui::StyleColorsDark();
+  ImGui::GetStyle().WindowRounding = 0.0f;
+  // The tiles cover the window, so their background is the framebuffer clear (a memset for a
+  // software rasteriser) rather than a blended full-screen rectangle per tile.
+  const ImVec4 window_bg = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
+  ImGui::GetStyle().Colors[ImGuiCol_WindowBg].w = 0.0f;
   ImGui_ImplGlfw_InitForOpenGL(window, true);
   ImGui_ImplOpenGL3_Init("#version 150");
 
-  ConfigPanel config_panel(options.config, options.config_path);
-  FrameStats stats;
+  const std::string shader_dir = ResourceDir("shaders", "hsv_mask.frag");
+  const std::string asset_dir = ResourceDir("assets", "meshes/quadrotor.obj");
+  std::vector<std::string> notes;
+  if (shader_dir.empty()) notes.push_back("shaders/ not found beside the binary or in the source tree (set QUADSIGHT_DATA_DIR)");
+  if (asset_dir.empty()) notes.push_back("assets/meshes/quadrotor.obj not found: the 3D view shows a sphere");
   int exit_code = 0;
-  auto last = std::chrono::steady_clock::now();
+  {
+    Config applied = options.config;
+    SourceSettings source;
+    source.rig = options.rig;
+    PipelineOptions pipeline_options;
+    PipelineRunner runner(applied, source, pipeline_options);
 
-  for (int frame = 1; !glfwWindowShouldClose(window); ++frame) {
-    glfwPollEvents();
-    ImGui_ImplOpenGL3_NewFrame();
-    ImGui_ImplGlfw_NewFrame();
-    ImGui::NewFrame();
-
-    PlaceWindow(0.0f, 0.0f, 0.66f, 0.7f);
-    ImGui::Begin("Camera pair", nullptr, kTileFlags);
-    ImGui::TextWrapped(
-        "No frame source is wired to the window yet. The core renders the simulated pairs, tracks the "
-        "landmark and estimates the stereo height headless: try quadsight-cli render, track and shift. "
-        "The effective configuration is on the right; edits apply to a copy.");
-    ImGui::End();
-
-    PlaceWindow(0.0f, 0.7f, 0.66f, 0.3f);
-    ImGui::Begin("Status", nullptr, kTileFlags);
-    ImGui::Text("quadsight %s", QS_VERSION);
-    ImGui::Text("source: none");
-    ImGui::Text("frame %d, %.2f ms (median %.2f ms, p95 %.2f ms)", frame, stats.last_ms(),
-                stats.median_ms(), stats.p95_ms());
-    const Config& cfg = config_panel.applied();
-    ImGui::Text("camera %dx%d, %.1f deg; stereo baseline %.3f m; vergence D %.3f m", cfg.camera.width_px,
-                cfg.camera.height_px, cfg.camera.fov_x_deg, cfg.stereo.baseline_m, cfg.vergence.separation_m);
-    ImGui::End();
-
-    PlaceWindow(0.66f, 0.0f, 0.34f, 1.0f);
-    ImGui::Begin("Configuration", nullptr, kTileFlags);
-    config_panel.Draw();
-    ImGui::End();
-
-    ImGui::Render();
-    int fb_w = 0, fb_h = 0;
-    glfwGetFramebufferSize(window, &fb_w, &fb_h);
-    glViewport(0, 0, fb_w, fb_h);
-    glClearColor(0.08f, 0.09f, 0.10f, 1.0f);
-    glClear(GL_COLOR_BUFFER_BIT);
-    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-
-    const bool last_frame = options.frames > 0 && frame >= options.frames;
-    if (last_frame && !options.screenshot_path.empty()) {
-      std::string error;
-      if (!WriteScreenshot(window, options.screenshot_path, &error)) {
-        std::fprintf(stderr, "quadsight: %s\n", error.c_str());
-        exit_code = 2;
-      }
+    ConfigPanel config_panel(applied, options.config_path);
+    CameraPanel camera_panel;
+    HsvPanel hsv_panel(applied.hsv, options.config_path, shader_dir);
+    DisparityPanel disparity_panel(pipeline_options, shader_dir);
+    SceneView scene_view(applied, asset_dir + "/meshes/quadrotor.obj");
+    HeightPlot height_plot;
+    StatusPanel status_panel;
+    TileLayout layout;
+    PairTextures textures;
+    std::shared_ptr<const PipelineSnapshot> shown;
+    for (const std::string* e : {&hsv_panel.shader_error(), &disparity_panel.shader_error(), &scene_view.mesh_error()}) {
+      if (!e->empty()) notes.push_back(*e);
     }
-    glfwSwapBuffers(window);
-    const auto now = std::chrono::steady_clock::now();
-    stats.Add(std::chrono::duration<double, std::milli>(now - last).count());
-    last = now;
-    if (last_frame) break;
-  }
 
-  if (options.stats) {
-    std::printf("frames %zu, frame time median %.2f ms, p95 %.2f ms\n", stats.count(),
-                stats.median_ms(), stats.p95_ms());
+    FrameStats stats;
+    auto last = std::chrono::steady_clock::now();
+    for (int frame = 1; !glfwWindowShouldClose(window); ++frame) {
+      glfwPollEvents();
+      ImGui_ImplOpenGL3_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+
+      // The newest snapshot and the records since the last frame.
+      std::shared_ptr<const PipelineSnapshot> latest = runner.Latest();
+      const bool new_frame = latest && latest != shown;
+      if (new_frame) {
+        shown = latest;
+        textures.Update(*shown);
+      }
+      const std::vector<HistorySample> history = runner.TakeHistory();
+      height_plot.Add(history);
+      scene_view.Add(history);
+      const PipelineSnapshot* s = shown.get();
+      std::optional<Config> to_apply;
+
+      if (layout.Begin("Camera pair", 0, 0)) {
+        if (auto click = camera_panel.Draw(s, textures); click && s) hsv_panel.SuggestFrom(*s, *click);
+      }
+      layout.End(0, 0);
+      if (layout.Begin("HSV thresholds", 0, 1)) {
+        if (auto c = hsv_panel.Draw(applied, s, textures, new_frame)) to_apply = c;
+      }
+      layout.End(0, 1);
+      if (layout.Begin("Height plots", 0, 2)) height_plot.Draw();
+      layout.End(0, 2);
+      // The 3D view takes no mouse input, so io.WantCaptureMouse stays false over it.
+      if (layout.Begin("3D view", 1, 0, ImGuiWindowFlags_NoMouseInputs | ImGuiWindowFlags_NoScrollbar)) scene_view.Draw(s);
+      layout.End(1, 0);
+      if (layout.Begin("Disparity", 1, 1, ImGuiWindowFlags_NoScrollbar)) {
+        if (auto o = disparity_panel.Draw(s)) {
+          pipeline_options = *o;
+          runner.SetOptions(pipeline_options);
+        }
+      }
+      layout.End(1, 1);
+      if (layout.Begin("Status", 2, 0)) {
+        const SourceCommand cmd = status_panel.Draw(s, runner.status(), applied.simulation.scenario, source.rig,
+                                                    stats.last_ms(), stats.median_ms(), notes);
+        if (cmd.scenario) {
+          Config c = applied;
+          c.simulation.scenario = *cmd.scenario;
+          to_apply = c;
+        }
+        if (cmd.rig) {
+          source.rig = *cmd.rig;
+          runner.SetSource(source);
+        }
+        if (cmd.paused) runner.SetPaused(*cmd.paused);
+        if (cmd.step) runner.Step();
+        if (cmd.restart) runner.Restart();
+        if (cmd.speed) runner.SetSpeed(*cmd.speed);
+      }
+      layout.End(2, 0);
+      if (layout.Begin("Configuration", 2, 1)) {
+        if (config_panel.Draw()) to_apply = config_panel.applied();
+      }
+      layout.End(2, 1);
+
+      if (to_apply) {
+        // Edited copies reach the pipeline only here, and it takes them between frames.
+        applied = *to_apply;
+        runner.ApplyConfig(applied);
+        config_panel.SetApplied(applied);
+        scene_view.SetConfig(applied);
+      }
+
+      ImGui::Render();
+      int fb_w = 0, fb_h = 0;
+      glfwGetFramebufferSize(window, &fb_w, &fb_h);
+      RenderTarget::BindDefault(fb_w, fb_h);
+      glClearColor(window_bg.x, window_bg.y, window_bg.z, 1.0f);
+      glClear(GL_COLOR_BUFFER_BIT);
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+
+      const bool last_frame = options.frames > 0 && frame >= options.frames;
+      if (last_frame && !options.screenshot_path.empty()) {
+        std::string error;
+        if (!WriteScreenshot(window, options.screenshot_path, &error)) {
+          std::fprintf(stderr, "quadsight: %s\n", error.c_str());
+          exit_code = 2;
+        }
+      }
+      glfwSwapBuffers(window);
+      if (options.max_fps > 0) {
+        std::this_thread::sleep_until(last + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                 std::chrono::duration<double>(1.0 / options.max_fps)));
+      }
+      const auto now = std::chrono::steady_clock::now();
+      stats.Add(std::chrono::duration<double, std::milli>(now - last).count());
+      last = now;
+      if (last_frame) break;
+    }
+
+    if (options.stats) {
+      std::printf("frames %zu, frame time median %.2f ms, p95 %.2f ms\n", stats.count(), stats.median_ms(),
+                  stats.p95_ms());
+      const RunnerStatus r = runner.status();
+      std::printf("pipeline: %lld frames, %.1f frames/s at the end, source time %.2f s%s\n",
+                  static_cast<long long>(r.frames), r.frames_per_s, r.source_time_s,
+                  r.behind_real_time ? " (behind real time)" : "");
+    }
+    // The panels' GL and VTK resources go here, while the context is still current.
   }
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();

@@ -9,15 +9,20 @@
 #include <string>
 
 #include "core/io/config.h"
+#include "core/sim/frame_pair.h"
 
 namespace qs::ui {
 
 struct GroundStationOptions {
   Config config;
   std::string config_path;     // "" when the built-in defaults are in use
+  RigKind rig = RigKind::kStereo;  // the simulated source's rig (the scenario is in config)
   int frames = 0;              // quit after this many frames; 0 = run until closed
   std::string screenshot_path; // PNG of the last frame, "" for none
   bool stats = false;          // print frame time median and p95 on exit
+  // The UI draws at most this many frames per second and leaves the rest of the CPU to the
+  // pipeline's worker (a software rasteriser shares the same cores); 0: no limit.
+  double max_fps = 90.0;
   int width_px = 1280;
   int height_px = 800;
 };

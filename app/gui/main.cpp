@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "core/io/config.h"
+#include "core/sim/frame_source.h"
 #include "ui/ground_station.h"
 
 int main(int argc, char** argv) {
@@ -11,10 +12,19 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("quadsight ") + QS_VERSION);
   qs::ui::GroundStationOptions options;
   app.add_option("--config", options.config_path, "YAML configuration (defaults: assets/config/default.yaml)");
+  std::string scenario;
+  app.add_option("--scenario", scenario, "Flight the simulated source plays (default: simulation.scenario of the config)")
+      ->check(CLI::IsMember(qs::ScenarioNames()));
+  std::string rig = "stereo";
+  app.add_option("--rig", rig, "Camera rig of the simulated source: stereo or vergence")
+      ->check(CLI::IsMember({"stereo", "vergence"}));
   app.add_option("--frames", options.frames, "Quit after N frames (0: run until the window closes)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--screenshot", options.screenshot_path, "Write the last frame as PNG (with --frames)");
   app.add_flag("--stats", options.stats, "Print frame time median and p95 on exit");
+  app.add_option("--max-fps", options.max_fps,
+                 "Draw at most N frames per second, leaving the CPU to the pipeline (0: no limit)")
+      ->check(CLI::Range(0.0, 1000.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -28,6 +38,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (!options.config_path.empty()) options.config = qs::LoadConfig(options.config_path);
+    if (!scenario.empty()) options.config.simulation.scenario = scenario;
+    options.rig = rig == "vergence" ? qs::RigKind::kVergence : qs::RigKind::kStereo;
   } catch (const qs::ConfigError& e) {
     std::cerr << e.what() << "\n";
     return 2;

@@ -1,0 +1,35 @@
+// StatusPanel (panel f) with the source controls: the source and its scenario and rig, pause,
+// step, speed and restart; the UI and pipeline frame rates; the latency of each pipeline stage;
+// the trackers' states; the height estimates; warnings. Owns only its control values; Draw()
+// returns what the operator asked for, and the owner passes it to the PipelineRunner.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/estimation/pipeline.h"
+#include "ui/pipeline_runner.h"
+
+namespace qs::ui {
+
+struct SourceCommand {
+  std::optional<std::string> scenario;  // a new simulation.scenario
+  std::optional<RigKind> rig;
+  std::optional<bool> paused;
+  bool step = false;
+  bool restart = false;
+  std::optional<double> speed;
+};
+
+struct StatusPanel {
+  float speed = 1.0f;
+  bool paused = false;
+
+  // ui_ms: the UI's last frame time, ui_median_ms its median; notes: app-level warnings
+  // (shader or mesh files missing).
+  SourceCommand Draw(const PipelineSnapshot* snapshot, const RunnerStatus& runner, const std::string& scenario,
+                     RigKind rig, double ui_ms, double ui_median_ms, const std::vector<std::string>& notes);
+};
+
+}  // namespace qs::ui
