@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include "core/sim/frame_source.h"
+#include "core/sim/world.h"
+#include "ui/gl_util.h"
 
 namespace qs::ui {
 namespace {
@@ -167,7 +169,18 @@ void PipelineRunner::Run() {
 
     if (rebuild) {
       try {
+        // The closed-loop dynamics world flies the scenario (sharing the source's scene); the
+        // kinematic script stands in when the parameter set cannot be loaded (the status says so).
         source = std::make_unique<SimulatedFrameSource>(config, source_settings.rig);
+        std::string flight_error;
+        try {
+          const std::string assets = ResourceDir("assets", "quadrotor/" + config.quadrotor.params + ".yaml");
+          if (assets.empty()) throw std::invalid_argument("assets/quadrotor/" + config.quadrotor.params + ".yaml not found");
+          source->SetFlight(std::make_unique<WorldFlight>(config, QuadParamsByName(config.quadrotor.params, assets),
+                                                          VisionMode::kFused, &source->scene()));
+        } catch (const std::exception& e) {
+          flight_error = std::string("kinematic flight: ") + e.what();
+        }
         if (!pipeline) {
           pipeline = std::make_unique<Pipeline>(config, options);
         } else {
@@ -175,7 +188,7 @@ void PipelineRunner::Run() {
           pipeline->Reset();
         }
         std::lock_guard<std::mutex> lock(sh.mutex);
-        sh.status.error.clear();
+        sh.status.error = flight_error;
         sh.status.running = true;
         sh.status.frames = 0;
         sh.history.clear();

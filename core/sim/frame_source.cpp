@@ -147,6 +147,10 @@ SimulatedFrameSource::SimulatedFrameSource(const Config& config, RigKind rig, st
 
 SimulatedFrameSource::~SimulatedFrameSource() = default;
 
+void SimulatedFrameSource::SetFlight(std::unique_ptr<FlightPath> flight) {
+  if (flight) flight_ = std::move(flight);
+}
+
 std::string SimulatedFrameSource::name() const {
   return "sim:" + config_.simulation.scenario + " (" + RigName(rig_) + ")";
 }

@@ -109,6 +109,9 @@ class SimulatedFrameSource : public FrameSource {
   double frame_period_s() const override { return 1.0 / config_.simulation.camera_rate_hz; }
   std::optional<FramePair> Next() override;
 
+  // Replaces the flight before the first frame (e.g. with a world that shares scene()).
+  void SetFlight(std::unique_ptr<FlightPath> flight);
+
   std::int64_t frames_emitted() const { return index_; }
   // The flight at the last emitted frame (nullopt before the first).
   const std::optional<FlightSample>& last_flight() const { return last_flight_; }

@@ -78,7 +78,8 @@ struct World::Impl {
   CascadeController cascade;
   VisualHoverController hover;
   VisualHoverState hover_state;
-  Scene scene;
+  std::unique_ptr<const Scene> own_scene;  // unless a shared one was given
+  const Scene& scene;
   StereoRig srig;
   StereoPairSimulator ssim;
   StereoHeightEstimator stereo;
@@ -103,7 +104,7 @@ struct World::Impl {
   std::vector<std::pair<double, QuadState>> trajectory;
   std::int64_t log_period_ns = 10'000'000, next_log_ns = 0;
 
-  Impl(const Config& c, const QuadParams& p, const WorldOptions& o)
+  Impl(const Config& c, const QuadParams& p, const WorldOptions& o, const Scene* shared_scene)
       : config(c),
         options(o),
         model(p),
@@ -112,7 +113,8 @@ struct World::Impl {
           VisualHoverOptions vo;
           return vo;
         }()),
-        scene(Scene::FromConfig(c)),
+        own_scene(shared_scene ? nullptr : std::make_unique<const Scene>(Scene::FromConfig(c))),
+        scene(shared_scene ? *shared_scene : *own_scene),
         srig(c.MakeStereoRig()),
         ssim(srig, SensorModel::FromConfig(c.sensor)),
         stereo(srig, [&] {
@@ -251,8 +253,8 @@ struct World::Impl {
   }
 };
 
-World::World(const Config& config, const QuadParams& params, const WorldOptions& options)
-    : impl_(std::make_unique<Impl>(config, params, options)) {}
+World::World(const Config& config, const QuadParams& params, const WorldOptions& options, const Scene* scene)
+    : impl_(std::make_unique<Impl>(config, params, options, scene)) {}
 World::~World() = default;
 
 bool World::done() const { return impl_->frame_index >= impl_->frame_count; }
@@ -274,5 +276,32 @@ std::vector<std::pair<double, QuadState>> World::TakeTrajectory() {
 
 double World::time_s() const { return 1e-9 * static_cast<double>(impl_->t_ns); }
 const QuadParams& World::params() const { return impl_->model.params(); }
+
+namespace {
+WorldOptions FlightOptions(const Config& config, VisionMode vision) {
+  WorldOptions o;
+  o.scenario = config.simulation.scenario;
+  o.duration_s = 24 * 3600;
+  o.vision = vision;
+  return o;
+}
+}  // namespace
+
+WorldFlight::WorldFlight(const Config& config, const QuadParams& params, VisionMode vision, const Scene* scene)
+    : scenario_(config.simulation.scenario), vision_(vision), world_(config, params, FlightOptions(config, vision), scene) {}
+
+std::string WorldFlight::name() const { return std::string("dynamics:") + scenario_ + " on " + VisionModeName(vision_); }
+
+FlightSample WorldFlight::Advance(double t_s) {
+  while (!world_.done() && (!started_ || world_.time_s() + 1e-9 < t_s)) {
+    const WorldFrame& f = world_.StepFrame();
+    started_ = true;
+    last_.X_WB = RigidTransform(f.state.q_WB.toRotationMatrix(), f.state.p_WB);
+    last_.v_WB_W = f.state.v_WB_W;
+    last_.h_setpoint_m = f.command.h_m;
+    world_.TakeTrajectory();  // the display does not keep the 100 Hz log
+  }
+  return last_;
+}
 
 }  // namespace qs

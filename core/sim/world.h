@@ -29,6 +29,7 @@
 #include "core/estimation/height_estimate.h"
 #include "core/io/config.h"
 #include "core/sim/frame_pair.h"
+#include "core/sim/frame_source.h"
 
 namespace qs {
 
@@ -66,7 +67,9 @@ struct WorldFrame {
 class World {
  public:
   // config: camera, rigs, landmark, scene, sensor, simulation (rates, hover height, seed).
-  World(const Config& config, const QuadParams& params, const WorldOptions& options);
+  // scene: Scene::FromConfig(config) when another owner has built it already (it must outlive
+  // the world; building one takes about a second); nullptr builds the world's own.
+  World(const Config& config, const QuadParams& params, const WorldOptions& options, const Scene* scene = nullptr);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -84,6 +87,26 @@ class World {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+// The closed-loop flight as a FlightPath (frame_source.h), so the ground station's simulated
+// source shows the dynamics world flying the config's scenario on the fused estimate: Advance(t)
+// steps the world frame by frame up to t and returns the true body pose. The world renders and
+// estimates on its own (that is what it flies on); the source renders again for the display.
+class WorldFlight : public FlightPath {
+ public:
+  // scene: as for World.
+  WorldFlight(const Config& config, const QuadParams& params, VisionMode vision = VisionMode::kFused,
+              const Scene* scene = nullptr);
+  std::string name() const override;
+  FlightSample Advance(double t_s) override;
+
+ private:
+  std::string scenario_;
+  VisionMode vision_;
+  World world_;
+  FlightSample last_;
+  bool started_ = false;
 };
 
 }  // namespace qs

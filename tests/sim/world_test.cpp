@@ -78,6 +78,18 @@ TEST(World, IsDeterministicAndRejectsBadOptions) {
   EXPECT_FALSE(ParseVisionMode("lidar", &m));
 }
 
+TEST(World, FliesTheGroundStationsSimulatedSource) {
+  Config config;
+  SimulatedFrameSource source(config, RigKind::kStereo);
+  source.SetFlight(std::make_unique<WorldFlight>(config, Cf2x(), VisionMode::kFused, &source.scene()));
+  std::optional<FramePair> pair;
+  for (int k = 0; k < 10; ++k) pair = source.Next();
+  ASSERT_TRUE(pair && pair->truth);
+  EXPECT_NEAR(pair->truth->height_m, config.simulation.hover_height_m, 0.01);  // the world's hover
+  ASSERT_TRUE(source.last_flight());
+  EXPECT_EQ(source.last_flight()->h_setpoint_m, config.simulation.hover_height_m);
+}
+
 TEST(World, ScenariosCommandWhatTheyPromise) {
   EXPECT_EQ(ScenarioAt("staircase", 0.0, 36, 1.5).h_m, 0.5);
   EXPECT_EQ(ScenarioAt("staircase", 35.9, 36, 1.5).h_m, 4.5);
