@@ -51,17 +51,20 @@ void WorldOptions::Validate() const {
     throw std::invalid_argument("scenario: expected hover, staircase, step or figure17, got '" + scenario + "'");
   if (!(std::isfinite(duration_s) && duration_s > 0 && duration_s <= 24 * 3600))
     throw std::invalid_argument("duration: expected a duration in (0, 86400] s");
+  if (!(std::isfinite(scenario_period_s) && scenario_period_s >= 0))
+    throw std::invalid_argument("scenario_period_s: expected a period >= 0 s (0: the duration)");
 }
 
-ScenarioCommand ScenarioAt(const std::string& scenario, double t, double duration_s, double hover_height_m) {
+ScenarioCommand ScenarioAt(const std::string& scenario, double t, double timeline_s, double hover_height_m) {
   ScenarioCommand c;
   c.h_m = hover_height_m;
+  const double t_rep = timeline_s > 0 ? std::fmod(std::max(0.0, t), timeline_s) : t;
   if (scenario == "staircase") {
-    const double dwell = std::max(2.0, duration_s / 9.0);
-    const int k = std::min(8, static_cast<int>(std::floor(t / dwell)));
+    const double dwell = std::max(2.0, timeline_s / 9.0);
+    const int k = std::min(8, static_cast<int>(std::floor(t_rep / dwell)));
     c.h_m = 0.5 + 0.5 * k;
   } else if (scenario == "step") {
-    if (t >= duration_s / 3.0) c.h_m = hover_height_m + 0.5;
+    if (t_rep >= timeline_s / 3.0) c.h_m = hover_height_m + 0.5;
   } else if (scenario == "figure17") {
     // A figure eight (lemniscate of Gerono) around the landmark, starting over it; the first
     // 2 s hold still so the loops start from a settled hover.
@@ -138,7 +141,7 @@ struct World::Impl {
     end_ns = static_cast<std::int64_t>(std::llround(options.duration_s * 1e9));
     camera_rate_hz = cam_hz;
     frame_count = static_cast<std::int64_t>(std::ceil(options.duration_s * cam_hz - 1e-6));
-    const ScenarioCommand c0 = ScenarioAt(options.scenario, 0.0, options.duration_s, c.simulation.hover_height_m);
+    const ScenarioCommand c0 = ScenarioAt(options.scenario, 0.0, options.timeline_s(), c.simulation.hover_height_m);
     const RigidTransform X_WB = BodyPoseForRigHeight(srig.X_BS, c0.offset_W.x(), c0.offset_W.y(), c0.h_m, 0, 0, 0);
     state = model.HoverState(X_WB.translation(), 0.0);
     last_commands = model.HoverCommands();
@@ -151,7 +154,8 @@ struct World::Impl {
     const double dt = 1e-9 * static_cast<double>(dynamics_dt_ns);
     while (t_ns < until_ns) {
       const ScenarioCommand cmd =
-          ScenarioAt(options.scenario, 1e-9 * static_cast<double>(t_ns), options.duration_s, config.simulation.hover_height_m);
+          ScenarioAt(options.scenario, 1e-9 * static_cast<double>(t_ns), options.timeline_s(),
+                     config.simulation.hover_height_m);
       VisualHoverInput in;
       in.height = flown;
       in.offset = offset;
@@ -172,7 +176,7 @@ struct World::Impl {
 
   void ProcessFrame() {
     const double t = 1e-9 * static_cast<double>(t_ns);
-    const ScenarioCommand cmd = ScenarioAt(options.scenario, t, options.duration_s, config.simulation.hover_height_m);
+    const ScenarioCommand cmd = ScenarioAt(options.scenario, t, options.timeline_s(), config.simulation.hover_height_m);
     const RigidTransform X_WB_now = X_WB();
     const Eigen::Matrix3d R_WB = X_WB_now.rotation();
     frame = WorldFrame{};
@@ -282,6 +286,7 @@ WorldOptions FlightOptions(const Config& config, VisionMode vision) {
   WorldOptions o;
   o.scenario = config.simulation.scenario;
   o.duration_s = 24 * 3600;
+  o.scenario_period_s = 36.0;  // the staircase's 4 s steps, then again; the step at 12 s
   o.vision = vision;
   return o;
 }

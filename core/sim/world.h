@@ -6,8 +6,8 @@
 // Scenarios (the commanded height h_cmd(t) and the commanded horizontal offset of the rig from
 // the landmark, both in W; the craft starts hovering at the first command):
 //   hover      h = hover_height_m, over the landmark;
-//   staircase  0.5 to 4.5 m in 0.5 m steps, equal dwell (duration / 9, at least 2 s);
-//   step       hover_height_m, then +0.5 m at a third of the duration;
+//   staircase  0.5 to 4.5 m in 0.5 m steps, equal dwell (timeline / 9, at least 2 s);
+//   step       hover_height_m, then +0.5 m at a third of the timeline;
 //   figure17   a flight over the landmark like the paper's flight test (Fig. 17): at
 //              hover_height_m, a figure eight of 0.4 m by 0.2 m around the landmark, 20 s a loop.
 // Vision modes: the estimate the controller flies on: stereo, vergence, fused (the default) or
@@ -42,16 +42,21 @@ struct WorldOptions {
   double duration_s = 10.0;
   VisionMode vision = VisionMode::kFused;
   bool keep_images = false;        // keep the last frame's images in WorldFrame (for a display)
+  // Length of the scenario's timeline (s); 0: the duration. An open-ended run (the ground
+  // station) sets it so that the staircase and the step repeat instead of stretching over it.
+  double scenario_period_s = 0.0;
+  double timeline_s() const { return scenario_period_s > 0 ? scenario_period_s : duration_s; }
 
   void Validate() const;
 };
 
-// The command of a scenario at time t.
+// The command of a scenario at time t, for a timeline of timeline_s: the staircase and the step
+// are laid out over it and repeat after it (t is taken modulo timeline_s).
 struct ScenarioCommand {
   double h_m = 1.5;
   Eigen::Vector2d offset_W = Eigen::Vector2d::Zero();  // rig minus landmark, x_W y_W (m)
 };
-ScenarioCommand ScenarioAt(const std::string& scenario, double t_s, double duration_s, double hover_height_m);
+ScenarioCommand ScenarioAt(const std::string& scenario, double t_s, double timeline_s, double hover_height_m);
 
 // What happened at one camera frame.
 struct WorldFrame {

@@ -95,6 +95,9 @@ TEST(World, ScenariosCommandWhatTheyPromise) {
   EXPECT_EQ(ScenarioAt("staircase", 35.9, 36, 1.5).h_m, 4.5);
   EXPECT_EQ(ScenarioAt("step", 1.0, 6, 1.5).h_m, 1.5);
   EXPECT_EQ(ScenarioAt("step", 2.5, 6, 1.5).h_m, 2.0);
+  // Past its timeline a scenario repeats (the open-ended ground station).
+  EXPECT_EQ(ScenarioAt("staircase", 36.0 + 5.0, 36, 1.5).h_m, 1.0);
+  EXPECT_EQ(ScenarioAt("step", 6.0 + 1.0, 6, 1.5).h_m, 1.5);
   EXPECT_EQ(ScenarioAt("figure17", 1.0, 30, 1.5).offset_W.norm(), 0.0);
   EXPECT_NEAR(ScenarioAt("figure17", 7.0, 30, 1.5).offset_W.x(), 0.4, 1e-12);  // a quarter loop in
 }
