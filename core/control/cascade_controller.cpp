@@ -29,7 +29,7 @@ void CheckVec(const std::string& field, const Eigen::Vector3d& v, bool allow_zer
 
 bool Finite(const NavState& n) {
   return n.p_WB.allFinite() && n.v_WB_W.allFinite() && n.q_WB.coeffs().allFinite() &&
-         n.w_WB_B.allFinite() && n.q_WB.norm() > 0.5;
+         n.w_WB_B.allFinite() && n.q_WB.squaredNorm() > 0.25;
 }
 
 // Integrators keep only finite values within their limit; a garbage increment is dropped.
@@ -94,14 +94,20 @@ Eigen::Quaterniond CascadeController::LevelAttitude(const Eigen::Quaterniond& q)
 AttitudeSetpoint CascadeController::PositionControl(const NavState& nav, const PositionSetpoint& sp,
                                                     double dt, CascadeState* st) const {
   if (!(dt > 0.0) || !std::isfinite(dt)) dt = 0.0;
+  if (!Finite(nav)) return AttitudeSetpoint{Eigen::Quaterniond::Identity(), hover_thrust_N()};
+  return PositionLoops(nav, sp, dt, st);
+}
+
+// The loops below run at the dynamics' rate in simulation (1 kHz), so they avoid square roots,
+// divisions and trigonometry that the common case does not need.
+AttitudeSetpoint CascadeController::PositionLoops(const NavState& nav, const PositionSetpoint& sp,
+                                                  double dt, CascadeState* st) const {
   const double m = params_.mass_kg, g = params_.gravity_mps2;
-  if (!Finite(nav) || !sp.p_W.allFinite() || !sp.v_ff_W.allFinite() || !std::isfinite(sp.yaw_rad)) {
-    return AttitudeSetpoint{Finite(nav) ? LevelAttitude(nav.q_WB) : Eigen::Quaterniond::Identity(),
-                            m * g};
-  }
+  if (!sp.p_W.allFinite() || !sp.v_ff_W.allFinite() || !std::isfinite(sp.yaw_rad))
+    return AttitudeSetpoint{LevelAttitude(nav.q_WB), m * g};
   Eigen::Vector3d v_sp = sp.v_ff_W + gains_.k_pos.cwiseProduct(sp.p_W - nav.p_WB);
-  const double vxy = v_sp.head<2>().norm();
-  if (vxy > gains_.max_speed_xy_mps) v_sp.head<2>() *= gains_.max_speed_xy_mps / vxy;
+  const double vmax = gains_.max_speed_xy_mps, vxy2 = v_sp.head<2>().squaredNorm();
+  if (vxy2 > vmax * vmax) v_sp.head<2>() *= vmax / std::sqrt(vxy2);
   v_sp.z() = std::clamp(v_sp.z(), -gains_.max_speed_z_mps, gains_.max_speed_z_mps);
 
   const Eigen::Vector3d e_v = v_sp - nav.v_WB_W;
@@ -112,23 +118,33 @@ AttitudeSetpoint CascadeController::PositionControl(const NavState& nav, const P
   Eigen::Vector3d F_W = m * (a_sp + Eigen::Vector3d(0.0, 0.0, g));
   // Never ask to fall faster than free fall or to fly inverted: keep some upward thrust.
   F_W.z() = std::max(F_W.z(), 0.1 * m * g);
-  const double fxy = F_W.head<2>().norm(), fxy_max = F_W.z() * tan_max_tilt_;
-  if (fxy > fxy_max) F_W.head<2>() *= fxy_max / fxy;
+  const double fxy2 = F_W.head<2>().squaredNorm(), fxy_max = F_W.z() * tan_max_tilt_;
+  if (fxy2 > fxy_max * fxy_max) F_W.head<2>() *= fxy_max / std::sqrt(fxy2);
 
-  const Eigen::Vector3d z_B = F_W.normalized();
-  const Eigen::Vector3d x_c(std::cos(sp.yaw_rad), std::sin(sp.yaw_rad), 0.0);
+  if (sp.yaw_rad != st->yaw_cache_rad) {
+    st->yaw_cache_rad = sp.yaw_rad;
+    st->cos_yaw = std::cos(sp.yaw_rad);
+    st->sin_yaw = std::sin(sp.yaw_rad);
+  }
+  const Eigen::Vector3d z_B = F_W / F_W.norm();  // F_W.z() > 0
+  const Eigen::Vector3d x_c(st->cos_yaw, st->sin_yaw, 0.0);
   Eigen::Vector3d y_B = z_B.cross(x_c);
-  if (y_B.norm() < 1e-6) y_B = z_B.cross(Eigen::Vector3d::UnitX());  // only with a 90 deg tilt
-  y_B.normalize();
+  if (y_B.squaredNorm() < 1e-12) y_B = z_B.cross(Eigen::Vector3d::UnitX());  // only at 90 deg
+  y_B /= y_B.norm();
   const Eigen::Vector3d x_B = y_B.cross(z_B);
   Eigen::Matrix3d R_sp;
   R_sp << x_B, y_B, z_B;
 
   AttitudeSetpoint out;
-  out.q_WB = Eigen::Quaterniond(R_sp).normalized();
+  out.q_WB = Eigen::Quaterniond(R_sp);  // R_sp is orthonormal, so this is a unit quaternion
   // Thrust along the current body axis: a craft still tilting towards the setpoint does not
-  // climb with the part of the thrust that points sideways.
-  const Eigen::Vector3d z_now = nav.q_WB.normalized() * Eigen::Vector3d::UnitZ();
+  // climb with the part of the thrust that points sideways. z_B now is the third column of
+  // R(q / |q|), written out so that a non-unit estimate costs one division.
+  const Eigen::Quaterniond& q = nav.q_WB;
+  const Eigen::Vector3d z_now =
+      Eigen::Vector3d(2.0 * (q.x() * q.z() + q.w() * q.y()), 2.0 * (q.y() * q.z() - q.w() * q.x()),
+                      q.w() * q.w() - q.x() * q.x() - q.y() * q.y() + q.z() * q.z()) /
+      q.squaredNorm();
   out.thrust_N = std::max(0.0, F_W.dot(z_now));
   return out;
 }
@@ -136,19 +152,32 @@ AttitudeSetpoint CascadeController::PositionControl(const NavState& nav, const P
 ControlOutput CascadeController::AttitudeControl(const NavState& nav, const AttitudeSetpoint& sp,
                                                  double dt, CascadeState* st) const {
   if (!(dt > 0.0) || !std::isfinite(dt)) dt = 0.0;
+  if (!Finite(nav)) return HoverFallback(st->phase);
+  return AttitudeLoops(nav, sp, dt, st);
+}
+
+ControlOutput CascadeController::HoverFallback(FlightPhase phase) const {
+  ControlOutput out;
+  out.phase = phase;
+  const MixerOutput mix = mixer_.Mix(Eigen::Vector4d(hover_thrust_N(), 0.0, 0.0, 0.0));
+  out.commands = mix.commands;
+  out.wrench = mix.wrench;
+  out.attitude_sp = AttitudeSetpoint{Eigen::Quaterniond::Identity(), hover_thrust_N()};
+  out.input_ok = false;
+  return out;
+}
+
+ControlOutput CascadeController::AttitudeLoops(const NavState& nav, const AttitudeSetpoint& sp,
+                                               double dt, CascadeState* st) const {
+  const double sp_n2 = sp.q_WB.squaredNorm();
+  if (!sp.q_WB.coeffs().allFinite() || !std::isfinite(sp.thrust_N) || !(sp_n2 > 0.25))
+    return HoverFallback(st->phase);
   ControlOutput out;
   out.phase = st->phase;
-  if (!Finite(nav) || !sp.q_WB.coeffs().allFinite() || !std::isfinite(sp.thrust_N) ||
-      sp.q_WB.norm() < 0.5) {
-    const MixerOutput mix = mixer_.Mix(Eigen::Vector4d(hover_thrust_N(), 0.0, 0.0, 0.0));
-    out.commands = mix.commands;
-    out.wrench = mix.wrench;
-    out.attitude_sp = AttitudeSetpoint{Eigen::Quaterniond::Identity(), hover_thrust_N()};
-    out.input_ok = false;
-    return out;
-  }
   out.attitude_sp = sp;
-  Eigen::Quaterniond q_err = nav.q_WB.normalized().conjugate() * sp.q_WB.normalized();
+  // q_err = q^-1 sp on the normalised quaternions: one square root for both norms.
+  Eigen::Quaterniond q_err = nav.q_WB.conjugate() * sp.q_WB;
+  q_err.coeffs() /= std::sqrt(nav.q_WB.squaredNorm() * sp_n2);
   if (q_err.w() < 0.0) q_err.coeffs() *= -1.0;  // the short way round
   const Eigen::Vector3d e_B = 2.0 * q_err.vec();
   const Eigen::Vector3d w_sp = gains_.k_att.cwiseProduct(e_B)
@@ -191,7 +220,7 @@ ControlOutput CascadeController::Step(const NavState& nav, const FlightCommand& 
     reset_integrators();
     return motors_off();
   }
-  if (!Finite(nav)) return AttitudeControl(nav, AttitudeSetpoint{}, dt, st);
+  if (!Finite(nav)) return HoverFallback(st->phase);
 
   PositionSetpoint sp = cmd.setpoint;
   if (cmd.mode == FlightMode::kFly) {
@@ -238,8 +267,8 @@ ControlOutput CascadeController::Step(const NavState& nav, const FlightCommand& 
       return motors_off();
     }
   }
-  const AttitudeSetpoint att = PositionControl(nav, sp, dt, st);
-  ControlOutput out = AttitudeControl(nav, att, dt, st);
+  const AttitudeSetpoint att = PositionLoops(nav, sp, dt, st);
+  ControlOutput out = AttitudeLoops(nav, att, dt, st);
   out.phase = st->phase;
   return out;
 }

@@ -84,6 +84,8 @@ struct CascadeState {
   Eigen::Vector3d rate_integral_radps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d ramp_p_W = Eigen::Vector3d::Zero();  // take-off / landing moving setpoint
   double land_timer_s = 0.0;
+  // cos and sin of the last yaw setpoint, so a constant yaw costs no trigonometry per step.
+  double yaw_cache_rad = 0.0, cos_yaw = 1.0, sin_yaw = 0.0;
 };
 
 struct ControlOutput {
@@ -121,6 +123,14 @@ class CascadeController {
   static Eigen::Quaterniond LevelAttitude(const Eigen::Quaterniond& q);
 
  private:
+  // The loops proper, for a navigation state already known to be finite.
+  AttitudeSetpoint PositionLoops(const NavState& nav, const PositionSetpoint& sp, double dt,
+                                 CascadeState* st) const;
+  ControlOutput AttitudeLoops(const NavState& nav, const AttitudeSetpoint& sp, double dt,
+                              CascadeState* st) const;
+  // Hover thrust, no torque, input_ok = false: the answer to a state or setpoint it cannot use.
+  ControlOutput HoverFallback(FlightPhase phase) const;
+
   QuadParams params_;
   CascadeGains gains_;
   Mixer mixer_;

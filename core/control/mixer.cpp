@@ -8,14 +8,17 @@ namespace qs {
 namespace {
 
 // Largest k in [0, 1] with lo <= base + k * dir <= hi for every rotor (base is within bounds).
-double FitScale(const RotorVector& base, const RotorVector& dir, const RotorVector& lo,
-                const RotorVector& hi) {
+// Divides only for a rotor that the current k would push out of bounds, which in unsaturated
+// flight is none.
+double FitScale(int n, const double* base, const double* dir, const double* lo,
+                const double* hi) {
   double k = 1.0;
-  for (int i = 0; i < base.size(); ++i) {
-    if (dir(i) > 0.0) {
-      k = std::min(k, (hi(i) - base(i)) / dir(i));
-    } else if (dir(i) < 0.0) {
-      k = std::min(k, (lo(i) - base(i)) / dir(i));
+  for (int i = 0; i < n; ++i) {
+    const double v = base[i] + k * dir[i];
+    if (dir[i] > 0.0 && v > hi[i]) {
+      k = (hi[i] - base[i]) / dir[i];
+    } else if (dir[i] < 0.0 && v < lo[i]) {
+      k = (lo[i] - base[i]) / dir[i];
     }
   }
   return std::max(k, 0.0);
@@ -43,6 +46,13 @@ Mixer::Mixer(const QuadParams& params) : alloc_(params) {
     }
   }
   if (!(t_max_ >= t_min_)) t_max_ = t_min_;
+  n_ = n;
+  for (int r = 0; r < 4; ++r) {
+    for (int i = 0; i < n; ++i) {
+      pinv_[r][i] = alloc_.pseudo_inverse()(i, r);
+      alloc_rows_[r][i] = alloc_.matrix()(r, i);
+    }
+  }
 }
 
 MixerOutput Mixer::Mix(const Eigen::Vector4d& wrench_in) const {
@@ -54,22 +64,29 @@ MixerOutput Mixer::Mix(const Eigen::Vector4d& wrench_in) const {
   const double thrust = std::clamp(req(0), t_min_, t_max_);
   out.thrust_clamped = thrust != req(0);
 
-  const auto& Ap = alloc_.pseudo_inverse();
-  const RotorVector base_t = Ap.col(0) * thrust;
-  const RotorVector rp = Ap.col(1) * req(1) + Ap.col(2) * req(2);
-  const RotorVector yaw = Ap.col(3) * req(3);
-  out.roll_pitch_scale = FitScale(base_t, rp, lo2_, hi2_);
-  const RotorVector base_rp = base_t + out.roll_pitch_scale * rp;
-  out.yaw_scale = FitScale(base_rp, yaw, lo2_, hi2_);
-  RotorVector w2 = base_rp + out.yaw_scale * yaw;
-  // Rounding can leave an entry a hair outside its bounds.
-  w2 = w2.cwiseMax(lo2_).cwiseMin(hi2_);
-  out.commands.speed_radps = w2.cwiseSqrt();
-  // Written out: a 4 x n product with run-time n would go through Eigen's general GEMV.
-  const auto& A = alloc_.matrix();
+  // On flat tables: this runs at the rate loop's rate, and Eigen's run-time-sized vectors
+  // cost more than the arithmetic here.
+  const int n = n_;
+  const double* lo = lo2_.data();
+  const double* hi = hi2_.data();
+  double base_t[kMaxRotors], rp[kMaxRotors], yaw[kMaxRotors], w2[kMaxRotors];
+  for (int i = 0; i < n; ++i) {
+    base_t[i] = pinv_[0][i] * thrust;
+    rp[i] = pinv_[1][i] * req(1) + pinv_[2][i] * req(2);
+    yaw[i] = pinv_[3][i] * req(3);
+  }
+  out.roll_pitch_scale = FitScale(n, base_t, rp, lo, hi);
+  for (int i = 0; i < n; ++i) base_t[i] += out.roll_pitch_scale * rp[i];
+  out.yaw_scale = FitScale(n, base_t, yaw, lo, hi);
+  out.commands.speed_radps.resize(n);
+  for (int i = 0; i < n; ++i) {
+    // Rounding can leave an entry a hair outside its bounds.
+    w2[i] = std::min(std::max(base_t[i] + out.yaw_scale * yaw[i], lo[i]), hi[i]);
+    out.commands.speed_radps(i) = std::sqrt(w2[i]);
+  }
   for (int r = 0; r < 4; ++r) {
     double acc = 0.0;
-    for (int i = 0; i < w2.size(); ++i) acc += A(r, i) * w2(i);
+    for (int i = 0; i < n; ++i) acc += alloc_rows_[r][i] * w2[i];
     out.wrench(r) = acc;
   }
   out.saturated = out.thrust_clamped || out.roll_pitch_scale < 1.0 || out.yaw_scale < 1.0;

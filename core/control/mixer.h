@@ -43,6 +43,9 @@ class Mixer {
   Allocation alloc_;
   RotorVector lo2_, hi2_;  // squared speed bounds
   double t_min_ = 0.0, t_max_ = 0.0;
+  // The pseudo-inverse's columns and the allocation's rows as flat per-rotor tables, for Mix.
+  int n_ = 0;
+  double pinv_[4][kMaxRotors] = {}, alloc_rows_[4][kMaxRotors] = {};
 };
 
 }  // namespace qs

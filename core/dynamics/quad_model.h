@@ -42,6 +42,25 @@ struct RotorCommands {
   RotorVector speed_radps;  // commanded speed magnitude per rotor (rad/s)
 };
 
+namespace detail {
+// The physics as flat per-rotor tables for the hot loop (RK4 runs on a flat state vector
+// [p(3) v(3) q(4: x y z w) w(3) rotor speeds(n)], with the rotor count a compile-time
+// constant: see quad_model.cpp).
+struct QuadCoefficients {
+  int n = 0;
+  double px[kMaxRotors] = {}, py[kMaxRotors] = {}, pz[kMaxRotors] = {};
+  double b[kMaxRotors] = {};        // thrust coefficient
+  double spin_d[kMaxRotors] = {};   // spin * drag coefficient
+  double spin_jp[kMaxRotors] = {};  // spin * rotor inertia
+  double c_xy[kMaxRotors] = {}, c_z[kMaxRotors] = {};  // rotor drag
+  double inv_tau_up[kMaxRotors] = {}, inv_tau_down[kMaxRotors] = {};  // 0: no lag
+  bool rotor_drag = false;
+  Eigen::Vector3d linear_drag_B = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d inertia_B = Eigen::Matrix3d::Zero(), inertia_inv_B = Eigen::Matrix3d::Zero();
+  double inv_mass = 0.0, gravity = 0.0, contact_height = 0.0;
+};
+}  // namespace detail
+
 struct QuadStateDerivative {
   Eigen::Vector3d p_dot_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_dot_W = Eigen::Vector3d::Zero();
@@ -76,18 +95,12 @@ class QuadModel {
   bool OnFloor(const QuadState& s) const;
 
  private:
-  // Derivative with the commands already turned into target speeds (they are held over a step).
-  QuadStateDerivative DerivativeForTargets(const QuadState& s,
-                                           const RotorVector& target_radps) const;
   RotorVector TargetSpeeds(const RotorCommands& u) const;
 
   QuadParams params_;
   Allocation allocation_;
-  Eigen::Matrix3d inertia_inv_B_;
   RotorVector hover_speed_;
-  // Reciprocals of the hot loop's divisors, precomputed (0 for a lag-free motor).
-  double inv_mass_ = 0.0;
-  RotorVector inv_tau_up_, inv_tau_down_;
+  detail::QuadCoefficients c_;
 };
 
 // Free-function form for one-off evaluations (builds and validates a QuadModel; slower).
