@@ -28,6 +28,7 @@ add_library(quadsight_core STATIC
   sim/renderer.cpp
   sim/truth.cpp
   sim/pair_simulator.cpp
+  sim/region_tracking.cpp
   sim/servo.cpp
   # dynamics and flight control (issue 7)
   dynamics/quad_params.cpp

@@ -11,6 +11,7 @@ if(QS_BUILD_TESTS)
     geometry/camera_test.cpp
     geometry/rigs_test.cpp
     io/config_test.cpp
+    io/number_format_test.cpp
     io/calibration_test.cpp
     vision/hsv_thresholds_test.cpp
     vision/threshold_suggestion_test.cpp

@@ -35,6 +35,49 @@ StereoHeightEstimator::StereoHeightEstimator(const StereoRig& rig, const StereoH
   for (int n = 32; n <= 256; n *= 2) correlators_.emplace_back(cv::Size(n, n), poc);
 }
 
+StereoHeightEstimator::PocPlan StereoHeightEstimator::Plan(const LandmarkMeasurement& l, const LandmarkMeasurement& r,
+                                                          const Eigen::Matrix3d& R_WB) const {
+  PocPlan p;
+  const double fx = rig_.camera.fx_px, b = rig_.baseline_m;
+  const Eigen::Matrix3d R_WS = R_WB * rig_.X_BS.rotation();
+  const PinholeCamera cam(rig_.camera);
+  Eigen::Vector2d cl = l.centroid_px, cr = r.centroid_px;
+  if (options_.subpixel && options_.landmark_radius_m > 0 && cl.x() - cr.x() > 0) {
+    // Perspective correction of the centroids (see the options).
+    const double Z0 = fx * b / (cl.x() - cr.x());
+    const Eigen::Vector2d xn = cam.PixelToNormalized(cl);
+    const Eigen::Vector3d p_S(Z0 * xn.x() - 0.5 * b, Z0 * xn.y(), Z0);
+    const RigidTransform X_WS(R_WS, -(R_WS * p_S));  // the disk centre at the world origin
+    for (int i = 0; i < 2; ++i) {
+      const RigidTransform X_WC = X_WS * (i == 0 ? rig_.X_SCl() : rig_.X_SCr());
+      const auto e = ConicImageOfCircle(rig_.camera, X_WC, Eigen::Vector3d::Zero(), options_.landmark_radius_m);
+      const auto c = cam.Project(X_WC.inverse() * Eigen::Vector3d::Zero());
+      if (e && c) (i == 0 ? cl : cr) -= e->center_px - *c;
+    }
+  }
+  p.cl = cl;
+  p.d0 = cl.x() - cr.x();
+  if (!options_.subpixel) p.d0 = std::round(l.centroid_px.x()) - std::round(r.centroid_px.x());
+  int n = 32;
+  while (n < options_.window_radii * l.radius_px && n < 256) n *= 2;
+  p.n = n;
+  if (std::isfinite(cl.x()) && std::isfinite(cl.y()) && std::isfinite(p.d0) && std::abs(cl.x()) < 1e6 &&
+      std::abs(cl.y()) < 1e6 && std::abs(p.d0) < 1e6) {
+    const int cx = static_cast<int>(std::lround(cl.x())), cy = static_cast<int>(std::lround(cl.y()));
+    p.shift0 = static_cast<int>(std::lround(p.d0));
+    p.wl = cv::Rect(cx - n / 2, cy - n / 2, n, n);
+    p.wr = cv::Rect(cx - p.shift0 - n / 2, cy - n / 2, n, n);
+  }
+  return p;
+}
+
+std::array<cv::Rect, 2> StereoHeightEstimator::PocWindows(const LandmarkMeasurement& l, const LandmarkMeasurement& r,
+                                                          const Eigen::Matrix3d& R_WB) const {
+  if (!options_.use_poc) return {};
+  const PocPlan p = Plan(l, r, R_WB);
+  return {p.wl, p.wr};
+}
+
 StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv::Mat& right, bool found_left,
                                                   const LandmarkMeasurement& l, bool found_right,
                                                   const LandmarkMeasurement& r, const Eigen::Matrix3d& R_WB) const {
@@ -64,35 +107,19 @@ StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv:
   const double fx = rig_.camera.fx_px, b = rig_.baseline_m;
   const Eigen::Matrix3d R_WS = R_WB * rig_.X_BS.rotation();
   const PinholeCamera cam(rig_.camera);
-  Eigen::Vector2d cl = l.centroid_px, cr = r.centroid_px;
-  if (options_.subpixel && options_.landmark_radius_m > 0 && cl.x() - cr.x() > 0) {
-    // Perspective correction of the centroids (see the options).
-    const double Z0 = fx * b / (cl.x() - cr.x());
-    const Eigen::Vector2d xn = cam.PixelToNormalized(cl);
-    const Eigen::Vector3d p_S(Z0 * xn.x() - 0.5 * b, Z0 * xn.y(), Z0);
-    const RigidTransform X_WS(R_WS, -(R_WS * p_S));  // the disk centre at the world origin
-    for (int i = 0; i < 2; ++i) {
-      const RigidTransform X_WC = X_WS * (i == 0 ? rig_.X_SCl() : rig_.X_SCr());
-      const auto e = ConicImageOfCircle(rig_.camera, X_WC, Eigen::Vector3d::Zero(), options_.landmark_radius_m);
-      const auto c = cam.Project(X_WC.inverse() * Eigen::Vector3d::Zero());
-      if (e && c) (i == 0 ? cl : cr) -= e->center_px - *c;
-    }
-  }
-  double d0 = cl.x() - cr.x();
-  if (!options_.subpixel) d0 = std::round(l.centroid_px.x()) - std::round(r.centroid_px.x());
+  const PocPlan plan = Plan(l, r, R_WB);
+  const Eigen::Vector2d cl = plan.cl;
+  const double d0 = plan.d0;
   m.coarse_disparity_px = d0;
   double d = d0;
   double sigma_d = options_.subpixel ? std::hypot(std::hypot(l.sigma_px.x(), r.sigma_px.x()), options_.centroid_sigma_floor_px)
                                      : 1.0 / std::sqrt(6.0);  // two roundings
   if (options_.use_poc) {
-    int n = 32;
-    while (n < options_.window_radii * l.radius_px && n < 256) n *= 2;
-    const int cx = static_cast<int>(std::lround(cl.x())), cy = static_cast<int>(std::lround(cl.y()));
-    const int shift0 = static_cast<int>(std::lround(d0));
-    const cv::Rect wl(cx - n / 2, cy - n / 2, n, n), wr(cx - shift0 - n / 2, cy - n / 2, n, n);
+    const int n = plan.n, shift0 = plan.shift0;
+    const cv::Rect wl = plan.wl, wr = plan.wr;
     const cv::Rect frame(0, 0, left.cols, left.rows);
     m.window_px = n;
-    if ((wl & frame) == wl && (wr & frame) == wr) {
+    if (!wl.empty() && (wl & frame) == wl && (wr & frame) == wr) {
       const PhaseCorrelator& poc = correlators_[static_cast<std::size_t>(std::log2(n / 32))];
       const PocResult pr = options_.poc_1d ? poc.Correlate1D(left(wl), right(wr)) : poc.Correlate(left(wl), right(wr));
       m.poc_peak = pr.peak;

@@ -23,6 +23,8 @@
 // Inputs are rectified images (rectify live cameras first with their calibration).
 #pragma once
 
+#include <array>
+
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <string>
@@ -85,8 +87,23 @@ class StereoHeightEstimator {
                              bool found_right, const LandmarkMeasurement& r, const Eigen::Matrix3d& R_WB) const;
 
   const StereoRig& rig() const { return rig_; }
+  const StereoHeightOptions& options() const { return options_; }
+
+  // The left and right POC windows Estimate reads for these measurements (empty without POC):
+  // with the trackers' ROIs, all of the images an estimate reads. For rendering only that.
+  std::array<cv::Rect, 2> PocWindows(const LandmarkMeasurement& l, const LandmarkMeasurement& r,
+                                     const Eigen::Matrix3d& R_WB) const;
 
  private:
+  // The centroids after perspective correction, the coarse disparity and the POC windows.
+  struct PocPlan {
+    Eigen::Vector2d cl = Eigen::Vector2d::Zero();
+    double d0 = 0.0;
+    int n = 32, shift0 = 0;
+    cv::Rect wl, wr;  // empty when the centroids are not finite
+  };
+  PocPlan Plan(const LandmarkMeasurement& l, const LandmarkMeasurement& r, const Eigen::Matrix3d& R_WB) const;
+
   StereoRig rig_;
   StereoHeightOptions options_;
   std::vector<PhaseCorrelator> correlators_;  // windows 32, 64, 128, 256

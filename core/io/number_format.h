@@ -5,8 +5,9 @@
 
 namespace qs {
 
-// The shortest decimal (%g, 1 to 17 digits) that reads back as exactly x; "nan", "inf", "-inf"
-// for the non-finite values.
+// The shortest decimal that reads back as exactly x (std::to_chars: fixed or exponent form,
+// whichever is shorter, e.g. "100", "0.1", "1e-05", "1.5e+20"); "nan", "inf", "-inf" for the
+// non-finite values.
 std::string ShortestDecimal(double x);
 
 }  // namespace qs

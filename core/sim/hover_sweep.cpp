@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/sim/region_tracking.h"
+
 namespace qs {
 namespace {
 
@@ -117,9 +119,18 @@ VergenceMeasurement VergenceHeadsLoop::Step(const Scene& scene, const LandmarkTr
                                             std::int64_t t_ns, std::uint64_t seed, double dt_s, double* h_true_m,
                                             VergenceMeasurement* other_method, FramePair* pair_out) {
   const HeadAngles measured = MeasuredHeadAngles(heads_, servos_);
-  const FramePair pair = sim_.Render(scene, X_WB, TrueHeadAngles(heads_), measured, t_ns, seed);
+  // Each head is rendered only within its tracker's ROI, unless the caller wants the images.
+  std::array<cv::Rect, 2> regions{};
+  const cv::Size size(rig_.camera.width_px, rig_.camera.height_px);
+  if (render_regions_ && !pair_out) regions = {tracker.PredictedRoi(t1_, t_ns, size), tracker.PredictedRoi(t2_, t_ns, size)};
+  sim_.set_disk_truth(pair_out != nullptr);
+  FramePair pair = sim_.Render(scene, X_WB, TrueHeadAngles(heads_), measured, t_ns, seed, regions);
   *h_true_m = pair.truth->height_m;
-  const TrackResult a = tracker.Step(pair.left, t_ns, &t1_), b = tracker.Step(pair.right, t_ns, &t2_);
+  const PairTracks tracks = TrackRenderedRegions(tracker, t_ns, &pair, &regions, &t1_, &t2_, [&](int camera, cv::Mat* image) {
+    sim_.RenderWhole(scene, pair, seed, camera, image);
+  });
+  const TrackResult& a = tracks.left;
+  const TrackResult& b = tracks.right;
   const VergenceMeasurement m = estimator_.Estimate(a.found, a.landmark, b.found, b.landmark, measured, X_WB.rotation());
   if (other_method) *other_method = other_.Estimate(a.found, a.landmark, b.found, b.landmark, measured, X_WB.rotation());
   const PinholeCamera cam(rig_.camera);
@@ -133,7 +144,8 @@ VergenceMeasurement VergenceHeadsLoop::Step(const Scene& scene, const LandmarkTr
 std::vector<SweepRow> RunSweepHeight(const Config& config, const Scene& scene, const SweepProfile& profile,
                                      double height_m, const SweepOptions& options) {
   const StereoRig srig = config.MakeStereoRig();
-  const StereoPairSimulator ssim(srig, SensorModel::FromConfig(config.sensor));
+  StereoPairSimulator ssim(srig, SensorModel::FromConfig(config.sensor));
+  ssim.set_disk_truth(false);  // scored on the height truth only
   const StereoHeightEstimator stereo(srig, profile.stereo);
   MonocularHeightOptions mo;
   mo.landmark_radius_m = config.landmark.radius_m;
@@ -154,10 +166,10 @@ std::vector<SweepRow> RunSweepHeight(const Config& config, const Scene& scene, c
     const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
     const RigidTransform X_WB = motion.X_WB(t);
     const std::uint64_t seed = Mix(height_seed, static_cast<std::uint64_t>(i));
-    const FramePair pair = ssim.Render(scene, X_WB, t_ns, seed);
-    const TrackResult tl = tracker.Step(pair.left, t_ns, &sl), tr = tracker.Step(pair.right, t_ns, &sr);
-    const StereoMeasurement sm =
-        stereo.Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, X_WB.rotation());
+    const StereoFrame frame = RenderTrackStereo(ssim, scene, X_WB, t_ns, seed, tracker, stereo, &sl, &sr, true);
+    const FramePair& pair = frame.pair;
+    const TrackResult &tl = frame.tracks.left, &tr = frame.tracks.right;
+    const StereoMeasurement& sm = frame.measurement;
     const Eigen::Matrix3d R_WS = X_WB.rotation() * srig.X_BS.rotation();
     const MonocularMeasurement mm = MonocularHeightEstimator::Combine(
         mono.Estimate(tl.found, tl.landmark, srig.X_SCl(), R_WS), mono.Estimate(tr.found, tr.landmark, srig.X_SCr(), R_WS));

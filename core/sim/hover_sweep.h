@@ -68,8 +68,12 @@ class VergenceHeadsLoop {
                            std::int64_t t_ns, std::uint64_t seed, double dt_s, double* h_true_m,
                            VergenceMeasurement* other_method = nullptr, FramePair* pair_out = nullptr);
   const VergenceRig& rig() const { return rig_; }
+  // Render each head only within its tracker's ROI (default; the results are the same, see
+  // region_tracking.h). Off: whole frames, for the test that compares both.
+  void set_render_regions(bool on) { render_regions_ = on; }
 
  private:
+  bool render_regions_ = true;
   VergenceRig rig_;
   HeadServos servos_;
   VergencePairSimulator sim_;

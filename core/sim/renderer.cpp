@@ -306,7 +306,7 @@ CameraRenderer::CameraRenderer(const CameraIntrinsics& intrinsics) : camera_(int
 
 void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, const SensorModel& sensor,
                             std::uint64_t seed, cv::Mat* image, cv::Mat* landmark_coverage,
-                            const CameraMotion* motion) const {
+                            const CameraMotion* motion, const cv::Rect& region) const {
   sensor.Validate();
   const Eigen::Vector3d& p = X_WC.translation();
   if (!(p.z() > 0.0)) {
@@ -405,6 +405,23 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   if (landmark_coverage) landmark_coverage->create(h, w, CV_32F);
   image->create(h, w, CV_8UC3);
 
+  // The region to render: rows v0..v1, columns U0..U1. Its edges are moved out to multiples of
+  // 16 px, so that the 16-px texture blocks start where a whole frame's do, and the row's noise
+  // stream is started at U0 (below): the region's pixels are then the same bytes as the whole
+  // frame's. Blur and compression mix pixels across the frame,
+  // so with either the whole frame is rendered.
+  const cv::Rect frame_rect(0, 0, w, h);
+  cv::Rect reg = region.empty() ? frame_rect : (region & frame_rect);
+  if (blur || sensor.jpeg_quality > 0 || reg.empty()) reg = frame_rect;
+  const bool partial = reg != frame_rect;
+  const int v0 = reg.y, v1 = reg.y + reg.height;
+  const std::size_t U0 = static_cast<std::size_t>(reg.x / 16 * 16);
+  const std::size_t U1 = std::min(W, static_cast<std::size_t>((reg.x + reg.width + 15) / 16 * 16));
+  if (partial) {
+    image->setTo(cv::Scalar::all(0));
+    if (landmark_coverage) landmark_coverage->setTo(cv::Scalar::all(0));
+  }
+
   // Sensor noise: one 64-bit draw gives the 12-bit Gaussian table indices of five pixels.
   const GaussTriples& gauss = GaussTable();
   const float read2 = static_cast<float>(sensor.read_noise_dn * sensor.read_noise_dn);
@@ -417,8 +434,12 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   auto finish_row = [&](int v, const cv::Vec4f* in, const cv::Vec4f& in_scale, const float* lit,
                         const cv::Vec4f& offset, const float* dark) {
     std::uint64_t state = seed ^ (0xD1B54A32D192ED03ull * static_cast<std::uint64_t>(v + 1));
+    // One draw serves five pixels: skip the draws of the pixels left of U0, and the bits of the
+    // pixels left of it that share its draw.
+    state += 0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(U0 / 5);
     std::uint64_t r = 0;
-    for (std::size_t u = 0; u < W; ++u) {
+    if (noisy && U0 % 5 != 0) r = SplitMix64(state) >> (12 * (U0 % 5));
+    for (std::size_t u = U0; u < U1; ++u) {
 #if defined(__SSE2__)
       __m128 x = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_loadu_ps(in[u].val), _mm_loadu_ps(in_scale.val)), _mm_set1_ps(lit[u])),
                             _mm_mul_ps(_mm_loadu_ps(offset.val), _mm_set1_ps(dark[u])));
@@ -448,14 +469,15 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
       quantised[u] = cv::Vec4b(cv::saturate_cast<uchar>(s0), cv::saturate_cast<uchar>(s1), cv::saturate_cast<uchar>(s2), 0);
 #endif
     }
-    cv::Mat in_row(1, w, CV_8UC4, quantised.data()), out_row(1, w, CV_8UC3, image->ptr(v));
+    const int n = static_cast<int>(U1 - U0);
+    cv::Mat in_row(1, n, CV_8UC4, quantised.data() + U0), out_row(1, n, CV_8UC3, image->ptr(v) + 3 * U0);
     cv::cvtColor(in_row, out_row, cv::COLOR_BGRA2BGR);
   };
 
-  for (int v = 0; v < h; ++v) {
+  for (int v = v0; v < v1; ++v) {
     const cv::Vec2f* rxy = ray_xy_.ptr<cv::Vec2f>(v);
     // 1. Floor point of every pixel (float; vectorisable).
-    for (std::size_t u = 0; u < W; ++u) {
+    for (std::size_t u = U0; u < U1; ++u) {
       const float xn = rxy[u][0], yn = rxy[u][1];
       const float rz = r20 * xn + r21 * yn + r22;
       const float t = -pz / rz;
@@ -468,9 +490,9 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
     // 16 pixels. Coordinates and weights are computed four pixels at a time; pixels without a
     // floor point are computed too (on clamped indices) and then painted as background.
     bool any_miss = false;
-    for (std::size_t b = 0; b < W; b += 16) {
+    for (std::size_t b = U0; b < U1; b += 16) {
       std::size_t u = b;
-      const std::size_t e = std::min(W, b + 16);
+      const std::size_t e = std::min(U1, b + 16);
       while (u < e && !(RZ[u] < -1e-6f)) ++u;
       int level = 0;
       if (u < e) {
@@ -482,7 +504,7 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
       if (u != b) any_miss = true;
     }
     if (any_miss) {
-      for (std::size_t q = 0; q < W; ++q) {
+      for (std::size_t q = U0; q < U1; ++q) {
         if (!(RZ[q] < -1e-6f)) {
           albedo[q] = cv::Vec4f(kBackground, kBackground, kBackground, 0.0f);
           X[q] = static_cast<float>(-ox);  // no irradiance gradient on the background
@@ -495,7 +517,8 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
     for (const PatchRaster& pr : patches) {
       if (v < pr.y0 || v >= pr.y1) continue;
       const FloorPatch& patch = *pr.patch;
-      for (int u = pr.x0; u < pr.x1; ++u) {
+      const int pu1 = std::min(pr.x1, static_cast<int>(U1));
+      for (int u = std::max(pr.x0, static_cast<int>(U0)); u < pu1; ++u) {
         const auto su = static_cast<std::size_t>(u);
         if (!(RZ[su] < -1e-6f)) continue;
         // Pixel footprint on the floor: distance / (f cos(incidence)), times the lens's local
@@ -540,10 +563,13 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
         if (pr.is_landmark && landmark_coverage) cov_row[su] = c;
       }
     }
-    if (landmark_coverage) std::copy(cov_row.begin(), cov_row.end(), landmark_coverage->ptr<float>(v));
+    if (landmark_coverage) {
+      std::copy(cov_row.begin() + static_cast<std::ptrdiff_t>(U0), cov_row.begin() + static_cast<std::ptrdiff_t>(U1),
+                landmark_coverage->ptr<float>(v) + U0);
+    }
     // 4. Irradiance (with its gradient over the floor), haze, exposure and vignetting.
     const float dv2 = static_cast<float>((v - k.cy_px) * (v - k.cy_px));
-    for (std::size_t u = 0; u < W; ++u) {
+    for (std::size_t u = U0; u < U1; ++u) {
       gain_row[u] = gain * (1.0f - vig * (du2[u] + dv2));
       light_row[u] = gain_row[u] * std::max(0.0f, g0 + gx * X[u] + gy * Y[u]);
     }

@@ -58,11 +58,15 @@ class CameraRenderer {
   // Renders `scene` seen from X_WC into *image (CV_8UC3 BGR, width x height of the camera).
   // landmark_coverage, when given, receives the fraction of each pixel covered by the landmark
   // (CV_32F, before sensor effects): the ground-truth mask. motion is used when
-  // sensor.motion_blur is set. Throws std::invalid_argument when the camera is not above the
-  // floor (p_WC.z <= 0) or the sensor is invalid.
+  // sensor.motion_blur is set. region, when not empty, renders only the pixels in it (its
+  // columns grown out to multiples of 16 px), with exactly the bytes a
+  // whole-frame render gives them, and leaves the rest of the image (and of the coverage) zero:
+  // for consumers that read only part of the frame, such as a tracker on its ROI. With motion
+  // blur or compression the whole frame is rendered. Throws std::invalid_argument when the
+  // camera is not above the floor (p_WC.z <= 0) or the sensor is invalid.
   void Render(const Scene& scene, const RigidTransform& X_WC, const SensorModel& sensor,
               std::uint64_t seed, cv::Mat* image, cv::Mat* landmark_coverage = nullptr,
-              const CameraMotion* motion = nullptr) const;
+              const CameraMotion* motion = nullptr, const cv::Rect& region = cv::Rect()) const;
 
  private:
   PinholeCamera camera_;

@@ -11,6 +11,7 @@
 #include "core/estimation/stereo_height.h"
 #include "core/sim/hover_sweep.h"
 #include "core/sim/pair_simulator.h"
+#include "core/sim/region_tracking.h"
 #include "core/vision/tracker.h"
 
 namespace qs {
@@ -133,6 +134,8 @@ struct World::Impl {
         tracker(c.hsv),
         heads(c, c.vergence.servo_profile, VergenceMethod::kRefined) {
     options.Validate();
+    ssim.set_disk_truth(options.keep_images);  // the flight is scored on the height truth only
+    heads.set_render_regions(options.render_regions);
     const double cam_hz = c.simulation.camera_rate_hz, dyn_hz = c.simulation.dynamics_rate_hz;
     if (!(cam_hz > 0 && cam_hz <= dyn_hz))
       throw std::invalid_argument("simulation.camera_rate_hz: expected a rate in (0, dynamics_rate_hz]");
@@ -189,9 +192,12 @@ struct World::Impl {
     StereoMeasurement sm;
     MonocularMeasurement mm;
     auto stereo_branch = [&] {
-      pair = ssim.Render(scene, X_WB_now, t_ns, FrameSeed(config.simulation.seed, frame_index, 0));
-      const TrackResult tl = tracker.Step(pair.left, t_ns, &sl), tr = tracker.Step(pair.right, t_ns, &sr);
-      sm = stereo.Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, R_WB);
+      // Rendered only where the trackers and POC read, unless the caller keeps the images.
+      StereoFrame sf = RenderTrackStereo(ssim, scene, X_WB_now, t_ns, FrameSeed(config.simulation.seed, frame_index, 0),
+                                         tracker, stereo, &sl, &sr, options.render_regions && !options.keep_images);
+      pair = std::move(sf.pair);
+      const TrackResult &tl = sf.tracks.left, &tr = sf.tracks.right;
+      sm = sf.measurement;
       const Eigen::Matrix3d R_WS = R_WB * srig.X_BS.rotation();
       mm = MonocularHeightEstimator::Combine(mono.Estimate(tl.found, tl.landmark, srig.X_SCl(), R_WS),
                                              mono.Estimate(tr.found, tr.landmark, srig.X_SCr(), R_WS));

@@ -42,6 +42,9 @@ struct WorldOptions {
   double duration_s = 10.0;
   VisionMode vision = VisionMode::kFused;
   bool keep_images = false;        // keep the last frame's images in WorldFrame (for a display)
+  // Render each camera only where its tracker (and the stereo POC) will read: the same results
+  // as whole frames, in a fraction of the time (region_tracking.h). Off with keep_images.
+  bool render_regions = true;
   // Length of the scenario's timeline (s); 0: the duration. An open-ended run (the ground
   // station) sets it so that the staircase and the step repeat instead of stretching over it.
   double scenario_period_s = 0.0;

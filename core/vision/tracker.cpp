@@ -44,6 +44,21 @@ bool LandmarkTracker::Detect(const cv::Mat& bgr, const cv::Rect& roi, const Land
   return true;
 }
 
+cv::Rect LandmarkTracker::PredictedRoi(const TrackerState& s, std::int64_t t_ns, cv::Size size) const {
+  if (!s.has_track || s.state != TrackState::kTracking) return {};
+  const double dt = std::max(0.0, static_cast<double>(t_ns - s.last_t_ns) * 1e-9);
+  const Eigen::Vector2d predicted = s.last_centroid_px + s.velocity_px_s * dt;
+  const double half = s.last_radius_px * (1.0 + params_.roi_growth) + params_.roi_margin_px +
+                      0.5 * (s.velocity_px_s * dt).norm();
+  if (!std::isfinite(predicted.x()) || !std::isfinite(predicted.y()) || !std::isfinite(half) ||
+      std::abs(predicted.x()) > 1e6 || std::abs(predicted.y()) > 1e6 || half > 1e6) {
+    return {};
+  }
+  const int x0 = static_cast<int>(std::floor(predicted.x() - half)), y0 = static_cast<int>(std::floor(predicted.y() - half));
+  const int side = static_cast<int>(std::ceil(2 * half)) + 1;
+  return cv::Rect(x0, y0, side, side) & cv::Rect(0, 0, size.width, size.height);
+}
+
 TrackResult LandmarkTracker::Step(const cv::Mat& bgr, std::int64_t t_ns, TrackerState* s, double expected_radius_px) const {
   if (bgr.empty() || bgr.type() != CV_8UC3) {
     throw std::invalid_argument("LandmarkTracker::Step: expected a non-empty 8-bit BGR image (CV_8UC3)");
@@ -54,17 +69,8 @@ TrackResult LandmarkTracker::Step(const cv::Mat& bgr, std::int64_t t_ns, Tracker
   const double dt = s->has_track ? std::max(0.0, static_cast<double>(t_ns - s->last_t_ns) * 1e-9) : 0.0;
 
   bool found = false;
-  if (s->has_track && s->state == TrackState::kTracking) {
-    const Eigen::Vector2d predicted = s->last_centroid_px + s->velocity_px_s * dt;
-    const double half = s->last_radius_px * (1.0 + params_.roi_growth) + params_.roi_margin_px +
-                        0.5 * (s->velocity_px_s * dt).norm();
-    if (std::isfinite(predicted.x()) && std::isfinite(predicted.y()) && std::isfinite(half)) {
-      const int x0 = static_cast<int>(std::floor(predicted.x() - half)), y0 = static_cast<int>(std::floor(predicted.y() - half));
-      const int side = static_cast<int>(std::ceil(2 * half)) + 1;
-      r.roi = cv::Rect(x0, y0, side, side) & cv::Rect(0, 0, bgr.cols, bgr.rows);
-      if (!r.roi.empty()) found = Detect(bgr, r.roi, criteria, &r);
-    }
-  }
+  r.roi = PredictedRoi(*s, t_ns, bgr.size());
+  if (!r.roi.empty()) found = Detect(bgr, r.roi, criteria, &r);
   if (!found) {
     r.used_full_frame = true;
     found = Detect(bgr, cv::Rect(), criteria, &r);

@@ -59,6 +59,11 @@ class LandmarkTracker {
   // expected_radius_px > 0 overrides the criteria's prior (e.g. from the height estimate).
   // Throws std::invalid_argument for an empty or non-BGR image.
   TrackResult Step(const cv::Mat& bgr, std::int64_t t_ns, TrackerState* state, double expected_radius_px = 0.0) const;
+  // The ROI Step will search first in an image of `size` at t_ns from this state; empty when it
+  // will search the whole frame. When Step finds the landmark there (used_full_frame false), the
+  // ROI holds every pixel it read: MeasureLandmark stays inside the segmented region. So an
+  // image rendered only within it gives the same TrackResult as the whole frame.
+  cv::Rect PredictedRoi(const TrackerState& state, std::int64_t t_ns, cv::Size size) const;
 
   const HsvSegmenter& segmenter() const { return segmenter_; }
   const TrackerParams& params() const { return params_; }

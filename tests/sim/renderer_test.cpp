@@ -118,6 +118,43 @@ TEST(CameraRenderer, SameSeedSameBytesOtherSeedOtherNoise) {
   EXPECT_GT(cv::norm(a, c, cv::NORM_L1), 0.0);
 }
 
+// A region render gives the whole frame's bytes inside the region (with noise, distortion, the
+// landmark's supersampled edge and the horizon in view) and zero outside its aligned bounds.
+TEST(CameraRenderer, RegionRenderHasTheWholeFramesBytes) {
+  const CameraRenderer renderer(DistortedWebcam());
+  const Scene scene = CarpetScene();
+  SensorModel sensor;  // the default noisy sensor
+  struct Case {
+    RigidTransform X_WC;
+    cv::Rect region;
+  };
+  const std::vector<Case> cases = {
+      {CameraOver(0.02, -0.01, 1.5, 0.03, -0.02, 0.3), cv::Rect(261, 163, 127, 121)},  // the landmark
+      {CameraOver(0.0, 0.0, 0.6, 0.0, 0.0, 1.0), cv::Rect(3, 0, 5, 480)},              // a thin strip
+      {CameraOver(0.0, 0.0, 1.0, 1.2, 0.0, 0.0), cv::Rect(600, 400, 200, 200)},        // the horizon, clipped
+  };
+  for (const Case& c : cases) {
+    cv::Mat whole, part, whole_cov, part_cov;
+    renderer.Render(scene, c.X_WC, sensor, 77, &whole, &whole_cov);
+    renderer.Render(scene, c.X_WC, sensor, 77, &part, &part_cov, nullptr, c.region);
+    const cv::Rect r = c.region & cv::Rect(0, 0, whole.cols, whole.rows);
+    EXPECT_EQ(cv::norm(whole(r), part(r), cv::NORM_INF), 0.0) << r;
+    EXPECT_EQ(cv::norm(whole_cov(r), part_cov(r), cv::NORM_INF), 0.0) << r;
+    // Outside the aligned columns and the region's rows: nothing drawn.
+    const int u0 = r.x / 16 * 16, u1 = std::min(whole.cols, (r.x + r.width + 15) / 16 * 16);
+    cv::Mat outside(whole.size(), CV_8U, cv::Scalar(255));
+    outside(cv::Rect(u0, r.y, u1 - u0, r.height)).setTo(0);
+    cv::Mat grey;
+    cv::cvtColor(part, grey, cv::COLOR_BGR2GRAY);
+    EXPECT_EQ(cv::countNonZero(grey & outside), 0) << r;
+    EXPECT_GT(cv::countNonZero(grey(r)), r.area() / 2) << r;
+  }
+  // The landmark case really shows the landmark in the region.
+  cv::Mat part, cov;
+  renderer.Render(scene, cases[0].X_WC, sensor, 77, &part, &cov, nullptr, cases[0].region);
+  EXPECT_GT(cv::sum(cov(cases[0].region))[0], 100.0);
+}
+
 TEST(CameraRenderer, NoiseHasTheModelledVariance) {
   // A uniform grey floor: the spread of the pixels is the sensor noise (and vignetting is off).
   const CameraRenderer renderer{CameraIntrinsics{}};

@@ -78,6 +78,38 @@ TEST(World, IsDeterministicAndRejectsBadOptions) {
   EXPECT_FALSE(ParseVisionMode("lidar", &m));
 }
 
+// Rendering each camera only where its tracker and the POC read must change nothing: the same
+// estimates and the same flight, bit for bit, as whole frames. Over a lateral flight (the
+// trackers' ROIs move) and a climb from 0.5 m (the landmark fills much of the frame, then shrinks).
+TEST(World, RegionRenderingGivesTheWholeFramesFlight) {
+  Config config;
+  for (const auto& [scenario, duration] : {std::pair<std::string, double>{"figure17", 3.5}, {"staircase", 2.5}}) {
+    WorldOptions o;
+    o.scenario = scenario;
+    o.duration_s = duration;
+    o.render_regions = true;
+    World regions(config, Cf2x(), o);
+    o.render_regions = false;
+    World whole(config, Cf2x(), o);
+    int frames = 0;
+    while (!regions.done()) {
+      const WorldFrame& a = regions.StepFrame();
+      const WorldFrame& b = whole.StepFrame();
+      ++frames;
+      for (const auto& [ea, eb] : {std::pair{&a.stereo, &b.stereo}, {&a.vergence, &b.vergence},
+                                   {&a.monocular, &b.monocular}, {&a.fused, &b.fused}}) {
+        ASSERT_EQ(ea->valid, eb->valid) << scenario << " frame " << frames << " " << HeightSourceName(ea->source);
+        ASSERT_EQ(ea->h_m, eb->h_m) << scenario << " frame " << frames << " " << HeightSourceName(ea->source);
+        ASSERT_EQ(ea->sigma_m, eb->sigma_m) << scenario << " frame " << frames;
+      }
+      ASSERT_EQ(a.state.p_WB, b.state.p_WB) << scenario << " frame " << frames;
+      EXPECT_TRUE(a.stereo.valid && a.vergence.valid) << scenario << " frame " << frames;
+    }
+    EXPECT_TRUE(whole.done());
+    EXPECT_EQ(frames, static_cast<int>(std::ceil(duration * 30 - 1e-6)));
+  }
+}
+
 TEST(World, FliesTheGroundStationsSimulatedSource) {
   Config config;
   SimulatedFrameSource source(config, RigKind::kStereo);
