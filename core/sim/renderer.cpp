@@ -525,7 +525,8 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
         // scale; pixels whose square may straddle the edge are supersampled.
         const double xn0 = rxy[u][0], yn0 = rxy[u][1];
         const int un = u + 1 < w ? u + 1 : u - 1;
-        const double lens = f_px * std::hypot(rxy[un][0] - xn0, rxy[un][1] - yn0);
+        const double dxn = rxy[un][0] - xn0, dyn = rxy[un][1] - yn0;
+        const double lens = f_px * std::sqrt(dxn * dxn + dyn * dyn);
         const double margin_m =
             1.2 * T[su] * (xn0 * xn0 + yn0 * yn0 + 1.0) / (f_px * std::abs(RZ[su])) * std::max(1.0, lens);
         const double sd = SignedDistance(patch, X[su] + ox, Y[su] + oy);

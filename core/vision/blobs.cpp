@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -18,18 +20,43 @@ struct ColourPlane {
 };
 
 ColourPlane FitColourPlane(const cv::Mat& bgr, const cv::Mat& mask) {
+  // The normal equations' sums, exactly in integers per row (a box of the landmark is at most a
+  // few hundred pixels on a side, so they cannot overflow), then in double over the rows.
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d B = Eigen::Matrix3d::Zero();  // columns: channel
   for (int y = 0; y < bgr.rows; ++y) {
     const cv::Vec3b* px = bgr.ptr<cv::Vec3b>(y);
     const uchar* m = mask.ptr<uchar>(y);
+    std::int64_t n = 0, sx = 0, sxx = 0, sc[3] = {0, 0, 0}, sxc[3] = {0, 0, 0};
     for (int x = 0; x < bgr.cols; ++x) {
       if (!m[x]) continue;
-      const Eigen::Vector3d u(1.0, x, y);
-      A += u * u.transpose();
-      B += u * Eigen::RowVector3d(px[x][0], px[x][1], px[x][2]);
+      ++n;
+      sx += x;
+      sxx += static_cast<std::int64_t>(x) * x;
+      for (int k = 0; k < 3; ++k) {
+        sc[k] += px[x][k];
+        sxc[k] += static_cast<std::int64_t>(x) * px[x][k];
+      }
+    }
+    if (n == 0) continue;
+    const double yd = y, nd = static_cast<double>(n), sxd = static_cast<double>(sx);
+    // u = (1, x, y): A += sum u u^T, B += sum u c^T.
+    A(0, 0) += nd;
+    A(0, 1) += sxd;
+    A(0, 2) += nd * yd;
+    A(1, 1) += static_cast<double>(sxx);
+    A(1, 2) += sxd * yd;
+    A(2, 2) += nd * yd * yd;
+    for (int k = 0; k < 3; ++k) {
+      const double c = static_cast<double>(sc[k]);
+      B(0, k) += c;
+      B(1, k) += static_cast<double>(sxc[k]);
+      B(2, k) += c * yd;
     }
   }
+  A(1, 0) = A(0, 1);
+  A(2, 0) = A(0, 2);
+  A(2, 1) = A(1, 2);
   ColourPlane p;
   const Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
   if (ldlt.info() == Eigen::Success && std::abs(A.determinant()) > 1e-9) {
@@ -45,18 +72,39 @@ ColourPlane FitColourPlane(const cv::Mat& bgr, const cv::Mat& mask) {
 std::vector<Blob> FindBlobs(const cv::Mat& mask, const cv::Point& offset, int min_area_px) {
   if (mask.empty()) throw std::invalid_argument("FindBlobs: empty mask");
   if (mask.type() != CV_8UC1) throw std::invalid_argument("FindBlobs: expected an 8-bit, 1-channel mask (CV_8UC1)");
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  // Labels from OpenCV, statistics in one pass of our own: Debian's OpenCV 4.6 takes ten times
+  // longer for connectedComponentsWithStats than for the labels alone (vision_bench).
+  cv::Mat labels;
+  const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
+  struct Stats {
+    std::int64_t area = 0, sx = 0, sy = 0;
+    int x0 = std::numeric_limits<int>::max(), y0 = std::numeric_limits<int>::max(), x1 = -1, y1 = -1;
+  };
+  std::vector<Stats> stats(static_cast<std::size_t>(n));
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* row = labels.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      if (row[x] == 0) continue;
+      Stats& st = stats[static_cast<std::size_t>(row[x])];
+      ++st.area;
+      st.sx += x;
+      st.sy += y;
+      st.x0 = std::min(st.x0, x);
+      st.x1 = std::max(st.x1, x);
+      st.y0 = std::min(st.y0, y);
+      st.y1 = std::max(st.y1, y);
+    }
+  }
   std::vector<Blob> blobs;
   for (int i = 1; i < n; ++i) {
-    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < min_area_px) continue;
+    const Stats& st = stats[static_cast<std::size_t>(i)];
+    if (st.area < min_area_px) continue;
+    const int area = static_cast<int>(st.area);
     Blob b;
     b.area_px = area;
-    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    const cv::Rect box(st.x0, st.y0, st.x1 - st.x0 + 1, st.y1 - st.y0 + 1);
     b.bbox = box + offset;
-    b.centroid_px = {centroids.at<double>(i, 0) + offset.x, centroids.at<double>(i, 1) + offset.y};
+    b.centroid_px = {static_cast<double>(st.sx) / area + offset.x, static_cast<double>(st.sy) / area + offset.y};
     b.radius_px = std::sqrt(area / kPi);
     // Shape from this component alone (its box, one pixel of margin for the contour).
     const cv::Rect padded = (box - cv::Point(1, 1) + cv::Size(2, 2)) & cv::Rect(0, 0, mask.cols, mask.rows);
