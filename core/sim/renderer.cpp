@@ -187,6 +187,31 @@ inline bool Inside(const FloorPatch& p, double x, double y) {
   return std::abs(dx) <= p.radius_m && std::abs(dy) <= p.radius_m;
 }
 
+// How many of the ss samples (i + 0.5) / ss along the segment L -> R are inside the patch. For a
+// disk, the samples inside form one interval, where a quadratic in the sample position is <= 0:
+// counted in closed form instead of ss tests (the renderer's edge pixels are its costliest).
+inline int SamplesInside(const FloorPatch& p, double lx, double ly, double rx, double ry, int ss) {
+  if (p.shape == Shape::kDisk) {
+    const double ex = lx - p.center_W.x(), ey = ly - p.center_W.y(), dx = rx - lx, dy = ry - ly;
+    const double a = dx * dx + dy * dy;
+    if (a > 0.0) {
+      const double b = ex * dx + ey * dy, c = ex * ex + ey * ey - p.radius_m * p.radius_m;
+      const double disc = b * b - a * c;  // |e + t d|^2 <= r^2 for t in [(-b - sqrt) / a, (-b + sqrt) / a]
+      if (disc < 0.0) return 0;
+      const double root = std::sqrt(disc);
+      const double t0 = (-b - root) / a, t1 = (-b + root) / a;
+      const double i0 = std::max(0.0, std::ceil(t0 * ss - 0.5)), i1 = std::min(ss - 1.0, std::floor(t1 * ss - 0.5));
+      return i1 >= i0 ? static_cast<int>(i1 - i0) + 1 : 0;
+    }
+  }
+  int inside = 0;
+  for (int i = 0; i < ss; ++i) {
+    const double fa = (i + 0.5) / ss;
+    inside += Inside(p, lx + fa * (rx - lx), ly + fa * (ry - ly));
+  }
+  return inside;
+}
+
 // Signed distance to the patch edge (negative inside); for squares the Chebyshev form, which
 // never overstates the distance to the edge.
 inline double SignedDistance(const FloorPatch& p, double x, double y) {
@@ -429,10 +454,10 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   const bool noisy = read2 > 0 || shot > 0;
   // Signal of a row, DN = in * in_scale * lit[u] + offset * dark[u] (for the scene: albedo *
   // illumination * gain and gradient + haze * gain), plus the noise, written as 8-bit BGR.
-  std::vector<cv::Vec4b> quantised(W);
   const cv::Vec4f illum(ib, ig, ir, 0.0f), haze(hb, hg, hr, 0.0f);
   auto finish_row = [&](int v, const cv::Vec4f* in, const cv::Vec4f& in_scale, const float* lit,
                         const cv::Vec4f& offset, const float* dark) {
+    uchar* out = image->ptr(v);  // BGR, written three bytes a pixel
     std::uint64_t state = seed ^ (0xD1B54A32D192ED03ull * static_cast<std::uint64_t>(v + 1));
     // One draw serves five pixels: skip the draws of the pixels left of U0, and the bits of the
     // pixels left of it that share its draw.
@@ -453,7 +478,7 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
       const __m128i i32 = _mm_cvtps_epi32(x);  // round to nearest
       const __m128i i16 = _mm_packs_epi32(i32, i32);
       const std::int32_t bytes = _mm_cvtsi128_si32(_mm_packus_epi16(i16, i16));  // saturating
-      std::memcpy(quantised[u].val, &bytes, 4);
+      std::memcpy(out + 3 * u, &bytes, 3);
 #else
       float s0 = in[u][0] * in_scale[0] * lit[u] + offset[0] * dark[u];
       float s1 = in[u][1] * in_scale[1] * lit[u] + offset[1] * dark[u];
@@ -466,12 +491,11 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
         s1 += std::sqrt(read2 + shot * std::max(0.0f, s1)) * g[1];
         s2 += std::sqrt(read2 + shot * std::max(0.0f, s2)) * g[2];
       }
-      quantised[u] = cv::Vec4b(cv::saturate_cast<uchar>(s0), cv::saturate_cast<uchar>(s1), cv::saturate_cast<uchar>(s2), 0);
+      out[3 * u] = cv::saturate_cast<uchar>(s0);
+      out[3 * u + 1] = cv::saturate_cast<uchar>(s1);
+      out[3 * u + 2] = cv::saturate_cast<uchar>(s2);
 #endif
     }
-    const int n = static_cast<int>(U1 - U0);
-    cv::Mat in_row(1, n, CV_8UC4, quantised.data() + U0), out_row(1, n, CV_8UC3, image->ptr(v) + 3 * U0);
-    cv::cvtColor(in_row, out_row, cv::COLOR_BGRA2BGR);
   };
 
   for (int v = v0; v < v1; ++v) {
@@ -551,10 +575,7 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
             const double fb = (j + 0.5) / ss;
             const double lx = cx[0] + fb * (cx[2] - cx[0]), ly = cy[0] + fb * (cy[2] - cy[0]);
             const double rx = cx[1] + fb * (cx[3] - cx[1]), ry = cy[1] + fb * (cy[3] - cy[1]);
-            for (int i = 0; i < ss; ++i) {
-              const double fa = (i + 0.5) / ss;
-              inside += Inside(patch, lx + fa * (rx - lx), ly + fa * (ry - ly));
-            }
+            inside += SamplesInside(patch, lx, ly, rx, ry, ss);
           }
           if (inside == 0) continue;
           c = static_cast<float>(inside) / static_cast<float>(ss * ss);
