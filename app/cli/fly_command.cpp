@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +16,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "app/cli/command.h"
 #include "core/dynamics/quad_params.h"
@@ -59,6 +62,9 @@ struct ErrorStats {
 std::string Num(double x) { return ShortestDecimal(x); }
 
 int RunFly(const FlyOptions& o) {
+  // The World runs its two rigs on two threads; OpenCV's own workers on top of that only add
+  // contention on the small regions the trackers read (fly_bench: 16.7 -> 19.5 x real time).
+  cv::setNumThreads(1);
   WorldOptions wo;
   wo.scenario = o.scenario;
   wo.duration_s = o.duration_s;
@@ -102,6 +108,7 @@ int RunFly(const FlyOptions& o) {
   std::map<std::string, std::vector<double>> err_series;
   std::vector<double> xs, ys;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
   int frames = 0, last_pct = -1;
   while (!world->done()) {
     const WorldFrame& f = world->StepFrame();
@@ -137,6 +144,7 @@ int RunFly(const FlyOptions& o) {
   }
   std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;  // both threads: one core's worth
   traj.close();
   est.close();
 
@@ -171,7 +179,8 @@ int RunFly(const FlyOptions& o) {
   std::ofstream js(dir / "summary.json");
   js << "{\n  \"scenario\": \"" << o.scenario << "\",\n  \"vision\": \"" << o.vision << "\",\n  \"params\": \"" << params_name
      << "\",\n  \"duration_s\": " << Num(sim_s) << ",\n  \"frames\": " << frames << ",\n  \"wall_s\": " << Num(wall)
-     << ",\n  \"real_time_factor\": " << Num(sim_s / wall) << ",\n  \"flight\": {\"height_rmse_m\": "
+     << ",\n  \"real_time_factor\": " << Num(sim_s / wall) << ",\n  \"cpu_s\": " << Num(cpu)
+     << ",\n  \"real_time_factor_one_core\": " << Num(sim_s / cpu) << ",\n  \"flight\": {\"height_rmse_m\": "
      << (n ? Num(std::sqrt(se / n)) : "null") << ", \"max_error_m\": " << Num(max_err) << ", \"settling_times_s\": [";
   for (std::size_t i = 0; i < settling.size(); ++i) js << (i ? ", " : "") << (std::isfinite(settling[i]) ? Num(settling[i]) : "null");
   js << "]},\n  \"estimates\": {";
@@ -246,9 +255,9 @@ int RunFly(const FlyOptions& o) {
   } catch (const std::exception& e) {
     return Fail(e.what());
   }
-  std::printf("fly %s, vision %s, %s: %.1f s simulated in %.1f s (x%.1f real time); height RMSE %.3f m; fused estimate "
-              "RMSE %.4f m -> %s\n",
-              o.scenario.c_str(), o.vision.c_str(), params_name.c_str(), sim_s, wall, sim_s / wall,
+  std::printf("fly %s, vision %s, %s: %.1f s simulated in %.1f s (x%.1f real time, x%.1f on one core); height RMSE "
+              "%.3f m; fused estimate RMSE %.4f m -> %s\n",
+              o.scenario.c_str(), o.vision.c_str(), params_name.c_str(), sim_s, wall, sim_s / wall, sim_s / cpu,
               n ? std::sqrt(se / n) : NAN, stats["fused"].valid ? std::sqrt(stats["fused"].se / stats["fused"].valid) : NAN,
               o.out_dir.c_str());
   return 0;

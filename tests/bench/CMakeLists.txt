@@ -20,6 +20,8 @@ qs_add_bench(dynamics_bench dynamics_bench.cpp)
 qs_add_bench(rotors_crosscheck rotors_crosscheck.cpp)
 target_compile_definitions(dynamics_bench PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(rotors_crosscheck PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+qs_add_bench(fly_bench fly_bench.cpp)
+target_compile_definitions(fly_bench PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # vergence, monocular, fusion (issue 6)
 qs_add_bench(height_eval height_eval.cpp)
 
