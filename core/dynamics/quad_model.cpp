@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <utility>
 
 namespace qs {
@@ -165,35 +166,30 @@ bool FlatRk4(const detail::QuadCoefficients& c, const double* target, double dt,
   return rest1 && rest4;
 }
 
-bool DispatchDerivative(const detail::QuadCoefficients& c, const double* x, const double* target,
-                        double* dx) {
-  switch (c.n) {
+// Calls f(std::integral_constant<int, N>) with N the rotor count (4 to kMaxRotors, validated).
+template <class F>
+bool WithRotorCount(int n, F&& f) {
+  switch (n) {
     case 4:
-      return FlatDerivative<4>(c, x, target, dx);
+      return f(std::integral_constant<int, 4>{});
     case 5:
-      return FlatDerivative<5>(c, x, target, dx);
+      return f(std::integral_constant<int, 5>{});
     case 6:
-      return FlatDerivative<6>(c, x, target, dx);
+      return f(std::integral_constant<int, 6>{});
     case 7:
-      return FlatDerivative<7>(c, x, target, dx);
+      return f(std::integral_constant<int, 7>{});
     default:
-      return FlatDerivative<kMaxRotors>(c, x, target, dx);
+      return f(std::integral_constant<int, kMaxRotors>{});
   }
 }
 
+bool DispatchDerivative(const detail::QuadCoefficients& c, const double* x, const double* target,
+                        double* dx) {
+  return WithRotorCount(c.n, [&](auto n) { return FlatDerivative<decltype(n)::value>(c, x, target, dx); });
+}
+
 bool DispatchRk4(const detail::QuadCoefficients& c, const double* target, double dt, double* x) {
-  switch (c.n) {
-    case 4:
-      return FlatRk4<4>(c, target, dt, x);
-    case 5:
-      return FlatRk4<5>(c, target, dt, x);
-    case 6:
-      return FlatRk4<6>(c, target, dt, x);
-    case 7:
-      return FlatRk4<7>(c, target, dt, x);
-    default:
-      return FlatRk4<kMaxRotors>(c, target, dt, x);
-  }
+  return WithRotorCount(c.n, [&](auto n) { return FlatRk4<decltype(n)::value>(c, target, dt, x); });
 }
 
 }  // namespace
