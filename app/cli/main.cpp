@@ -6,8 +6,10 @@
 #include <iostream>
 
 #include "app/cli/command.h"
+#include "app/frame_allocator.h"
 
 int main(int argc, char** argv) {
+  qs::app::KeepFrameBuffersInHeap();
   // Our errors are one line each; OpenCV's own warnings (e.g. imread on a missing file) would
   // add more.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);

@@ -3,11 +3,13 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "app/frame_allocator.h"
 #include "core/io/config.h"
 #include "core/sim/frame_source.h"
 #include "ui/ground_station.h"
 
 int main(int argc, char** argv) {
+  qs::app::KeepFrameBuffersInHeap();
   CLI::App app{"quadsight: ground station for camera-only height estimation of an indoor quadrotor"};
   app.set_version_flag("--version", std::string("quadsight ") + QS_VERSION);
   qs::ui::GroundStationOptions options;

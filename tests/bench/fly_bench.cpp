@@ -1,18 +1,22 @@
 // Speed of a whole simulated flight (issue 7: a full `fly` with rendering and estimators at
 // 30 Hz, real-time factor >= 10 on one core): World::StepFrame over 10 s of each scenario with
-// the default configuration and the paper's parameter set, as `quadsight-cli fly` runs it (the
-// CSV and PNG writing aside). The real-time factor is simulated seconds per second of the
-// process's CPU time, which counts both of the World's threads: what one core would take. The
-// wall-clock factor is printed beside it. Judged on the hover at 1.5 m; the staircase starts at
-// 0.5 m, where the landmark fills most of the frame and every camera is rendered nearly whole.
-// A simulator has no OpenCV equivalent, so no OpenCV ratio is printed.
+// the default configuration and the paper's parameter set, as `quadsight-cli fly` runs it (its
+// allocator policy and OpenCV on one thread; the CSV and PNG writing aside). One core: the
+// process pinned to one CPU, where the World's two threads share it, timed by the wall clock
+// (which then equals the CPU time). Beside it the wall clock on every CPU. Judged on the hover
+// at 1.5 m; the staircase starts at 0.5 m, where the landmark fills most of the frame and every
+// camera is rendered nearly whole. A simulator has no OpenCV equivalent, so no OpenCV ratio is
+// printed.
+#include <sched.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <string>
 
 #include <opencv2/core.hpp>
 
+#include "app/frame_allocator.h"
 #include "core/io/config.h"
 #include "core/sim/world.h"
 
@@ -20,50 +24,57 @@ namespace {
 
 constexpr double kTargetRtf = 10.0;
 
-struct Rtf {
-  double cpu = 0.0, wall = 0.0;
-};
-
-Rtf Fly(const std::string& scenario, double duration_s) {
+// Simulated seconds per wall-clock second.
+double Fly(const std::string& scenario, double duration_s) {
   const qs::Config config;
   const qs::QuadParams params = qs::QuadParamsByName("paper", std::string(QS_SOURCE_DIR) + "/assets");
   qs::WorldOptions o;
   o.scenario = scenario;
   o.duration_s = duration_s;
   qs::World world(config, params, o);
-  const std::clock_t c0 = std::clock();
   const auto t0 = std::chrono::steady_clock::now();
   while (!world.done()) {
     world.StepFrame();
     world.TakeTrajectory();
   }
-  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return Rtf{duration_s / cpu, duration_s / wall};
+  return duration_s / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Best of three flights with the process on the CPUs of `cpus`.
+double BestOf3(const std::string& scenario, const cpu_set_t& cpus) {
+  sched_setaffinity(0, sizeof cpus, &cpus);
+  double best = 0.0;
+  for (int rep = 0; rep < 3; ++rep) best = std::max(best, Fly(scenario, 10.0));
+  return best;
 }
 
 }  // namespace
 
 int main() {
-  // OpenCV's own worker threads would spin beside the World's two and count as CPU time; the
-  // World already runs its two rigs in parallel (and every bench here runs OpenCV on one thread).
+  // As quadsight-cli fly: OpenCV on one thread (the World runs its two rigs in parallel, and
+  // OpenCV's workers beside them only contend) and frame buffers kept in the heap.
   cv::setNumThreads(1);
+  qs::app::KeepFrameBuffersInHeap();
+  cpu_set_t all, one;
+  sched_getaffinity(0, sizeof all, &all);
+  CPU_ZERO(&one);
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &all)) {
+      CPU_SET(c, &one);
+      break;
+    }
+  }
   std::printf("fly_bench: World at 1 kHz dynamics, 30 Hz cameras, both rigs, all estimators, 10 s per scenario\n");
-  std::printf("real-time factor = simulated s / s of process CPU time (one core), best of 3; wall clock beside it\n");
+  std::printf("real-time factor = simulated s / wall-clock s, best of 3: pinned to one CPU, and on all %d\n", CPU_COUNT(&all));
   std::printf("(no OpenCV equivalent exists for a simulated flight, so no OpenCV ratio is printed)\n\n");
-  std::printf("%-12s %14s %14s\n", "scenario", "RTF (CPU)", "RTF (wall)");
+  std::printf("%-12s %14s %14s\n", "scenario", "one core", "all CPUs");
   double hover = 0.0;
   for (const char* scenario : {"hover", "figure17", "staircase"}) {
-    Rtf best;
-    for (int rep = 0; rep < 3; ++rep) {
-      const Rtf r = Fly(scenario, 10.0);
-      best.cpu = std::max(best.cpu, r.cpu);
-      best.wall = std::max(best.wall, r.wall);
-    }
-    std::printf("%-12s %14.1f %14.1f\n", scenario, best.cpu, best.wall);
-    if (std::string(scenario) == "hover") hover = best.cpu;
+    const double on_one = BestOf3(scenario, one), on_all = BestOf3(scenario, all);
+    std::printf("%-12s %14.1f %14.1f\n", scenario, on_one, on_all);
+    if (std::string(scenario) == "hover") hover = on_one;
   }
-  std::printf("\ntarget: hover real-time factor >= %.0f on one core (CPU time): %s\n", kTargetRtf,
+  std::printf("\ntarget: hover real-time factor >= %.0f on one core: %s\n", kTargetRtf,
               hover >= kTargetRtf ? "PASS" : "FAIL");
   return 0;
 }
