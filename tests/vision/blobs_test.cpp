@@ -46,6 +46,33 @@ TEST(FindBlobs, ShapesAndSelection) {
   EXPECT_THROW(FindBlobs(cv::Mat(5, 5, CV_32F), {}), std::invalid_argument);
 }
 
+// FindBlobs computes area, box and centroid itself from OpenCV's labels: they must be OpenCV's
+// connectedComponentsWithStats answer, on random masks with many touching and nested blobs.
+TEST(FindBlobs, StatisticsAreOpenCvsConnectedComponentsWithStats) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    cv::Mat mask = cv::Mat::zeros(97 + trial, 131, CV_8UC1);
+    std::uniform_int_distribution<int> x(0, mask.cols - 1), y(0, mask.rows - 1), r(0, 12);
+    for (int k = 0; k < 25; ++k) cv::circle(mask, {x(rng), y(rng)}, r(rng), 255, cv::FILLED);
+    for (int k = 0; k < 10; ++k) cv::circle(mask, {x(rng), y(rng)}, r(rng), 0, cv::FILLED);  // holes, splits
+    const cv::Point offset(trial, -trial);
+    const std::vector<Blob> blobs = FindBlobs(mask, offset, 1);
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+    ASSERT_EQ(static_cast<int>(blobs.size()), n - 1) << "trial " << trial;
+    ASSERT_GT(n, 3);
+    for (int i = 1; i < n; ++i) {
+      const Blob& b = blobs[static_cast<std::size_t>(i - 1)];
+      EXPECT_EQ(b.area_px, stats.at<int>(i, cv::CC_STAT_AREA));
+      EXPECT_EQ(b.bbox, cv::Rect(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                                 stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT)) +
+                            offset);
+      EXPECT_NEAR(b.centroid_px.x(), centroids.at<double>(i, 0) + offset.x, 1e-9);
+      EXPECT_NEAR(b.centroid_px.y(), centroids.at<double>(i, 1) + offset.y, 1e-9);
+    }
+  }
+}
+
 // On rendered frames with the default sensor (noise, vignetting), the sub-pixel measurement
 // against the geometry's truth, over heights 0.5 to 4.5 m and hover-like attitudes.
 TEST(MeasureLandmark, RenderedFramesGiveSubpixelCentroidAndRadius) {
