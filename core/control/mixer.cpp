@@ -69,7 +69,7 @@ MixerOutput Mixer::Mix(const Eigen::Vector4d& wrench_in) const {
   const int n = n_;
   const double* lo = lo2_.data();
   const double* hi = hi2_.data();
-  double base_t[kMaxRotors], rp[kMaxRotors], yaw[kMaxRotors], w2[kMaxRotors];
+  double base_t[kMaxRotors] = {}, rp[kMaxRotors] = {}, yaw[kMaxRotors] = {}, w2[kMaxRotors] = {};
   for (int i = 0; i < n; ++i) {
     base_t[i] = pinv_[0][i] * thrust;
     rp[i] = pinv_[1][i] * req(1) + pinv_[2][i] * req(2);
