@@ -433,8 +433,8 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   // The region to render: rows v0..v1, columns U0..U1. Its edges are moved out to multiples of
   // 16 px, so that the 16-px texture blocks start where a whole frame's do, and the row's noise
   // stream is started at U0 (below): the region's pixels are then the same bytes as the whole
-  // frame's. Blur and compression mix pixels across the frame,
-  // so with either the whole frame is rendered.
+  // frame's. Blur and compression mix pixels across the frame, so with either the whole frame is
+  // rendered.
   const cv::Rect frame_rect(0, 0, w, h);
   cv::Rect reg = region.empty() ? frame_rect : (region & frame_rect);
   if (blur || sensor.jpeg_quality > 0 || reg.empty()) reg = frame_rect;
