@@ -27,6 +27,7 @@ if(QS_BUILD_TESTS)
     sim/renderer_test.cpp
     sim/scene_test.cpp
     sim/pair_simulator_test.cpp
+    sim/region_tracking_test.cpp
     # dynamics and flight control (issue 7)
     dynamics/quad_params_test.cpp
     dynamics/quad_model_test.cpp
