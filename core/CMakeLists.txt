@@ -1,18 +1,50 @@
-# quadsight_core: the headless library. It links Eigen, OpenCV and small libraries only; nothing
-# with a window. Its include path holds cmake/headless_guard first, whose GL/, GLFW/, imgui/ and
-# hidapi/ headers stop the build with #error, because GL and GLFW would otherwise be reachable
-# through /usr/include. VTK and ImGui are simply not on its path. tests/cli/core_boundary.cmake
-# checks both facts at test time.
+# The headless core, one static library per directory ("layer"), each linking only the layers
+# below it (README: Layers). qs_layer() records every layer's direct dependencies in the global
+# property QS_LAYER_TABLE; tests/cli/core_boundary.cmake reads that table and fails when a file
+# includes a header of a layer its own layer does not depend on, directly or through others.
+#
+# Every layer compiles with cmake/headless_guard first on its include path, whose GL/, GLFW/,
+# imgui/ and hidapi/ headers stop the build with #error (GL and GLFW would otherwise be reachable
+# through /usr/include); VTK and ImGui are simply not on the path. quadsight_core is the whole
+# core as one interface target, for ui/, app/ and the tests.
 find_package(Threads REQUIRED)
-add_library(quadsight_core STATIC
+
+function(qs_layer name)
+  cmake_parse_arguments(L "" "" "DEPS;SOURCES;PRIVATE_LIBS" ${ARGN})
+  set(target quadsight_${name})
+  add_library(${target} STATIC ${L_SOURCES})
+  target_include_directories(${target}
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
+  target_include_directories(${target} SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(${target}
+    PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads
+    PRIVATE quadsight_warnings ${L_PRIVATE_LIBS})
+  foreach(dep IN LISTS L_DEPS)
+    if(NOT TARGET quadsight_${dep})
+      message(FATAL_ERROR "layer ${name}: depends on '${dep}', which is not declared before it")
+    endif()
+    target_link_libraries(${target} PUBLIC quadsight_${dep})
+  endforeach()
+  target_compile_definitions(${target} PUBLIC QS_VERSION="${PROJECT_VERSION}")
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  string(REPLACE ";" "," deps "${L_DEPS}")
+  set_property(GLOBAL APPEND PROPERTY QS_LAYER_TABLE "${name}:${deps}")
+  set_property(GLOBAL APPEND PROPERTY QS_LAYER_TARGETS ${target})
+endfunction()
+
+# Lowest first. A layer lists only what it includes directly; the check allows the closure.
+qs_layer(base SOURCES
+  base/field_spec.cpp
+  base/number_format.cpp)
+qs_layer(geometry DEPS base SOURCES
   geometry/rotation.cpp
   geometry/rigid_transform.cpp
   geometry/camera.cpp
   geometry/rigs.cpp
-  io/config.cpp
-  io/number_format.cpp
-  io/truth_json.cpp
-  io/calibration.cpp
+  geometry/ray_triangulation.cpp
+  geometry/disk_image.cpp)
+qs_layer(vision DEPS geometry base SOURCES
   vision/hsv_thresholds.cpp
   vision/threshold_suggestion.cpp
   vision/hsv.cpp
@@ -20,56 +52,62 @@ add_library(quadsight_core STATIC
   vision/blobs.cpp
   vision/tracker.cpp
   vision/phase_correlation.cpp
-  vision/disparity.cpp
-  io/pfm.cpp
-  io/middlebury.cpp
+  vision/disparity.cpp)
+qs_layer(config DEPS vision geometry base PRIVATE_LIBS yaml-cpp SOURCES
+  config/config.cpp)
+qs_layer(estimation DEPS vision geometry SOURCES
+  estimation/encoder_spec.cpp
   estimation/stereo_height.cpp
-  sim/scene.cpp
-  sim/renderer.cpp
-  sim/truth.cpp
-  sim/pair_simulator.cpp
-  sim/region_tracking.cpp
-  sim/servo.cpp
-  # dynamics and flight control (issue 7)
-  dynamics/quad_params.cpp
-  dynamics/quad_model.cpp
-  dynamics/paper_model.cpp
-  control/mixer.cpp
-  control/cascade_controller.cpp
-  control/visual_hover.cpp
-  # ground-station pipeline and frame sources (issue 9)
-  sim/frame_source.cpp
-  estimation/pipeline.cpp
-  # vergence, monocular, fusion, pan-tilt tracking (issue 6)
-  geometry/ray_triangulation.cpp
   estimation/vergence.cpp
   estimation/vergence_calibration.cpp
   estimation/monocular.cpp
-  estimation/fusion.cpp
+  estimation/fusion.cpp)
+qs_layer(frames DEPS geometry SOURCES
+  frames/frame_pair.cpp)
+qs_layer(pipeline DEPS estimation frames config vision geometry SOURCES
+  pipeline/pipeline.cpp
+  pipeline/source_registry.cpp
+  pipeline/station_runner.cpp)
+qs_layer(dynamics PRIVATE_LIBS yaml-cpp SOURCES
+  dynamics/quad_params.cpp
+  dynamics/quad_model.cpp
+  dynamics/paper_model.cpp)
+qs_layer(control DEPS dynamics estimation vision geometry SOURCES
+  control/mixer.cpp
+  control/cascade_controller.cpp
+  control/visual_hover.cpp
+  control/pantilt_tracking.cpp)
+qs_layer(sim DEPS pipeline control dynamics config frames estimation vision geometry SOURCES
+  sim/scene.cpp
+  sim/renderer.cpp
+  sim/pair_simulator.cpp
+  sim/rig_loop.cpp
+  sim/servo.cpp
   sim/servo_heads.cpp
-  control/pantilt_tracking.cpp
-  # height from the user's images (issue 10)
-  estimation/image_height.cpp
-  io/height_report.cpp
-  # sweep and plots (issue 8)
+  sim/scenario.cpp
+  sim/ahrs.cpp
+  sim/simulated_source.cpp
   sim/hover_sweep.cpp
-  io/plot.cpp
-  # world stepping (issue 7)
   sim/world.cpp
-)
+  sim/sim_sources.cpp)
+qs_layer(io DEPS pipeline config frames estimation vision geometry base
+  PRIVATE_LIBS yaml-cpp nlohmann_json::nlohmann_json SOURCES
+  io/calibration.cpp
+  io/pfm.cpp
+  io/middlebury.cpp
+  io/truth_json.cpp
+  io/image_height.cpp
+  io/height_report.cpp
+  io/plot.cpp)
+
+add_library(quadsight_core INTERFACE)
+get_property(_qs_layers GLOBAL PROPERTY QS_LAYER_TARGETS)
+target_link_libraries(quadsight_core INTERFACE ${_qs_layers})
 add_library(quadsight::core ALIAS quadsight_core)
 
-target_include_directories(quadsight_core
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-  PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
-target_compile_definitions(quadsight_core PUBLIC QS_VERSION="${PROJECT_VERSION}")
-target_link_libraries(quadsight_core
-  PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json quadsight_warnings)
-target_include_directories(quadsight_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-set_target_properties(quadsight_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
-# Exported for the boundary test: the exact include path quadsight_core compiles with.
+# Exported for the boundary test: the exact include path the layers compile with, and the table.
 set(QS_CORE_INCLUDE_PATH
     "${PROJECT_SOURCE_DIR}/cmake/headless_guard;${PROJECT_SOURCE_DIR};${OpenCV_INCLUDE_DIRS};${EIGEN3_INCLUDE_DIRS}"
-    CACHE INTERNAL "include path of quadsight_core")
+    CACHE INTERNAL "include path of the core layers")
+get_property(_qs_table GLOBAL PROPERTY QS_LAYER_TABLE)
+set(QS_LAYER_TABLE "${_qs_table}" CACHE INTERNAL "core layers and their direct dependencies")

@@ -10,8 +10,8 @@ if(QS_BUILD_TESTS)
     geometry/rigid_transform_test.cpp
     geometry/camera_test.cpp
     geometry/rigs_test.cpp
-    io/config_test.cpp
-    io/number_format_test.cpp
+    base/number_format_test.cpp
+    config/config_test.cpp
     io/calibration_test.cpp
     vision/hsv_thresholds_test.cpp
     vision/threshold_suggestion_test.cpp
@@ -23,7 +23,7 @@ if(QS_BUILD_TESTS)
     vision/disparity_test.cpp
     estimation/stereo_height_test.cpp
     sim/servo_test.cpp
-    sim/truth_test.cpp
+    geometry/disk_image_test.cpp
     sim/renderer_test.cpp
     sim/scene_test.cpp
     sim/pair_simulator_test.cpp
@@ -35,8 +35,8 @@ if(QS_BUILD_TESTS)
     control/cascade_controller_test.cpp
     control/visual_hover_test.cpp
     # ground-station pipeline and frame sources (issue 9)
-    sim/frame_source_test.cpp
-    estimation/pipeline_test.cpp
+    sim/simulated_source_test.cpp
+    pipeline/pipeline_test.cpp
     # vergence, monocular, fusion, pan-tilt tracking (issue 6)
     geometry/ray_triangulation_test.cpp
     estimation/vergence_test.cpp
@@ -45,7 +45,7 @@ if(QS_BUILD_TESTS)
     estimation/fusion_test.cpp
     control/pantilt_tracking_test.cpp
     # height from the user's images (issue 10)
-    estimation/image_height_test.cpp
+    io/image_height_test.cpp
     # sweep and plots (issue 8)
     sim/hover_sweep_test.cpp
     # world stepping (issue 7)
@@ -59,7 +59,7 @@ if(QS_BUILD_TESTS)
     vision/disparity_data_test.cpp
     vision/threshold_suggestion_data_test.cpp
     io/calibration_data_test.cpp
-    estimation/image_height_data_test.cpp
+    io/image_height_data_test.cpp
     # dynamics data tests (issue 7)
     dynamics/quad_params_data_test.cpp
   )
@@ -88,6 +88,7 @@ if(QS_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND}
                    -DCXX=${CMAKE_CXX_COMPILER}
                    "-DINCLUDE_PATH=${QS_CORE_INCLUDE_PATH}"
+                   "-DLAYERS=${QS_LAYER_TABLE}"
                    -DCORE_DIR=${PROJECT_SOURCE_DIR}/core
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/boundary
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/core_boundary.cmake)

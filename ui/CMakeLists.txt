@@ -21,7 +21,6 @@ add_library(quadsight_ui STATIC
   config_panel.cpp
   frame_stats.cpp
   gl_util.cpp
-  pipeline_runner.cpp
   camera_panel.cpp
   hsv_panel.cpp
   disparity_panel.cpp

@@ -6,7 +6,7 @@
 
 #include <optional>
 
-#include "core/estimation/pipeline.h"
+#include "core/pipeline/pipeline.h"
 #include "ui/gl_util.h"
 
 namespace qs::ui {

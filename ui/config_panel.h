@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "core/io/config.h"
+#include "core/config/config.h"
 
 namespace qs::ui {
 

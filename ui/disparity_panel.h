@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/estimation/pipeline.h"
+#include "core/pipeline/pipeline.h"
 #include "ui/gl_util.h"
 
 namespace qs::ui {

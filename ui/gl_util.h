@@ -15,7 +15,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "core/estimation/pipeline.h"
+#include "core/pipeline/pipeline.h"
 
 namespace qs::ui {
 

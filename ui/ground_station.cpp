@@ -19,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include "core/pipeline/station_runner.h"
+#include "core/sim/sim_sources.h"
 #include "ui/camera_panel.h"
 #include "ui/config_panel.h"
 #include "ui/disparity_panel.h"
@@ -26,7 +28,6 @@
 #include "ui/gl_util.h"
 #include "ui/height_plot.h"
 #include "ui/hsv_panel.h"
-#include "ui/pipeline_runner.h"
 #include "ui/scene_view.h"
 #include "ui/status_panel.h"
 
@@ -174,10 +175,11 @@ int RunGroundStation(const GroundStationOptions& options) {
   int exit_code = 0;
   {
     Config applied = options.config;
-    SourceSettings source;
-    source.rig = options.rig;
+    SourceRegistry sources;
+    RegisterSimulatedSources(&sources, asset_dir);
+    SourceSpec source = SourceSpec::Parse(options.source, options.rig);
     PipelineOptions pipeline_options;
-    PipelineRunner runner(applied, source, pipeline_options);
+    StationRunner runner(sources, applied, source, pipeline_options);
 
     ConfigPanel config_panel(applied, options.config_path);
     CameraPanel camera_panel;

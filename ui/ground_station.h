@@ -8,15 +8,16 @@
 
 #include <string>
 
-#include "core/io/config.h"
-#include "core/sim/frame_pair.h"
+#include "core/config/config.h"
+#include "core/frames/frame_pair.h"
 
 namespace qs::ui {
 
 struct GroundStationOptions {
   Config config;
   std::string config_path;     // "" when the built-in defaults are in use
-  RigKind rig = RigKind::kStereo;  // the simulated source's rig (the scenario is in config)
+  std::string source = "sim";      // a source specification (core/pipeline/source_registry.h)
+  RigKind rig = RigKind::kStereo;  // the source's rig (the scenario is in config)
   int frames = 0;              // quit after this many frames; 0 = run until closed
   std::string screenshot_path; // PNG of the last frame, "" for none
   bool stats = false;          // print frame time median and p95 on exit

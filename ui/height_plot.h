@@ -9,7 +9,7 @@
 #include <deque>
 #include <vector>
 
-#include "ui/pipeline_runner.h"
+#include "core/pipeline/station_runner.h"
 
 namespace qs::ui {
 

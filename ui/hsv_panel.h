@@ -9,8 +9,8 @@
 #include <optional>
 #include <string>
 
-#include "core/estimation/pipeline.h"
-#include "core/io/config.h"
+#include "core/pipeline/pipeline.h"
+#include "core/config/config.h"
 #include "ui/camera_panel.h"
 #include "ui/gl_util.h"
 

@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "core/estimation/pipeline.h"
-#include "core/io/config.h"
-#include "ui/pipeline_runner.h"
+#include "core/pipeline/pipeline.h"
+#include "core/config/config.h"
+#include "core/pipeline/station_runner.h"
 
 namespace qs::ui {
 

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "core/sim/frame_source.h"
+#include "core/config/config.h"
 
 namespace qs::ui {
 
@@ -12,7 +12,7 @@ SourceCommand StatusPanel::Draw(const PipelineSnapshot* s, const RunnerStatus& r
                                 RigKind rig, double ui_ms, double ui_median_ms, const std::vector<std::string>& notes) {
   SourceCommand cmd;
   // Source controls.
-  ImGui::TextUnformatted("source: simulated");
+  ImGui::TextWrapped("source: %s", runner.source_name.empty() ? "none" : runner.source_name.c_str());
   ImGui::SetNextItemWidth(110);
   if (ImGui::BeginCombo("scenario", scenario.c_str())) {
     for (const std::string& name : ScenarioNames()) {
@@ -37,7 +37,7 @@ SourceCommand StatusPanel::Draw(const PipelineSnapshot* s, const RunnerStatus& r
   if (ImGui::SliderFloat("speed", &speed, 0.1f, 4.0f, "%.2fx", ImGuiSliderFlags_Logarithmic)) cmd.speed = speed;
   ImGui::Separator();
 
-  ImGui::Text("%s", s ? s->source.c_str() : "no frame yet");
+  if (!s) ImGui::TextUnformatted("no frame yet");
   ImGui::Text("source t %.2f s, %lld frames%s", runner.source_time_s, static_cast<long long>(runner.frames),
               runner.paused ? " (paused)" : "");
   ImGui::Text("UI %.1f fps (%.2f ms, median %.2f)", ui_ms > 0 ? 1000.0 / ui_ms : 0.0, ui_ms, ui_median_ms);

@@ -1,15 +1,15 @@
 // StatusPanel (panel f) with the source controls: the source and its scenario and rig, pause,
 // step, speed and restart; the UI and pipeline frame rates; the latency of each pipeline stage;
 // the trackers' states; the height estimates; warnings. Owns only its control values; Draw()
-// returns what the operator asked for, and the owner passes it to the PipelineRunner.
+// returns what the operator asked for, and the owner passes it to the StationRunner.
 #pragma once
 
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "core/estimation/pipeline.h"
-#include "ui/pipeline_runner.h"
+#include "core/pipeline/pipeline.h"
+#include "core/pipeline/station_runner.h"
 
 namespace qs::ui {
 

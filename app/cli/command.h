@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/config.h"
+#include "core/config/config.h"
 
 namespace CLI {
 class App;

@@ -4,7 +4,7 @@
 #include <memory>
 
 #include "app/cli/command.h"
-#include "core/io/config.h"
+#include "core/config/config.h"
 
 namespace qs::cli {
 

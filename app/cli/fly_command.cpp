@@ -22,7 +22,7 @@
 #include "app/cli/command.h"
 #include "core/dynamics/quad_params.h"
 #include "core/geometry/rotation.h"
-#include "core/io/number_format.h"
+#include "core/base/number_format.h"
 #include "core/io/plot.h"
 #include "core/sim/world.h"
 

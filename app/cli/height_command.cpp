@@ -1,5 +1,5 @@
 // `quadsight-cli height --rig stereo|vergence LEFT RIGHT ...`: the height from the user's own
-// images (core/estimation/image_height.h), as JSON (--json) or one line; many pairs with --list.
+// images (core/io/image_height.h), as JSON (--json) or one line; many pairs with --list.
 //
 // Exit codes: 2 for bad usage, a missing or unreadable image, images of different sizes, or a
 // calibration file that cannot be read; 0 otherwise, also when no landmark is found or the
@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "app/cli/command.h"
-#include "core/estimation/image_height.h"
+#include "core/io/image_height.h"
 #include "core/geometry/rotation.h"
 #include "core/io/calibration.h"
 #include "core/io/height_report.h"
@@ -49,7 +49,7 @@ struct Setup {
   Eigen::Matrix3d R_WB = Eigen::Matrix3d::Identity();
   std::optional<StereoCalibration> calib;
   std::unique_ptr<StereoRectifier> rectifier;
-  VergenceNoise noise;
+  EncoderSpec encoder;
   VergenceHeightOptions vergence_options;
 };
 
@@ -112,7 +112,7 @@ ImageHeightResult RunPair(const HeightOptions& o, const Setup& s, const std::str
   }
   VergenceRig rig = s.config.MakeVergenceRig();
   rig.camera = CameraFor(o, s, left);
-  return VergenceHeightFromImages(left, right, rig, *angles, s.noise, s.hsv, s.R_WB, s.vergence_options);
+  return VergenceHeightFromImages(left, right, rig, *angles, s.encoder, s.hsv, s.R_WB, s.vergence_options);
 }
 
 // A1,A2,A3[,A4]: pans of heads 1 and 2, tilt of head 2 (the paper's a3), and optionally head 1's
@@ -256,7 +256,7 @@ int RunHeight(const HeightOptions& o) {
     return Fail("--method: expected refined or closed, got '" + o.method + "'");
   s.vergence_options.method = o.method == "closed" ? VergenceMethod::kClosedForm : VergenceMethod::kRefined;
   s.vergence_options.landmark_radius_m = config->landmark.radius_m;
-  s.noise = VergenceNoise::FromServo(ServoParams::Profile(config->vergence.servo_profile));
+  s.encoder = EncoderSpec::Profile(config->vergence.servo_profile);
   if (list) return RunList(o, s);
 
   std::optional<HeadAngles> angles;

@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/cli/command.h"
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/io/truth_json.h"
 #include "core/sim/pair_simulator.h"
 #include "core/sim/servo.h"

@@ -14,7 +14,7 @@
 #include <sstream>
 
 #include "app/cli/command.h"
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/vision/tracker.h"
 
 namespace qs::cli {

@@ -4,8 +4,7 @@
 #include <iostream>
 
 #include "app/frame_allocator.h"
-#include "core/io/config.h"
-#include "core/sim/frame_source.h"
+#include "core/config/config.h"
 #include "ui/ground_station.h"
 
 int main(int argc, char** argv) {
@@ -17,6 +16,8 @@ int main(int argc, char** argv) {
   std::string scenario;
   app.add_option("--scenario", scenario, "Flight the simulated source plays (default: simulation.scenario of the config)")
       ->check(CLI::IsMember(qs::ScenarioNames()));
+  app.add_option("--source", options.source, "Frame source: sim (the default: the dynamics world), sim:kinematic, "
+                                             "sim:stereo|vergence|truth (what the world flies on)");
   std::string rig = "stereo";
   app.add_option("--rig", rig, "Camera rig of the simulated source: stereo or vergence")
       ->check(CLI::IsMember({"stereo", "vergence"}));

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "core/sim/truth.h"
+#include "core/geometry/disk_image.h"
 
 namespace qs {
 
@@ -63,14 +63,13 @@ MonocularMeasurement MonocularHeightEstimator::Estimate(bool found, const Landma
     if (it == 0) s = f * r * std::sqrt(M_PI * cos_theta / l.area_px2);
     // The disk centre at s along the ray; the camera posed so that the centre is the origin.
     const RigidTransform X_WC(R_WC, -(R_WC * (s * ray_C)));
-    const auto e = ConicImageOfCircle(camera_, X_WC, Eigen::Vector3d::Zero(), r);
-    const auto c = cam.Project(X_WC.inverse() * Eigen::Vector3d::Zero());
-    if (!e || !c || !(e->area_px2 > 0)) {
+    const auto d = DiskCentroidOffset(cam, X_WC, r);
+    if (!d || !(d->area_px2 > 0)) {
       m.reason = "degenerate view of the landmark";
       return m;
     }
-    const double s_new = s * std::sqrt(e->area_px2 / l.area_px2);
-    centroid = l.centroid_px - (e->center_px - *c);  // the image of the disk's centre
+    const double s_new = s * std::sqrt(d->area_px2 / l.area_px2);
+    centroid = l.centroid_px - d->offset_px;  // the image of the disk's centre
     const bool done = std::abs(s_new - s) < 1e-9 * s;
     s = s_new;
     if (done) break;

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "core/sim/truth.h"
+#include "core/geometry/disk_image.h"
 
 namespace qs {
 
@@ -50,9 +50,8 @@ StereoHeightEstimator::PocPlan StereoHeightEstimator::Plan(const LandmarkMeasure
     const RigidTransform X_WS(R_WS, -(R_WS * p_S));  // the disk centre at the world origin
     for (int i = 0; i < 2; ++i) {
       const RigidTransform X_WC = X_WS * (i == 0 ? rig_.X_SCl() : rig_.X_SCr());
-      const auto e = ConicImageOfCircle(rig_.camera, X_WC, Eigen::Vector3d::Zero(), options_.landmark_radius_m);
-      const auto c = cam.Project(X_WC.inverse() * Eigen::Vector3d::Zero());
-      if (e && c) (i == 0 ? cl : cr) -= e->center_px - *c;
+      const auto d = DiskCentroidOffset(cam, X_WC, options_.landmark_radius_m);
+      if (d) (i == 0 ? cl : cr) -= d->offset_px;
     }
   }
   p.cl = cl;

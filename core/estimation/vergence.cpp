@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "core/geometry/ray_triangulation.h"
-#include "core/sim/truth.h"
+#include "core/geometry/disk_image.h"
 
 namespace qs {
 namespace {
@@ -78,10 +78,11 @@ ClosedFormVergence VergenceClosedForm(double a1_rad, double a2_rad, double a3_ra
   return c;
 }
 
-VergenceNoise VergenceNoise::FromServo(const ServoParams& servo) {
+VergenceNoise VergenceNoise::FromEncoder(const EncoderSpec& encoder) {
   VergenceNoise n;
-  n.encoder_sigma_rad = servo.encoder_step_rad / std::sqrt(12.0);
-  n.backlash_sigma_rad = servo.backlash_rad / std::sqrt(12.0);
+  n.encoder_sigma_rad = encoder.step_rad / std::sqrt(12.0);
+  n.backlash_sigma_rad = encoder.backlash_rad / std::sqrt(12.0);
+  n.offset_sigma_rad = encoder.offset_sigma_rad;
   return n;
 }
 
@@ -146,9 +147,8 @@ VergenceMeasurement VergenceHeightEstimator::Estimate(bool found1, const Landmar
       const RigidTransform X_WS(R_WS, -(R_WS * est.p_S));  // the disk centre at the world origin
       for (int i = 0; i < 2; ++i) {
         const RigidTransform X_WC = X_WS * rig_.head(i + 1).X_SC({x[2 * i], x[2 * i + 1]});
-        const auto e = ConicImageOfCircle(rig_.camera, X_WC, Eigen::Vector3d::Zero(), options_.landmark_radius_m);
-        const auto c = cam.Project(X_WC.inverse() * Eigen::Vector3d::Zero());
-        if (e && c) x.segment<2>(4 + 2 * i) = measured_x.segment<2>(4 + 2 * i) - (e->center_px - *c);
+        const auto d = DiskCentroidOffset(cam, X_WC, options_.landmark_radius_m);
+        if (d) x.segment<2>(4 + 2 * i) = measured_x.segment<2>(4 + 2 * i) - d->offset_px;
       }
     }
   }

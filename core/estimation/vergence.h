@@ -30,8 +30,7 @@
 
 #include "core/estimation/height_estimate.h"
 #include "core/geometry/rigs.h"
-#include "core/sim/frame_pair.h"
-#include "core/sim/servo.h"
+#include "core/estimation/encoder_spec.h"
 #include "core/vision/blobs.h"
 
 namespace qs {
@@ -59,7 +58,7 @@ struct VergenceNoise {
   double offset_sigma_rad = 0.0;    // residual encoder zero error after calibration
   double pixel_sigma_floor_px = 0.02;  // added in quadrature to the tracker's centroid sigma
 
-  static VergenceNoise FromServo(const ServoParams& servo);
+  static VergenceNoise FromEncoder(const EncoderSpec& encoder);
   double AngleSigma() const;  // the three angle terms in quadrature
 };
 

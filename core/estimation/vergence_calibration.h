@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "core/geometry/rigs.h"
-#include "core/sim/frame_pair.h"
+#include "core/frames/frame_pair.h"
 
 namespace qs {
 

@@ -54,6 +54,12 @@ struct JointAngles {
   double tilt_rad = 0.0;
 };
 
+// The joint angles of both heads of a vergence rig (true angles, commands or encoder readings).
+struct HeadAngles {
+  JointAngles head1;  // pan a1 and tilt of the head at x_S = -D/2
+  JointAngles head2;  // pan a2 and tilt (the paper's a3) of the head at x_S = +D/2
+};
+
 struct PanTiltHead {
   Eigen::Vector3d p_SH = Eigen::Vector3d::Zero();             // pivot, in S (m)
   Eigen::Vector3d pan_axis_S = Eigen::Vector3d::UnitY();      // unit

@@ -18,7 +18,7 @@
 #include <sstream>
 
 #include "core/geometry/rotation.h"
-#include "core/io/number_format.h"
+#include "core/base/number_format.h"
 
 namespace qs {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/io/number_format.h"
+#include "core/base/number_format.h"
 
 namespace qs {
 namespace {

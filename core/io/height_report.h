@@ -11,7 +11,7 @@
 
 #include <string>
 
-#include "core/estimation/image_height.h"
+#include "core/io/image_height.h"
 
 namespace qs {
 

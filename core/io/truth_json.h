@@ -6,7 +6,7 @@
 #include <string>
 
 #include "core/geometry/camera.h"
-#include "core/sim/frame_pair.h"
+#include "core/frames/frame_pair.h"
 
 namespace qs {
 

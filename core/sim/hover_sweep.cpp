@@ -8,7 +8,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include "core/sim/region_tracking.h"
+#include "core/sim/ahrs.h"
+#include "core/sim/pair_simulator.h"
+#include "core/sim/rig_loop.h"
 
 namespace qs {
 namespace {
@@ -58,18 +60,32 @@ std::uint64_t Mix(std::uint64_t a, std::uint64_t b) {
 SweepProfile SweepProfile::Named(const std::string& name, const Config& config) {
   SweepProfile p;
   p.name = name;
-  p.stereo.landmark_radius_m = config.landmark.radius_m;
   if (name == "default") {
     p.servo_profile = config.vergence.servo_profile;
     return p;
   }
   if (name == "paper") {
-    p.stereo.subpixel = false;  // whole-pixel matching, no sub-pixel refinement
+    p.stereo_subpixel = false;  // whole-pixel matching, no sub-pixel refinement
     p.servo_profile = "ax12";
     p.vergence_method = VergenceMethod::kClosedForm;
     return p;
   }
   throw std::invalid_argument("profile: expected default or paper, got '" + name + "'");
+}
+
+PipelineOptions SweepProfile::pipeline_options() const {
+  PipelineOptions o;
+  o.dense_disparity = false;
+  o.poc_surface = false;
+  o.stereo_subpixel = stereo_subpixel;
+  o.vergence_method = vergence_method;
+  return o;
+}
+
+Config SweepProfile::Apply(const Config& config) const {
+  Config c = config;
+  c.vergence.servo_profile = servo_profile;
+  return c;
 }
 
 HoverMotion::HoverMotion(const RigidTransform& X_BS, double height_m, std::uint64_t seed)
@@ -87,106 +103,48 @@ RigidTransform HoverMotion::X_WB(double t) const {
                               2 * deg * std::sin(2.7 * t + phase_[4]), yaw0_ + 0.2 * t);
 }
 
-VergenceHeadsLoop::VergenceHeadsLoop(const Config& config, const std::string& servo_profile, VergenceMethod method)
-    : rig_(config.MakeVergenceRig()),
-      servos_(HeadServos::FromProfile(servo_profile)),
-      sim_(rig_, SensorModel::FromConfig(config.sensor)),
-      estimator_(rig_, VergenceNoise::FromServo(servos_.joint[0]), [&] {
-        VergenceHeightOptions o;
-        o.method = method;
-        o.landmark_radius_m = config.landmark.radius_m;
-        return o;
-      }()),
-      other_(rig_, VergenceNoise::FromServo(servos_.joint[0]), [&] {
-        VergenceHeightOptions o;
-        o.method = method == VergenceMethod::kRefined ? VergenceMethod::kClosedForm : VergenceMethod::kRefined;
-        o.landmark_radius_m = config.landmark.radius_m;
-        return o;
-      }()) {}
-
-void VergenceHeadsLoop::Start(const RigidTransform& X_WB) {
-  const Eigen::Vector3d p_SL = (X_WB * rig_.X_BS).inverse() * Eigen::Vector3d::Zero();
-  const auto q1 = rig_.head1.FixationAngles(p_SL), q2 = rig_.head2.FixationAngles(p_SL);
-  const HeadAngles q{q1 ? *q1 : JointAngles{}, q2 ? *q2 : JointAngles{}};
-  heads_ = ServoHeadsAt(q);
-  t1_ = t2_ = TrackerState{};
-  p1_ = p2_ = PanTiltTrackingState{};
-  p1_.command = q.head1;
-  p2_.command = q.head2;
-}
-
-VergenceMeasurement VergenceHeadsLoop::Step(const Scene& scene, const LandmarkTracker& tracker, const RigidTransform& X_WB,
-                                            std::int64_t t_ns, std::uint64_t seed, double dt_s, double* h_true_m,
-                                            VergenceMeasurement* other_method, FramePair* pair_out) {
-  const HeadAngles measured = MeasuredHeadAngles(heads_, servos_);
-  // Each head is rendered only within its tracker's ROI, unless the caller wants the images.
-  std::array<cv::Rect, 2> regions{};
-  const cv::Size size(rig_.camera.width_px, rig_.camera.height_px);
-  if (render_regions_ && !pair_out) regions = {tracker.PredictedRoi(t1_, t_ns, size), tracker.PredictedRoi(t2_, t_ns, size)};
-  sim_.set_disk_truth(pair_out != nullptr);
-  FramePair pair = sim_.Render(scene, X_WB, TrueHeadAngles(heads_), measured, t_ns, seed, regions);
-  *h_true_m = pair.truth->height_m;
-  const PairTracks tracks = TrackRenderedRegions(tracker, t_ns, &pair, &regions, &t1_, &t2_, [&](int camera, cv::Mat* image) {
-    sim_.RenderWhole(scene, pair, seed, camera, image);
-  });
-  const TrackResult& a = tracks.left;
-  const TrackResult& b = tracks.right;
-  const VergenceMeasurement m = estimator_.Estimate(a.found, a.landmark, b.found, b.landmark, measured, X_WB.rotation());
-  if (other_method) *other_method = other_.Estimate(a.found, a.landmark, b.found, b.landmark, measured, X_WB.rotation());
-  const PinholeCamera cam(rig_.camera);
-  const auto o1 = StepPanTiltTracking(&p1_, rig_.head1, cam, a.found, a.landmark.centroid_px, measured.head1, dt_s, params_);
-  const auto o2 = StepPanTiltTracking(&p2_, rig_.head2, cam, b.found, b.landmark.centroid_px, measured.head2, dt_s, params_);
-  heads_ = StepServoHeads(heads_, {o1.command, o2.command}, dt_s, servos_);
-  if (pair_out) *pair_out = pair;
-  return m;
-}
-
-std::vector<SweepRow> RunSweepHeight(const Config& config, const Scene& scene, const SweepProfile& profile,
+std::vector<SweepRow> RunSweepHeight(const Config& base_config, const Scene& scene, const SweepProfile& profile,
                                      double height_m, const SweepOptions& options) {
-  const StereoRig srig = config.MakeStereoRig();
-  StereoPairSimulator ssim(srig, SensorModel::FromConfig(config.sensor));
-  ssim.set_disk_truth(false);  // scored on the height truth only
-  const StereoHeightEstimator stereo(srig, profile.stereo);
-  MonocularHeightOptions mo;
-  mo.landmark_radius_m = config.landmark.radius_m;
-  const MonocularHeightEstimator mono(srig.camera, mo);
-  const LandmarkTracker tracker(config.hsv);
-  VergenceHeadsLoop heads(config, profile.servo_profile, profile.vergence_method);
-  const HeightFusionParams fusion_params;
+  const Config config = profile.Apply(base_config);
+  const Pipeline pipeline(config, profile.pipeline_options());
+  RigLoopOptions rig_options;
+  rig_options.parallel = false;  // the sweep runs its heights in parallel instead
+  SimulatedRigs rigs(config, pipeline, scene, rig_options);
   const double dt = 1.0 / options.camera_rate_hz;
   const std::uint64_t height_seed = Mix(options.seed, static_cast<std::uint64_t>(std::llround(height_m * 1e6)));
-  const HoverMotion motion(srig.X_BS, height_m, height_seed);
+  const HoverMotion motion(pipeline.stereo_rig().X_BS, height_m, height_seed);
+  // The AHRS flies along the hover's own motion from 1 s before the first frame, so that its
+  // filter has settled as a flight controller's has by the time a hover is measured.
+  KinematicImu imu(AhrsParamsForImu(config.simulation.imu), Mix(height_seed, 0xA11CE5ull));
+  imu.Reset(-1'000'000'000, motion.X_WB(-1.0));
+  auto pose_at = [&](std::int64_t t) { return motion.X_WB(1e-9 * static_cast<double>(t)); };
 
-  heads.Start(motion.X_WB(0));
-  TrackerState sl, sr;
-  HeightFusionState fusion;
+  rigs.Start(motion.X_WB(0));
+  PipelineState state;
   Accumulator acc[4];
   for (int i = 0; i < options.settle_frames + options.frames; ++i) {
     const double t = i * dt;
     const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+    imu.AdvanceTo(t_ns, pose_at);
     const RigidTransform X_WB = motion.X_WB(t);
     const std::uint64_t seed = Mix(height_seed, static_cast<std::uint64_t>(i));
-    const StereoFrame frame = RenderTrackStereo(ssim, scene, X_WB, t_ns, seed, tracker, stereo, &sl, &sr, true);
-    const FramePair& pair = frame.pair;
-    const TrackResult &tl = frame.tracks.left, &tr = frame.tracks.right;
-    const StereoMeasurement& sm = frame.measurement;
-    const Eigen::Matrix3d R_WS = X_WB.rotation() * srig.X_BS.rotation();
-    const MonocularMeasurement mm = MonocularHeightEstimator::Combine(
-        mono.Estimate(tl.found, tl.landmark, srig.X_SCl(), R_WS), mono.Estimate(tr.found, tr.landmark, srig.X_SCr(), R_WS));
-    double hv_true = 0.0;
-    const VergenceMeasurement vm = heads.Step(scene, tracker, X_WB, t_ns, Mix(seed, 7), dt, &hv_true);
-    // The two rigs share their origin in the default mounts; with other mounts the vergence
-    // estimate is moved to the stereo rig's origin before fusion.
-    HeightEstimate ve = vm.ToHeightEstimate(t_ns);
-    if (ve.valid) ve.h_m += pair.truth->height_m - hv_true;
-    const HeightFusionOutput fo = StepHeightFusion(
-        &fusion, t_ns, {sm.ToHeightEstimate(t_ns), ve, mm.ToHeightEstimate(t_ns)}, std::nullopt, fusion_params);
+    const RigLoopFrame f = rigs.Step(X_WB, imu.Sample(), t_ns, seed, Mix(seed, 7), dt, &state);
     if (i < options.settle_frames) continue;
-    const double ht = pair.truth->height_m;
-    acc[0].Add(sm.valid, sm.height_m, ht, sm.sigma_height_m);
-    acc[1].Add(vm.valid, vm.height_m, hv_true, vm.sigma_height_m);
-    acc[2].Add(mm.valid, mm.height_m, ht, mm.sigma_height_m);
-    acc[3].Add(fo.estimate.valid, fo.estimate.h_m, ht, fo.estimate.sigma_m);
+    const double ht = f.h_true_stereo_m;
+    // Every source is scored at the stereo rig's origin, as fused (the vergence rig's estimate
+    // moved there with the attitude), except the vergence rig's own, against its own truth.
+    for (const HeightEstimate& e : f.fusion.inputs) {
+      if (e.source == HeightSource::kStereo) acc[0].Add(e.valid, e.h_m, ht, e.sigma_m);
+      if (e.source == HeightSource::kMonocular) acc[2].Add(e.valid, e.h_m, ht, e.sigma_m);
+    }
+    bool vergence_scored = false;
+    for (const HeightEstimate& e : f.vergence->estimates) {
+      if (e.source != HeightSource::kVergence) continue;
+      acc[1].Add(e.valid, e.h_m, f.h_true_vergence_m, e.sigma_m);
+      vergence_scored = true;
+    }
+    if (!vergence_scored) acc[1].Add(false, 0.0, f.h_true_vergence_m, 0.0);
+    acc[3].Add(f.fusion.fused.valid, f.fusion.fused.h_m, ht, f.fusion.fused.sigma_m);
   }
   std::vector<SweepRow> rows;
   for (HeightSource s : options.systems) {

@@ -1,8 +1,10 @@
 // The height sweep of the paper's Figure 15, headless: at each height the craft hovers as a real
 // hover does (smooth small motion: x, y 3 cm and z 1 cm amplitude, roll and pitch 2 deg, a slow
-// yaw drift, random phases from the seed), both rigs render at 30 Hz, the vergence heads run
-// their visual servo through the servo model, and every estimator (stereo, vergence, monocular,
-// fused) scores each frame against the truth.
+// yaw drift, random phases from the seed), both rigs render at 30 Hz through the one pipeline
+// (SimulatedRigs, rig_loop.h: the vergence heads run their visual servo through the servo
+// model), the estimators get the attitude of a simulated AHRS fed by the hover's own motion
+// (KinematicImu, ahrs.h), and every estimator (stereo, vergence, monocular, fused) scores each
+// frame against the truth.
 //
 // Profiles (SweepProfile::Named): "default" is this project's methods (sub-pixel POC stereo,
 // 14-bit heads with the refined two-ray estimator); "paper" is hardware and methods like the
@@ -19,23 +21,23 @@
 #include <string>
 #include <vector>
 
-#include "core/control/pantilt_tracking.h"
-#include "core/estimation/fusion.h"
-#include "core/estimation/monocular.h"
-#include "core/estimation/stereo_height.h"
-#include "core/estimation/vergence.h"
-#include "core/io/config.h"
-#include "core/sim/pair_simulator.h"
-#include "core/sim/servo_heads.h"
-#include "core/vision/tracker.h"
+#include "core/config/config.h"
+#include "core/estimation/height_estimate.h"
+#include "core/geometry/rigid_transform.h"
+#include "core/pipeline/pipeline.h"
+#include "core/sim/scene.h"
 
 namespace qs {
 
 struct SweepProfile {
   std::string name = "default";
-  StereoHeightOptions stereo;
+  bool stereo_subpixel = true;
   std::string servo_profile = "14bit";
   VergenceMethod vergence_method = VergenceMethod::kRefined;
+
+  // The pipeline options and config of this profile (the servo profile is the config's).
+  PipelineOptions pipeline_options() const;
+  Config Apply(const Config& config) const;
 
   // "default" or "paper"; throws std::invalid_argument naming both for anything else.
   static SweepProfile Named(const std::string& name, const Config& config);
@@ -52,36 +54,6 @@ class HoverMotion {
   double height_m_;
   double phase_[6];
   double yaw0_;
-};
-
-// One vergence rig flying with its servos, trackers and head loops (state across frames).
-class VergenceHeadsLoop {
- public:
-  VergenceHeadsLoop(const Config& config, const std::string& servo_profile, VergenceMethod method);
-  // Heads at rest, fixating the landmark from this pose; trackers and loops reset.
-  void Start(const RigidTransform& X_WB);
-  // Renders at the heads' true angles, tracks, estimates with the encoders' readings, then
-  // commands the heads and steps the servos for dt_s. *h_true: the truth of this rig.
-  // other_method (optional): the same frame through the other estimator (closed form or refined);
-  // pair_out (optional): the rendered head images and their truth.
-  VergenceMeasurement Step(const Scene& scene, const LandmarkTracker& tracker, const RigidTransform& X_WB,
-                           std::int64_t t_ns, std::uint64_t seed, double dt_s, double* h_true_m,
-                           VergenceMeasurement* other_method = nullptr, FramePair* pair_out = nullptr);
-  const VergenceRig& rig() const { return rig_; }
-  // Render each head only within its tracker's ROI (default; the results are the same, see
-  // region_tracking.h). Off: whole frames, for the test that compares both.
-  void set_render_regions(bool on) { render_regions_ = on; }
-
- private:
-  bool render_regions_ = true;
-  VergenceRig rig_;
-  HeadServos servos_;
-  VergencePairSimulator sim_;
-  VergenceHeightEstimator estimator_, other_;
-  PanTiltTrackingParams params_;
-  ServoHeadsState heads_;
-  TrackerState t1_, t2_;
-  PanTiltTrackingState p1_, p2_;
 };
 
 struct SweepRow {

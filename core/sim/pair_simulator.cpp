@@ -7,7 +7,6 @@
 
 namespace qs {
 
-const char* RigName(RigKind rig) { return rig == RigKind::kStereo ? "stereo" : "vergence"; }
 
 std::uint64_t ImageSeed(std::uint64_t seed, int index) {
   std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(index) * 0xBF58476D1CE4E5B9ull;
@@ -59,7 +58,7 @@ FramePair StereoPairSimulator::Render(const Scene& scene, const RigidTransform& 
                                       std::uint64_t seed, const CameraMotion* motion,
                                       const std::array<cv::Rect, 2>& regions) const {
   FramePair pair;
-  pair.t_ns = t_ns;
+  pair.t_ns = pair.t_left_ns = pair.t_right_ns = t_ns;  // one trigger for both cameras
   pair.rig = RigKind::kStereo;
   FramePairTruth truth;
   truth.X_WB = X_WB;
@@ -94,7 +93,7 @@ FramePair VergencePairSimulator::Render(const Scene& scene, const RigidTransform
                                         std::int64_t t_ns, std::uint64_t seed,
                                         const std::array<cv::Rect, 2>& regions) const {
   FramePair pair;
-  pair.t_ns = t_ns;
+  pair.t_ns = pair.t_left_ns = pair.t_right_ns = t_ns;  // one trigger for both cameras
   pair.rig = RigKind::kVergence;
   pair.measured = measured;
   FramePairTruth truth;

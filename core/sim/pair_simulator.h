@@ -7,7 +7,7 @@
 //
 // Regions: Render may draw each camera only within a region (CameraRenderer::Render), and
 // RenderWhole then draws one camera's whole frame with the bytes an unrestricted Render gives:
-// for loops whose trackers read only their ROIs (region_tracking.h). set_disk_truth(false)
+// for loops whose trackers read only their ROIs (rig_loop.h). set_disk_truth(false)
 // skips the landmark's exact image in the truth (FramePairTruth::landmark_left/right stay
 // invalid), which costs about as much as a frame of tracking, for loops that do not score it.
 #pragma once
@@ -16,7 +16,7 @@
 #include <cstdint>
 
 #include "core/geometry/rigs.h"
-#include "core/sim/frame_pair.h"
+#include "core/frames/frame_pair.h"
 #include "core/sim/renderer.h"
 #include "core/sim/scene.h"
 

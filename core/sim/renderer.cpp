@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/config.h"
+#include "core/config/config.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>

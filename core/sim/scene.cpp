@@ -4,7 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "core/io/config.h"
+#include "core/config/config.h"
 
 namespace qs {
 namespace {

@@ -47,30 +47,28 @@ ServoParams ServoParams::Profile(const std::string& name) {
     p.time_constant_s = 0.02;
     p.max_rate_rad_s = 2.0 * kPi;
     p.max_accel_rad_s2 = 60.0;
-    p.encoder_step_rad = 2.0 * kPi / 16384.0;
-    p.backlash_rad = 0.0;
     p.min_angle_rad = -kPi;
     p.max_angle_rad = kPi;
   } else if (name == "ax12") {
     p.time_constant_s = 0.03;
     p.max_rate_rad_s = 59.0 * 2.0 * kPi / 60.0;
     p.max_accel_rad_s2 = 40.0;
-    p.encoder_step_rad = Deg(300.0) / 1024.0;
-    p.backlash_rad = Deg(0.3);
     p.min_angle_rad = Deg(-150.0);
     p.max_angle_rad = Deg(150.0);
   } else if (name == "ideal") {
     p.time_constant_s = 0.0;
     p.max_rate_rad_s = kInf;
     p.max_accel_rad_s2 = kInf;
-    p.encoder_step_rad = 0.0;
-    p.backlash_rad = 0.0;
     p.min_angle_rad = -kPi;
     p.max_angle_rad = kPi;
   } else {
     throw std::invalid_argument("unknown servo profile \"" + name +
                                 "\": expected one of 14bit, ax12, ideal");
   }
+  // The encoder: one definition for the simulator and the estimators.
+  const EncoderSpec encoder = EncoderSpec::Profile(name);
+  p.encoder_step_rad = encoder.step_rad;
+  p.backlash_rad = encoder.backlash_rad;
   p.offset_error_rad = 0.0;
   return p;
 }

@@ -40,6 +40,8 @@
 
 #include <string>
 
+#include "core/estimation/encoder_spec.h"
+
 namespace qs {
 
 // The in-class defaults are the "14bit" profile, the default rig (DESIGN.md).
@@ -87,6 +89,10 @@ struct ServoParams {
   // Throws std::invalid_argument("<prefix>field: expected ...") for the first bad field (NaN,
   // out of range, min_angle_rad >= max_angle_rad).
   void Validate(const std::string& prefix = "") const;
+
+  // What the estimators know of this joint's sensing (the offset error itself is unknown to
+  // them: offset_sigma_rad is 0 here, set it from the calibration's residual).
+  EncoderSpec encoder() const { return EncoderSpec{encoder_step_rad, backlash_rad, 0.0}; }
 };
 
 struct ServoState {

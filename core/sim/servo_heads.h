@@ -8,7 +8,7 @@
 #include <array>
 #include <string>
 
-#include "core/sim/frame_pair.h"
+#include "core/frames/frame_pair.h"
 #include "core/sim/servo.h"
 
 namespace qs {

@@ -1,19 +1,20 @@
 // The closed visual loop in simulated time: the quadrotor dynamics at dynamics_rate_hz (RK4),
-// the cameras at camera_rate_hz (both rigs rendered from the true pose), the vergence heads'
-// visual servo and servo model, the trackers and every height estimator, the fusion filter, the
-// visual hover controller and the cascade's attitude loops. Deterministic for a seed.
+// the cameras at camera_rate_hz (both rigs rendered from the true pose), and the one pipeline
+// (core/pipeline) through SimulatedRigs (rig_loop.h): trackers, every height estimator, the
+// vergence heads' visual servo, the fusion filter; then the visual hover controller and the
+// cascade's attitude loops. Deterministic for a seed.
 //
-// Scenarios (the commanded height h_cmd(t) and the commanded horizontal offset of the rig from
-// the landmark, both in W; the craft starts hovering at the first command):
-//   hover      h = hover_height_m, over the landmark;
-//   staircase  0.5 to 4.5 m in 0.5 m steps, equal dwell (timeline / 9, at least 2 s);
-//   step       hover_height_m, then +0.5 m at a third of the timeline;
-//   figure17   a flight over the landmark like the paper's flight test (Fig. 17): at
-//              hover_height_m, a figure eight of 0.4 m by 0.2 m around the landmark, 20 s a loop.
+// What the estimators and the controller get is what a real craft has: the images, the head
+// encoders, and the attitude of a simulated AHRS (ahrs.h: MEMS gyro and accelerometer noise and
+// bias, a Mahony filter) stepped with the dynamics; the controller's attitude loops fly on the
+// AHRS attitude and the gyro's rates. Each frame's estimate reaches the controller
+// simulation.vision_latency_s after its exposure. The true state is used to render, to score,
+// and in the "truth" vision mode (a reference flight on the true rig height and offset, every
+// estimator still running and logged).
+//
+// Scenarios: scenario.h, over a cycle of scenario_period_s (0: the default 36 s).
 // Vision modes: the estimate the controller flies on: stereo, vergence, fused (the default) or
-// truth (the true rig height and offset; every estimator still runs and is logged).
-// IMU: the controller gets the true attitude and body rates, and the fusion filter the true
-// vertical acceleration, as a good IMU would give them.
+// truth.
 //
 // Units SI; t in s (t_ns in ns of simulated time). Frames per DESIGN.md. Throws
 // std::invalid_argument naming the field for a bad scenario, vision mode, rate or duration.
@@ -27,9 +28,11 @@
 #include "core/dynamics/quad_model.h"
 #include "core/dynamics/quad_params.h"
 #include "core/estimation/height_estimate.h"
-#include "core/io/config.h"
-#include "core/sim/frame_pair.h"
-#include "core/sim/frame_source.h"
+#include "core/config/config.h"
+#include "core/frames/frame_pair.h"
+#include "core/frames/frame_source.h"
+#include "core/sim/scenario.h"
+#include "core/sim/scene.h"
 
 namespace qs {
 
@@ -38,28 +41,18 @@ const char* VisionModeName(VisionMode m);                  // "stereo" | "vergen
 bool ParseVisionMode(const std::string& s, VisionMode* m);
 
 struct WorldOptions {
-  std::string scenario = "hover";  // hover | staircase | step | figure17
+  std::string scenario = "hover";  // hover | staircase | step | figure17 (scenario.h)
   double duration_s = 10.0;
   VisionMode vision = VisionMode::kFused;
-  bool keep_images = false;        // keep the last frame's images in WorldFrame (for a display)
-  // Render each camera only where its tracker (and the stereo POC) will read: the same results
-  // as whole frames, in a fraction of the time (region_tracking.h). Off with keep_images.
+  bool keep_images = false;        // whole frames of both rigs in WorldFrame (for a display)
+  // Render each camera only where the pipeline will read: the same results as whole frames,
+  // in a fraction of the time (rig_loop.h). Off with keep_images.
   bool render_regions = true;
-  // Length of the scenario's timeline (s); 0: the duration. An open-ended run (the ground
-  // station) sets it so that the staircase and the step repeat instead of stretching over it.
+  // Cycle of the scenario (s); 0: kDefaultScenarioPeriodS.
   double scenario_period_s = 0.0;
-  double timeline_s() const { return scenario_period_s > 0 ? scenario_period_s : duration_s; }
 
   void Validate() const;
 };
-
-// The command of a scenario at time t, for a timeline of timeline_s: the staircase and the step
-// are laid out over it and repeat after it (t is taken modulo timeline_s).
-struct ScenarioCommand {
-  double h_m = 1.5;
-  Eigen::Vector2d offset_W = Eigen::Vector2d::Zero();  // rig minus landmark, x_W y_W (m)
-};
-ScenarioCommand ScenarioAt(const std::string& scenario, double t_s, double timeline_s, double hover_height_m);
 
 // What happened at one camera frame.
 struct WorldFrame {
@@ -67,8 +60,11 @@ struct WorldFrame {
   QuadState state;                  // true state at the exposure
   double h_true_m = 0.0;            // true height of the stereo rig's origin
   ScenarioCommand command;
+  // Each at the stereo rig's origin (the vergence rig's moved there with the attitude).
   HeightEstimate stereo, vergence, monocular, fused;
-  HeightEstimate flown;             // what the controller used (one of the above, or truth)
+  HeightEstimate flown;             // what the controller will get (one of the above, or truth)
+  AttitudeSample attitude;          // the AHRS sample the estimators used
+  double pipeline_ms = 0.0;         // wall-clock time of the pipeline's stages for both rigs
   FramePair stereo_pair, vergence_pair;  // images only with keep_images
 };
 
@@ -97,24 +93,27 @@ class World {
   std::unique_ptr<Impl> impl_;
 };
 
-// The closed-loop flight as a FlightPath (frame_source.h), so the ground station's simulated
-// source shows the dynamics world flying the config's scenario on the fused estimate: Advance(t)
-// steps the world frame by frame up to t and returns the true body pose. The world renders and
-// estimates on its own (that is what it flies on); the source renders again for the display.
-class WorldFlight : public FlightPath {
+// The closed-loop flight as a FrameSource: the ground station's simulated source. Each Next()
+// steps the world one camera frame and returns the pair of `rig` the world rendered (whole, with
+// its truth) and flew on, so the station shows the same flight that `fly` runs for this config.
+class WorldFrameSource : public FrameSource {
  public:
-  // scene: as for World.
-  WorldFlight(const Config& config, const QuadParams& params, VisionMode vision = VisionMode::kFused,
-              const Scene* scene = nullptr);
+  WorldFrameSource(const Config& config, const QuadParams& params, RigKind rig, VisionMode vision = VisionMode::kFused);
   std::string name() const override;
-  FlightSample Advance(double t_s) override;
+  RigKind rig() const override { return rig_; }
+  double frame_period_s() const override { return period_s_; }
+  std::optional<FramePair> Next() override;
+
+  const WorldFrame* last_frame() const { return has_frame_ ? &last_ : nullptr; }
 
  private:
   std::string scenario_;
+  RigKind rig_;
   VisionMode vision_;
+  double period_s_;
   World world_;
-  FlightSample last_;
-  bool started_ = false;
+  WorldFrame last_;
+  bool has_frame_ = false;
 };
 
 }  // namespace qs

@@ -8,7 +8,7 @@
 
 #include <string>
 
-#include "core/io/field_spec.h"
+#include "core/base/field_spec.h"
 
 namespace qs {
 

@@ -60,7 +60,7 @@
 #include <opencv2/core/types.hpp>
 #include <string>
 
-#include "core/io/field_spec.h"
+#include "core/base/field_spec.h"
 #include "core/vision/hsv_thresholds.h"
 
 namespace qs {

@@ -17,7 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include "app/frame_allocator.h"
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/sim/world.h"
 
 namespace {

@@ -25,7 +25,7 @@
 #include "core/estimation/stereo_height.h"
 #include "core/estimation/vergence.h"
 #include "core/geometry/rotation.h"
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/sim/pair_simulator.h"
 #include "core/sim/hover_sweep.h"
 #include "core/vision/tracker.h"

@@ -6,7 +6,7 @@
 // from the mask, against connectedComponentsWithStats.
 #include <opencv2/imgproc.hpp>
 
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/sim/pair_simulator.h"
 #include "core/vision/blobs.h"
 #include "core/vision/segmenter.h"

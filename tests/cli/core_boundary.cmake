@@ -1,9 +1,13 @@
-# Test-time check of the headless boundary of quadsight_core (cmake -P).
+# Test-time check of the boundaries of the core (cmake -P).
 # 1. No file under core/ includes a GL, VTK, GLFW, ImGui or hidapi header.
-# 2. With quadsight_core's exact include path, none of those headers compiles: VTK and ImGui
+# 2. With the core's exact include path, none of those headers compiles: VTK and ImGui
 #    are not on the path at all, and the GL/GLFW/hidapi names that /usr/include would provide
 #    are shadowed by cmake/headless_guard, whose headers #error.
-foreach(v CXX INCLUDE_PATH CORE_DIR WORK_DIR)
+# 3. Layers (LAYERS: "name:dep,dep;..." from core/CMakeLists.txt): every directory under core/
+#    is a declared layer, and a file of layer L includes "core/X/..." only for X = L or a layer
+#    that L depends on, directly or through others. The check first runs on a small tree with one
+#    wrong include and fails if it does not find it, so that it cannot pass by finding nothing.
+foreach(v CXX INCLUDE_PATH CORE_DIR WORK_DIR LAYERS)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "core_boundary.cmake: -D${v}=... is required")
   endif()
@@ -23,6 +27,78 @@ if(violations)
 endif()
 list(LENGTH core_files n_files)
 message(STATUS "scanned ${n_files} files under core/: no window, GL or device includes")
+
+# --- 3. Layers -------------------------------------------------------------------------------
+set(layer_names "")
+foreach(entry IN LISTS LAYERS)
+  string(REPLACE ":" ";" parts "${entry}")
+  list(GET parts 0 name)
+  list(LENGTH parts n_parts)
+  set(deps "")
+  if(n_parts GREATER 1)
+    list(GET parts 1 deps)
+    string(REPLACE "," ";" deps "${deps}")
+  endif()
+  set(direct_${name} "${deps}")
+  list(APPEND layer_names "${name}")
+endforeach()
+# Transitive closure, in declaration order (a layer only names layers declared before it).
+foreach(name IN LISTS layer_names)
+  set(closure "")
+  foreach(d IN LISTS direct_${name})
+    list(APPEND closure "${d}" ${closure_${d}})
+  endforeach()
+  list(REMOVE_DUPLICATES closure)
+  set(closure_${name} "${closure}")
+endforeach()
+
+# Appends to out_var one line per include of core_dir's files that crosses the layers.
+function(check_layers core_dir out_var)
+  set(bad "")
+  file(GLOB dirs LIST_DIRECTORIES true RELATIVE "${core_dir}" "${core_dir}/*")
+  foreach(dir IN LISTS dirs)
+    if(NOT IS_DIRECTORY "${core_dir}/${dir}")
+      continue()
+    endif()
+    if(NOT dir IN_LIST layer_names)
+      string(APPEND bad "  core/${dir}/ is not a declared layer (qs_layer in core/CMakeLists.txt)\n")
+      continue()
+    endif()
+    file(GLOB_RECURSE files "${core_dir}/${dir}/*.h" "${core_dir}/${dir}/*.cpp")
+    foreach(f IN LISTS files)
+      file(STRINGS "${f}" lines REGEX "#[ \t]*include[ \t]*\"core/")
+      foreach(line IN LISTS lines)
+        string(REGEX MATCH "\"core/([a-z_]+)/" m "${line}")
+        set(target_layer "${CMAKE_MATCH_1}")
+        if(target_layer STREQUAL dir OR target_layer IN_LIST closure_${dir})
+          continue()
+        endif()
+        file(RELATIVE_PATH rel "${core_dir}" "${f}")
+        string(APPEND bad "  core/${rel}: ${line}   (layer ${dir} does not depend on ${target_layer})\n")
+      endforeach()
+    endforeach()
+  endforeach()
+  set(${out_var} "${bad}" PARENT_SCOPE)
+endfunction()
+
+# Self-test on a tree with one include going up (vision -> sim) and one allowed (vision -> geometry).
+set(fake "${WORK_DIR}/fake_core")
+file(REMOVE_RECURSE "${fake}")
+foreach(d IN LISTS layer_names)
+  file(MAKE_DIRECTORY "${fake}/${d}")
+endforeach()
+file(WRITE "${fake}/vision/upward.h" "#include \"core/geometry/camera.h\"\n#include \"core/sim/world.h\"\n")
+check_layers("${fake}" fake_bad)
+if(NOT fake_bad MATCHES "upward.h" OR fake_bad MATCHES "geometry/camera.h")
+  message(FATAL_ERROR "the layer check does not catch vision -> sim (or rejects vision -> geometry):\n${fake_bad}")
+endif()
+
+check_layers("${CORE_DIR}" layer_violations)
+if(layer_violations)
+  message(FATAL_ERROR "core/ includes across its layers:\n${layer_violations}")
+endif()
+list(LENGTH layer_names n_layers)
+message(STATUS "${n_layers} layers (${layer_names}): every include goes down")
 
 set(inc_flags "")
 foreach(d IN LISTS INCLUDE_PATH)

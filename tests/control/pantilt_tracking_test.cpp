@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/sim/servo_heads.h"
 
 namespace qs {

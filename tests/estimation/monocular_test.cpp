@@ -5,9 +5,9 @@
 #include <random>
 
 #include "core/geometry/rotation.h"
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/sim/pair_simulator.h"
-#include "core/sim/truth.h"
+#include "core/geometry/disk_image.h"
 #include "core/vision/tracker.h"
 
 namespace qs {

@@ -6,7 +6,7 @@
 #include <random>
 
 #include "core/geometry/rotation.h"
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/sim/pair_simulator.h"
 #include "core/sim/servo_heads.h"
 #include "core/vision/tracker.h"
@@ -51,8 +51,8 @@ TEST(VergenceHeight, ClosedFormEqualsRefinedWithZeroResidualsAndPlanarGeometry) 
   VergenceHeightOptions refined_opt, closed_opt;
   refined_opt.landmark_radius_m = 0.0;  // the points are points, not disks
   closed_opt.method = VergenceMethod::kClosedForm;
-  const VergenceHeightEstimator refined(rig, VergenceNoise::FromServo(ServoParams::Profile("14bit")), refined_opt);
-  const VergenceHeightEstimator closed(rig, VergenceNoise::FromServo(ServoParams::Profile("14bit")), closed_opt);
+  const VergenceHeightEstimator refined(rig, VergenceNoise::FromEncoder(EncoderSpec::Profile("14bit")), refined_opt);
+  const VergenceHeightEstimator closed(rig, VergenceNoise::FromEncoder(EncoderSpec::Profile("14bit")), closed_opt);
   const LandmarkMeasurement centred = At(Principal(rig), 0.01);
   for (double Z : {0.5, 1.0, 1.65, 3.0, 4.5}) {
     for (double x : {-0.3, 0.0, 0.2}) {
@@ -78,7 +78,7 @@ TEST(VergenceHeight, RefinedUsesThePixelResidualAndTheAttitude) {
   const VergenceRig rig = DefaultRig();
   VergenceHeightOptions o;
   o.landmark_radius_m = 0.0;
-  const VergenceHeightEstimator est(rig, VergenceNoise::FromServo(ServoParams::Profile("14bit")), o);
+  const VergenceHeightEstimator est(rig, VergenceNoise::FromEncoder(EncoderSpec::Profile("14bit")), o);
   const PinholeCamera cam(rig.camera);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -140,7 +140,7 @@ TEST(VergenceHeight, AnalyticSigmaMatchesMonteCarlo) {
   const VergenceRig rig = DefaultRig();
   for (const char* profile : {"14bit", "ax12"}) {
     const ServoParams servo = ServoParams::Profile(profile);
-    VergenceNoise noise = VergenceNoise::FromServo(servo);
+    VergenceNoise noise = VergenceNoise::FromEncoder(servo.encoder());
     noise.pixel_sigma_floor_px = 0.0;
     VergenceHeightOptions ro, co;
     ro.landmark_radius_m = 0.0;
@@ -164,7 +164,7 @@ TEST(VergenceHeight, AnalyticSigmaMatchesMonteCarlo) {
 
 TEST(VergenceHeight, MissingLandmarkOrDegenerateGeometryIsInvalidWithAReason) {
   const VergenceRig rig = DefaultRig();
-  const VergenceHeightEstimator est(rig, VergenceNoise::FromServo(ServoParams::Profile("14bit")));
+  const VergenceHeightEstimator est(rig, VergenceNoise::FromEncoder(EncoderSpec::Profile("14bit")));
   const LandmarkMeasurement c = At(Principal(rig));
   const HeadAngles verging{{0.04, 0.0}, {0.04, 0.0}};
   const VergenceMeasurement miss = est.Estimate(true, c, false, c, verging, Eigen::Matrix3d::Identity());
@@ -198,7 +198,7 @@ TEST(VergenceHeight, RenderedHeadsGiveTheHeight) {
   const VergencePairSimulator sim(rig, SensorModel::FromConfig(config.sensor));
   const HeadServos servos = HeadServos::FromProfile("14bit");
   const LandmarkTracker tracker(config.hsv);
-  const VergenceHeightEstimator est(rig, VergenceNoise::FromServo(servos.joint[0]));
+  const VergenceHeightEstimator est(rig, VergenceNoise::FromEncoder(servos.joint[0].encoder()));
   for (double h : {0.5, 1.65, 3.0}) {
     const RigidTransform X_WB = BodyPoseForRigHeight(rig.X_BS, 0.03, -0.02, h, 0.02, -0.015, 0.3);
     const RigidTransform X_WS = X_WB * rig.X_BS;

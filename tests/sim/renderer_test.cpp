@@ -10,7 +10,7 @@
 
 #include "core/geometry/rigs.h"
 #include "core/geometry/rotation.h"
-#include "core/sim/truth.h"
+#include "core/geometry/disk_image.h"
 
 namespace qs {
 namespace {

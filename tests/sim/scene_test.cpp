@@ -4,7 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/vision/hsv_thresholds.h"
 
 namespace qs {

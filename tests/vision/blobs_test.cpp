@@ -5,7 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/sim/pair_simulator.h"
 #include "core/vision/segmenter.h"
 

@@ -5,10 +5,10 @@
 #include <cmath>
 
 #include "core/geometry/rigs.h"
-#include "core/io/config.h"
+#include "core/config/config.h"
 #include "core/sim/pair_simulator.h"
 #include "core/sim/renderer.h"
-#include "core/sim/truth.h"
+#include "core/geometry/disk_image.h"
 
 namespace qs {
 namespace {

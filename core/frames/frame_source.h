@@ -1,0 +1,37 @@
+// FrameSource: the producer interface every source of FramePairs implements (DESIGN.md, The
+// pipeline): the simulated rig (core/sim), and later live cameras and heads (core/hw) and a
+// recorded session (replay). The station runner (core/pipeline/station_runner.h) and the CLI
+// loop over it and know nothing else of a source.
+//
+// Pacing belongs to the source: pacing_period_s() says how long a consumer should wait between
+// frames at speed 1 (a simulated source: its camera period; a live one: 0, its reads block until
+// a frame arrives; a replay: the time to its next recorded frame).
+// Threads: a source is used by one thread at a time (the pipeline's).
+// Errors: Next() throws std::runtime_error (or a subclass) for a fault the source cannot
+// recover from (the runner reports it and stops); it returns nullopt at the end of a finite
+// stream.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "core/frames/frame_pair.h"
+
+namespace qs {
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // What the operator sees: "sim:hover (stereo)", "replay:<file>", "cameras:/dev/video0,..."
+  virtual std::string name() const = 0;
+  virtual RigKind rig() const = 0;
+  // Nominal time between frames (s), > 0.
+  virtual double frame_period_s() const = 0;
+  // Wall-clock time a consumer should leave between frames at speed 1 (s); 0: do not pace (the
+  // source blocks on its own). Default: the frame period.
+  virtual double pacing_period_s() const { return frame_period_s(); }
+  // The next pair; nullopt at the end of a finite stream.
+  virtual std::optional<FramePair> Next() = 0;
+};
+
+}  // namespace qs

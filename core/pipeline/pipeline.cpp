@@ -1,0 +1,347 @@
+#include "core/pipeline/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+
+namespace qs {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+bool SameThresholds(const HsvThresholds& a, const HsvThresholds& b) {
+  return a.h_lo == b.h_lo && a.h_hi == b.h_hi && a.s_lo == b.s_lo && a.s_hi == b.s_hi && a.v_lo == b.v_lo &&
+         a.v_hi == b.v_hi;
+}
+
+int AutoMaxDisparity(const StereoRig& rig) {
+  const double d = rig.camera.fx_px * rig.baseline_m / 0.45;
+  const int rounded = static_cast<int>(std::ceil(d / 16.0)) * 16;
+  return std::clamp(rounded, 16, 256);
+}
+
+// The dense matcher's options for a pair scaled by `scale`; bm and sgbm need a multiple of 16.
+DisparityOptions DenseOptions(const PipelineOptions& o, int max_disparity_full_px) {
+  DisparityOptions d;
+  d.method = o.disparity_method;
+  const int scaled = static_cast<int>(std::ceil(max_disparity_full_px * o.dense_scale));
+  d.max_disparity_px = std::max(16, (scaled + 15) / 16 * 16);
+  return d;
+}
+
+
+// What a stereo camera's tracker and POC window will read, from the tracker's state.
+cv::Rect StereoReadRegion(const LandmarkTracker& tracker, const TrackerState& s, std::int64_t t_ns, cv::Size size,
+                          double window_radii) {
+  const cv::Rect roi = tracker.PredictedRoi(s, t_ns, size);
+  if (roi.empty()) return roi;
+  // The POC window is a power of two >= window_radii radii in [32, 256], centred on the
+  // landmark; allow for a radius 5 % larger and a centre a quarter radius off the prediction.
+  // (A window that still leaves the region is caught by RigResult::read.)
+  const double r = s.last_radius_px;
+  int n = 32;
+  while (n < window_radii * 1.05 * r && n < 256) n *= 2;
+  const double half = 0.5 * n + 0.25 * r + 2;
+  const cv::Point2d c(roi.x + 0.5 * roi.width, roi.y + 0.5 * roi.height);
+  const cv::Rect window(static_cast<int>(std::floor(c.x - half)), static_cast<int>(std::floor(c.y - half)),
+                        static_cast<int>(std::ceil(2 * half)) + 1, static_cast<int>(std::ceil(2 * half)) + 1);
+  return (roi | window) & cv::Rect(0, 0, size.width, size.height);
+}
+
+bool SameCamera(const Config& a, const Config& b) {
+  return a.camera.width_px == b.camera.width_px && a.camera.height_px == b.camera.height_px &&
+         a.camera.fov_x_deg == b.camera.fov_x_deg && a.camera.distortion == b.camera.distortion &&
+         a.stereo.baseline_m == b.stereo.baseline_m && a.vergence.separation_m == b.vergence.separation_m &&
+         a.stereo.mount.offset_m == b.stereo.mount.offset_m && a.stereo.mount.tilt_deg == b.stereo.mount.tilt_deg &&
+         a.vergence.mount.offset_m == b.vergence.mount.offset_m && a.vergence.mount.tilt_deg == b.vergence.mount.tilt_deg;
+}
+
+// The height of the reference rig's origin from an estimate of another rig's origin.
+HeightEstimate AtReference(HeightEstimate e, const Eigen::Matrix3d& R_WB, const RigidTransform& X_B_reference,
+                           const RigidTransform& X_B_rig) {
+  if (e.valid) e.h_m += (R_WB * (X_B_reference.translation() - X_B_rig.translation())).z();
+  return e;
+}
+
+}  // namespace
+
+void PipelineOptions::Validate() const {
+  if (dense_every_n_frames < 1) throw std::invalid_argument("pipeline.dense_every_n_frames: expected >= 1");
+  if (!(dense_scale > 0.0 && dense_scale <= 1.0)) throw std::invalid_argument("pipeline.dense_scale: expected in (0, 1]");
+  if (max_disparity_px < 0 || max_disparity_px > 1024) {
+    throw std::invalid_argument("pipeline.max_disparity_px: expected 0 (automatic) or 1..1024");
+  }
+  if (encoder) encoder->Validate();
+}
+
+double PipelineSnapshot::total_latency_ms() const {
+  double total = 0.0;
+  for (const StageLatency& s : latencies) total += s.carried ? 0.0 : s.ms;
+  return total;
+}
+
+Pipeline::Pipeline(const Config& config, const PipelineOptions& options) : config_(config), options_(options) {
+  config.Validate();
+  options.Validate();
+  stereo_rig_ = options.stereo_rig ? *options.stereo_rig : config.MakeStereoRig();  // validates the rig
+  vergence_rig_ = options.vergence_rig ? *options.vergence_rig : config.MakeVergenceRig();
+  tracker_ = std::make_unique<LandmarkTracker>(config.hsv);
+  StereoHeightOptions stereo_options;
+  stereo_options.landmark_radius_m = config.landmark.radius_m;
+  stereo_options.subpixel = options.stereo_subpixel;
+  stereo_ = std::make_unique<StereoHeightEstimator>(stereo_rig_, stereo_options);
+  VergenceHeightOptions vergence_options;
+  vergence_options.landmark_radius_m = config.landmark.radius_m;
+  vergence_options.method = options.vergence_method;
+  const EncoderSpec encoder = options.encoder ? *options.encoder : EncoderSpec::Profile(config.vergence.servo_profile);
+  vergence_ = std::make_unique<VergenceHeightEstimator>(vergence_rig_, VergenceNoise::FromEncoder(encoder), vergence_options);
+  MonocularHeightOptions monocular_options;
+  monocular_options.landmark_radius_m = config.landmark.radius_m;
+  monocular_stereo_ = std::make_unique<MonocularHeightEstimator>(stereo_rig_.camera, monocular_options);
+  monocular_vergence_ = std::make_unique<MonocularHeightEstimator>(vergence_rig_.camera, monocular_options);
+  max_disparity_px_ = options.max_disparity_px > 0 ? options.max_disparity_px : AutoMaxDisparity(stereo_rig_);
+  matcher_ = std::make_unique<DisparityMatcher>(DenseOptions(options, max_disparity_px_));
+}
+
+Pipeline::~Pipeline() = default;
+
+bool Pipeline::StateCarriesOver(const Config& before, const Config& after) {
+  return SameThresholds(before.hsv, after.hsv) && SameCamera(before, after) &&
+         before.landmark.radius_m == after.landmark.radius_m;
+}
+
+std::array<cv::Rect, 2> Pipeline::PredictReads(RigKind rig, const PipelineState& state, std::int64_t t_ns) const {
+  const cv::Size size(stereo_rig_.camera.width_px, stereo_rig_.camera.height_px);
+  const PipelineState::Cameras& c = state.of(rig);
+  if (rig == RigKind::kStereo && stereo_->options().use_poc) {
+    const double radii = stereo_->options().window_radii;
+    return {StereoReadRegion(*tracker_, c.left, t_ns, size, radii), StereoReadRegion(*tracker_, c.right, t_ns, size, radii)};
+  }
+  return {tracker_->PredictedRoi(c.left, t_ns, size), tracker_->PredictedRoi(c.right, t_ns, size)};
+}
+
+RigResult Pipeline::StepRig(const FramePair& pair, PipelineState* state) const {
+  RigResult out;
+  out.rig = pair.rig;
+  out.t_ns = pair.t_ns;
+  const bool images_ok = !pair.left.empty() && !pair.right.empty() && pair.left.type() == CV_8UC3 &&
+                         pair.right.type() == CV_8UC3 && pair.left.size() == pair.right.size();
+  if (!images_ok) {
+    out.warnings.push_back("expected two BGR images of one size");
+    return out;
+  }
+  PipelineState::Cameras& cams = state->of(pair.rig);
+  const cv::Rect frame(0, 0, pair.left.cols, pair.left.rows);
+
+  // Trackers, one per camera.
+  auto track = [&](const cv::Mat& image, std::int64_t t_ns, TrackerState* s, CameraTrack* track_out, const char* stage) {
+    const auto start = Clock::now();
+    track_out->result = tracker_->Step(image, t_ns, s);
+    track_out->state = *s;
+    out.latencies.push_back({stage, MsSince(start)});
+  };
+  const std::int64_t t_left = pair.t_left_ns != 0 ? pair.t_left_ns : pair.t_ns;
+  const std::int64_t t_right = pair.t_right_ns != 0 ? pair.t_right_ns : pair.t_ns;
+  track(pair.left, t_left, &cams.left, &out.track_left, "track left");
+  track(pair.right, t_right, &cams.right, &out.track_right, "track right");
+  const TrackResult& tl = out.track_left.result;
+  const TrackResult& tr = out.track_right.result;
+  if (!tl.found) out.warnings.push_back(std::string("left camera: landmark ") + TrackStateName(tl.state));
+  if (!tr.found) out.warnings.push_back(std::string("right camera: landmark ") + TrackStateName(tr.state));
+  for (int i = 0; i < 2; ++i) {
+    const TrackResult& t = i == 0 ? tl : tr;
+    out.read[static_cast<std::size_t>(i)] = t.used_full_frame || t.roi.empty() ? frame : (t.roi & frame);
+  }
+
+  const Eigen::Matrix3d R_WB = pair.attitude.valid ? pair.attitude.R_WB : Eigen::Matrix3d::Identity();
+  if (!pair.attitude.valid) out.warnings.push_back("no attitude: the estimators assume a level craft");
+
+  if (pair.rig == RigKind::kStereo) {
+    const auto start = Clock::now();
+    if (tl.found && tr.found) {
+      const std::array<cv::Rect, 2> windows = stereo_->PocWindows(tl.landmark, tr.landmark, R_WB);
+      for (std::size_t i = 0; i < 2; ++i) {
+        if (!windows[i].empty()) out.read[i] = (out.read[i] | windows[i]) & frame;
+      }
+    }
+    StereoMeasurement sm = stereo_->Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, R_WB);
+    out.latencies.push_back({"stereo height", MsSince(start)});
+    out.estimates.push_back(sm.ToHeightEstimate(pair.t_ns));
+    if (sm.valid) {
+      out.p_SL = sm.p_SL;
+    } else {
+      out.warnings.push_back("stereo: " + sm.reason);
+    }
+    out.stereo = std::move(sm);
+  } else if (pair.measured) {
+    const auto start = Clock::now();
+    VergenceMeasurement vm = vergence_->Estimate(tl.found, tl.landmark, tr.found, tr.landmark, *pair.measured, R_WB);
+    out.latencies.push_back({"vergence height", MsSince(start)});
+    out.estimates.push_back(vm.ToHeightEstimate(pair.t_ns));
+    if (vm.valid) {
+      out.p_SL = vm.p_SL;
+    } else {
+      out.warnings.push_back("vergence: " + vm.reason);
+    }
+    out.vergence = std::move(vm);
+  } else {
+    out.warnings.push_back("vergence rig: the pair carries no head angles");
+  }
+
+  // Monocular (known landmark size), each camera of the rig, combined.
+  const auto start = Clock::now();
+  const bool stereo_rig = pair.rig == RigKind::kStereo;
+  const RigidTransform& X_BS = stereo_rig ? stereo_rig_.X_BS : vergence_rig_.X_BS;
+  const Eigen::Matrix3d R_WS = R_WB * X_BS.rotation();
+  if (stereo_rig || pair.measured) {
+    const RigidTransform X_SC1 = stereo_rig ? stereo_rig_.X_SCl() : vergence_rig_.head1.X_SC(pair.measured->head1);
+    const RigidTransform X_SC2 = stereo_rig ? stereo_rig_.X_SCr() : vergence_rig_.head2.X_SC(pair.measured->head2);
+    const MonocularHeightEstimator& mono = stereo_rig ? *monocular_stereo_ : *monocular_vergence_;
+    const MonocularMeasurement a = mono.Estimate(tl.found, tl.landmark, X_SC1, R_WS);
+    const MonocularMeasurement b = mono.Estimate(tr.found, tr.landmark, X_SC2, R_WS);
+    out.monocular = MonocularHeightEstimator::Combine(a, b);
+    out.estimates.push_back(out.monocular->ToHeightEstimate(pair.t_ns));
+  }
+  out.latencies.push_back({"monocular height", MsSince(start)});
+  return out;
+}
+
+FusionResult Pipeline::Fuse(std::int64_t t_ns, const std::vector<const RigResult*>& rigs, const AttitudeSample& attitude,
+                            HeightFusionState* fusion) const {
+  const auto start = Clock::now();
+  FusionResult out;
+  const Eigen::Matrix3d R_WB = attitude.valid ? attitude.R_WB : Eigen::Matrix3d::Identity();
+  const RigidTransform& X_B_ref = stereo_rig_.X_BS;
+  auto mount = [&](RigKind rig) -> const RigidTransform& {
+    return rig == RigKind::kStereo ? stereo_rig_.X_BS : vergence_rig_.X_BS;
+  };
+  for (const RigResult* r : rigs) {
+    for (const HeightEstimate& e : r->estimates) {
+      if (e.source != HeightSource::kMonocular) out.inputs.push_back(AtReference(e, R_WB, X_B_ref, mount(r->rig)));
+    }
+  }
+  for (const RigResult* r : rigs) {
+    if (r->monocular) {
+      out.inputs.push_back(AtReference(r->monocular->ToHeightEstimate(r->t_ns), R_WB, X_B_ref, mount(r->rig)));
+      break;
+    }
+  }
+  const std::optional<double> a_z =
+      attitude.valid && attitude.has_vertical_accel ? std::optional<double>(attitude.a_z_W_mps2) : std::nullopt;
+  const HeightFusionOutput fused = StepHeightFusion(fusion, t_ns, out.inputs, a_z, fusion_params_);
+  out.fused = fused.estimate;
+  out.warning = fused.warning;
+  out.ms = MsSince(start);
+  return out;
+}
+
+PipelineSnapshot Pipeline::Step(const FramePair& pair, PipelineState* state) {
+  PipelineSnapshot s;
+  s.frame_index = state->frames;
+  s.t_ns = pair.t_ns;
+  s.rig = pair.rig;
+  s.left = pair.left;
+  s.right = pair.right;
+  s.measured = pair.measured;
+  s.attitude = pair.attitude;
+  s.truth = pair.truth;
+  s.thresholds = config_.hsv;
+  s.fx_px = stereo_rig_.camera.fx_px;
+  s.baseline_m = stereo_rig_.baseline_m;
+  s.max_disparity_px = max_disparity_px_;
+
+  RigResult r = StepRig(pair, state);
+  s.track_left = r.track_left;
+  s.track_right = r.track_right;
+  s.stereo = r.stereo;
+  s.vergence = r.vergence;
+  s.p_SL = r.p_SL;
+  s.latencies = r.latencies;
+  s.warnings = r.warnings;
+  s.estimates = r.estimates;
+  if (r.p_SL) {
+    const Eigen::Matrix3d R_WB = pair.attitude.valid ? pair.attitude.R_WB : Eigen::Matrix3d::Identity();
+    const RigidTransform& X_BS = pair.rig == RigKind::kStereo ? stereo_rig_.X_BS : vergence_rig_.X_BS;
+    const Eigen::Vector3d c_W(config_.landmark.position_m[0], config_.landmark.position_m[1], 0.0);
+    s.p_WS_estimated = c_W - R_WB * X_BS.rotation() * *r.p_SL;
+  }
+  const bool images_ok = !r.latencies.empty();
+  if (!images_ok) {
+    ++state->frames;
+    return s;
+  }
+
+  const FusionResult f = Fuse(pair.t_ns, {&r}, pair.attitude, &state->fusion);
+  s.estimates.push_back(f.fused);
+  s.fusion_warning = f.warning;
+  if (!f.warning.empty()) s.warnings.push_back("fusion: " + f.warning);
+  s.latencies.push_back({"fusion", f.ms});
+
+  if (pair.rig == RigKind::kStereo) {
+    const TrackResult& tl = r.track_left.result;
+    const TrackResult& tr = r.track_right.result;
+    if (s.stereo && s.stereo->valid) {
+      s.landmark_disparity_px = s.stereo->disparity_px;
+    } else if (tl.found && tr.found) {
+      s.landmark_disparity_px = tl.landmark.centroid_px.x() - tr.landmark.centroid_px.x();
+    }
+    // The POC surface of the estimator's own landmark windows (for display).
+    if (options_.poc_surface && tl.found && tr.found) {
+      const auto poc_start = Clock::now();
+      const Eigen::Matrix3d R_WB = pair.attitude.valid ? pair.attitude.R_WB : Eigen::Matrix3d::Identity();
+      const std::array<cv::Rect, 2> w = stereo_->PocWindows(tl.landmark, tr.landmark, R_WB);
+      const cv::Rect frame(0, 0, pair.left.cols, pair.left.rows);
+      if (!w[0].empty() && (w[0] & frame) == w[0] && (w[1] & frame) == w[1]) {
+        const PhaseCorrelator poc(w[0].size(), stereo_->options().poc);
+        const PocResult pr = poc.Correlate(pair.left(w[0]), pair.right(w[1]), &s.poc_surface);
+        s.poc_peak = pr.peak;
+      }
+      s.latencies.push_back({"POC surface", MsSince(poc_start)});
+    }
+
+    // Dense disparity at a reduced size and rate.
+    DenseDisparityCache& dense = state->dense;
+    if (options_.dense_disparity && (state->frames % options_.dense_every_n_frames == 0 || !dense.has_map ||
+                                     dense.method != options_.disparity_method)) {
+      const auto start_dense = Clock::now();
+      cv::Mat l = pair.left, rr = pair.right;
+      if (options_.dense_scale < 1.0) {
+        cv::resize(pair.left, l, cv::Size(), options_.dense_scale, options_.dense_scale, cv::INTER_AREA);
+        cv::resize(pair.right, rr, cv::Size(), options_.dense_scale, options_.dense_scale, cv::INTER_AREA);
+      }
+      DisparityMap map;  // fresh buffers: the last map may be on display in another thread
+      matcher_->Compute(l, rr, &map);
+      if (map.valid && options_.dense_scale < 1.0) {
+        // Back to full-size pixels: the size is kept small (the display scales it), the values
+        // are divided by the scale (+inf stays +inf).
+        map.disparity_px *= 1.0 / options_.dense_scale;
+      }
+      dense.map = map;
+      dense.has_map = true;
+      dense.frame = state->frames;
+      dense.method = options_.disparity_method;
+      dense.ms = MsSince(start_dense);
+      s.latencies.push_back({"dense disparity", dense.ms});
+    } else if (dense.has_map) {
+      s.latencies.push_back({"dense disparity", dense.ms, true});
+    }
+    if (options_.dense_disparity && dense.has_map) {
+      s.disparity = dense.map;
+      s.has_disparity = true;
+      s.disparity_frame_index = dense.frame;
+      s.disparity_method = dense.method;
+      if (!dense.map.valid) s.warnings.push_back(std::string("dense disparity: ") + dense.map.reason);
+    }
+  }
+  ++state->frames;
+  return s;
+}
+
+}  // namespace qs

@@ -1,0 +1,142 @@
+#include "core/sim/rig_loop.h"
+
+#include <thread>
+
+namespace qs {
+
+bool RegionHolds(const cv::Rect& rendered, const cv::Rect& read, cv::Size frame) {
+  if (rendered.empty()) return true;
+  const cv::Rect r = read & cv::Rect(0, 0, frame.width, frame.height);
+  return (r & rendered) == r;
+}
+
+RigResult StepRenderedRig(const Pipeline& pipeline, PipelineState* state, FramePair* pair,
+                          std::array<cv::Rect, 2>* rendered, const std::function<void(int, cv::Mat*)>& render_whole) {
+  const PipelineState::Cameras before = state->of(pair->rig);
+  RigResult r = pipeline.StepRig(*pair, state);
+  // A camera rendered whole can change the other's reads (the POC windows follow both
+  // centroids), so check again; after two rounds both are whole.
+  for (int round = 0; round < 2; ++round) {
+    bool again = false;
+    for (int i = 0; i < 2; ++i) {
+      cv::Rect& region = (*rendered)[static_cast<std::size_t>(i)];
+      cv::Mat* image = i == 0 ? &pair->left : &pair->right;
+      if (!RegionHolds(region, r.read[static_cast<std::size_t>(i)], image->size())) {
+        render_whole(i, image);
+        region = cv::Rect();
+        again = true;
+      }
+    }
+    if (!again) break;
+    state->of(pair->rig) = before;
+    r = pipeline.StepRig(*pair, state);
+  }
+  return r;
+}
+
+SimulatedHeads::SimulatedHeads(const VergenceRig& rig, const SensorModel& sensor, const std::string& servo_profile)
+    : servos_(HeadServos::FromProfile(servo_profile)), sim_(rig, sensor) {}
+
+void SimulatedHeads::Start(const RigidTransform& X_WB, const Eigen::Vector3d& c_W) {
+  const VergenceRig& rig = sim_.rig();
+  const Eigen::Vector3d p_SL = (X_WB * rig.X_BS).inverse() * c_W;
+  const auto q1 = rig.head1.FixationAngles(p_SL), q2 = rig.head2.FixationAngles(p_SL);
+  const HeadAngles q{q1 ? *q1 : JointAngles{}, q2 ? *q2 : JointAngles{}};
+  heads_ = ServoHeadsAt(q);
+  p1_ = p2_ = PanTiltTrackingState{};
+  p1_.command = q.head1;
+  p2_.command = q.head2;
+}
+
+FramePair SimulatedHeads::Render(const Scene& scene, const RigidTransform& X_WB, std::int64_t t_ns, std::uint64_t seed,
+                                 const std::array<cv::Rect, 2>& regions) const {
+  return sim_.Render(scene, X_WB, TrueHeadAngles(heads_), MeasuredHeadAngles(heads_, servos_), t_ns, seed, regions);
+}
+
+void SimulatedHeads::RenderWhole(const Scene& scene, const FramePair& pair, std::uint64_t seed, int camera,
+                                 cv::Mat* image) const {
+  sim_.RenderWhole(scene, pair, seed, camera, image);
+}
+
+void SimulatedHeads::Control(const RigResult& heads, double dt_s) {
+  const VergenceRig& rig = sim_.rig();
+  const HeadAngles measured = MeasuredHeadAngles(heads_, servos_);
+  const PinholeCamera cam(rig.camera);
+  const TrackResult& a = heads.track_left.result;
+  const TrackResult& b = heads.track_right.result;
+  const auto o1 = StepPanTiltTracking(&p1_, rig.head1, cam, a.found, a.landmark.centroid_px, measured.head1, dt_s, params_);
+  const auto o2 = StepPanTiltTracking(&p2_, rig.head2, cam, b.found, b.landmark.centroid_px, measured.head2, dt_s, params_);
+  heads_ = StepServoHeads(heads_, {o1.command, o2.command}, dt_s, servos_);
+}
+
+SimulatedRigs::SimulatedRigs(const Config& config, const Pipeline& pipeline, const Scene& scene,
+                             const RigLoopOptions& options)
+    : pipeline_(pipeline),
+      scene_(scene),
+      options_(options),
+      stereo_(pipeline.stereo_rig(), SensorModel::FromConfig(config.sensor)),
+      heads_(pipeline.vergence_rig(), SensorModel::FromConfig(config.sensor), config.vergence.servo_profile) {
+  // The disk's exact image costs about a frame of tracking; only a display shows it.
+  stereo_.set_disk_truth(options.whole_frames);
+  heads_.set_disk_truth(options.whole_frames);
+}
+
+void SimulatedRigs::Start(const RigidTransform& X_WB) {
+  heads_.Start(X_WB, Eigen::Vector3d(scene_.landmark.center_W.x(), scene_.landmark.center_W.y(), 0.0));
+}
+
+RigLoopFrame SimulatedRigs::Step(const RigidTransform& X_WB, const AttitudeSample& attitude, std::int64_t t_ns,
+                                 std::uint64_t stereo_seed, std::uint64_t vergence_seed, double dt_s,
+                                 PipelineState* state, const CameraMotion* motion) {
+  RigLoopFrame f;
+  const bool regions = options_.regions && !options_.whole_frames;
+  auto stereo_branch = [&] {
+    std::array<cv::Rect, 2> rendered{};
+    if (regions) rendered = pipeline_.PredictReads(RigKind::kStereo, *state, t_ns);
+    f.stereo_pair = stereo_.Render(scene_, X_WB, t_ns, stereo_seed, motion, rendered);
+    f.stereo_pair.attitude = attitude;
+    f.h_true_stereo_m = f.stereo_pair.truth->height_m;
+    f.stereo = StepRenderedRig(pipeline_, state, &f.stereo_pair, &rendered, [&](int camera, cv::Mat* image) {
+      stereo_.RenderWhole(scene_, f.stereo_pair, stereo_seed, camera, image, motion);
+    });
+  };
+  auto vergence_branch = [&] {
+    std::array<cv::Rect, 2> rendered{};
+    if (regions) rendered = pipeline_.PredictReads(RigKind::kVergence, *state, t_ns);
+    f.vergence_pair = heads_.Render(scene_, X_WB, t_ns, vergence_seed, rendered);
+    f.vergence_pair.attitude = attitude;
+    f.h_true_vergence_m = f.vergence_pair.truth->height_m;
+    f.vergence = StepRenderedRig(pipeline_, state, &f.vergence_pair, &rendered, [&](int camera, cv::Mat* image) {
+      heads_.RenderWhole(scene_, f.vergence_pair, vergence_seed, camera, image);
+    });
+  };
+  if (options_.stereo && options_.vergence && options_.parallel) {
+    std::exception_ptr stereo_error;
+    std::thread stereo_thread([&] {
+      try {
+        stereo_branch();
+      } catch (...) {
+        stereo_error = std::current_exception();
+      }
+    });
+    try {
+      vergence_branch();
+    } catch (...) {
+      stereo_thread.join();
+      throw;
+    }
+    stereo_thread.join();
+    if (stereo_error) std::rethrow_exception(stereo_error);
+  } else {
+    if (options_.stereo) stereo_branch();
+    if (options_.vergence) vergence_branch();
+  }
+  std::vector<const RigResult*> rigs;
+  if (f.stereo) rigs.push_back(&*f.stereo);
+  if (f.vergence) rigs.push_back(&*f.vergence);
+  f.fusion = pipeline_.Fuse(t_ns, rigs, attitude, &state->fusion);
+  if (f.vergence) heads_.Control(*f.vergence, dt_s);
+  return f;
+}
+
+}  // namespace qs

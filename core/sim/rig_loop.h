@@ -1,0 +1,105 @@
+// The simulated rigs through the one pipeline: what the world (world.h) and the sweep
+// (hover_sweep.h) do at every camera frame, written once.
+//
+// At an exposure the craft is at its true pose X_WB; SimulatedRigs renders the stereo pair and the
+// two head cameras (at the servos' true angles, with the encoders' readings), stamps each pair
+// with the attitude sample it is given (the simulated AHRS, never the true attitude), runs
+// Pipeline::StepRig on each rig and Pipeline::Fuse over both, then steps the heads' pan-tilt
+// loops on what their trackers saw (the visual servo a real head controller runs) and their
+// servos over dt_s in 1 ms sub-steps.
+//
+// Regions: each camera is rendered only where the pipeline will read it
+// (Pipeline::PredictReads); when a stage read beyond what was rendered (RigResult::read: a
+// tracker that searched the whole frame, a POC window off the prediction), that camera is
+// rendered whole and the rig stepped again from the state it had. Because a region holds the
+// whole frame's bytes (CameraRenderer::Render), the results equal whole-frame rendering exactly
+// (world_test checks a whole flight both ways). whole_frames renders every camera whole, with
+// the landmark's exact image in the truth (for a display).
+//
+// Units: s, m, rad; t_ns as in FramePair. Threads: with parallel, the stereo branch runs on a
+// second thread (the two rigs are independent until fusion). Throws what the renderer throws
+// (a camera at or below the floor).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "core/config/config.h"
+#include "core/control/pantilt_tracking.h"
+#include "core/pipeline/pipeline.h"
+#include "core/sim/pair_simulator.h"
+#include "core/sim/scene.h"
+#include "core/sim/servo_heads.h"
+
+namespace qs {
+
+// Steps one rig of `pair` (rendered within `rendered`, empty rects: whole) through the pipeline;
+// a camera whose reads leave its region is rendered whole by render_whole(camera, image) and the
+// rig stepped again from the state it had. Afterwards rendered holds what each camera has.
+RigResult StepRenderedRig(const Pipeline& pipeline, PipelineState* state, FramePair* pair,
+                          std::array<cv::Rect, 2>* rendered, const std::function<void(int, cv::Mat*)>& render_whole);
+
+// Whether the pixels a consumer reads (`read`, clipped to the frame) were rendered.
+bool RegionHolds(const cv::Rect& rendered, const cv::Rect& read, cv::Size frame);
+
+// The vergence rig's physical heads: servos, encoders and the pan-tilt visual servo.
+class SimulatedHeads {
+ public:
+  SimulatedHeads(const VergenceRig& rig, const SensorModel& sensor, const std::string& servo_profile);
+  // At rest, fixating the floor point c_W from X_WB (the heads were tracking before t = 0).
+  void Start(const RigidTransform& X_WB, const Eigen::Vector3d& c_W);
+  FramePair Render(const Scene& scene, const RigidTransform& X_WB, std::int64_t t_ns, std::uint64_t seed,
+                   const std::array<cv::Rect, 2>& regions = {}) const;
+  void RenderWhole(const Scene& scene, const FramePair& pair, std::uint64_t seed, int camera, cv::Mat* image) const;
+  // The pan-tilt loops on the heads' tracks, then the servos over dt_s.
+  void Control(const RigResult& heads, double dt_s);
+  void set_disk_truth(bool on) { sim_.set_disk_truth(on); }
+  const VergenceRig& rig() const { return sim_.rig(); }
+
+ private:
+  HeadServos servos_;
+  VergencePairSimulator sim_;
+  PanTiltTrackingParams params_;
+  ServoHeadsState heads_;
+  PanTiltTrackingState p1_, p2_;
+};
+
+struct RigLoopOptions {
+  bool stereo = true, vergence = true;  // which rigs fly
+  bool regions = true;                  // render only what the pipeline reads
+  bool whole_frames = false;            // render whole frames with the disk truth (a display)
+  bool parallel = true;                 // the stereo branch on a second thread
+};
+
+struct RigLoopFrame {
+  FramePair stereo_pair, vergence_pair;  // as rendered (regions unless whole_frames)
+  std::optional<RigResult> stereo, vergence;
+  FusionResult fusion;
+  double h_true_stereo_m = 0.0, h_true_vergence_m = 0.0;  // truth of each rig's origin (scoring)
+};
+
+class SimulatedRigs {
+ public:
+  // pipeline and scene must outlive this object.
+  SimulatedRigs(const Config& config, const Pipeline& pipeline, const Scene& scene, const RigLoopOptions& options);
+  void Start(const RigidTransform& X_WB);
+  // motion: the body's velocity during the exposure (motion blur), or nullptr.
+  RigLoopFrame Step(const RigidTransform& X_WB, const AttitudeSample& attitude, std::int64_t t_ns,
+                    std::uint64_t stereo_seed, std::uint64_t vergence_seed, double dt_s, PipelineState* state,
+                    const CameraMotion* motion = nullptr);
+
+  const StereoRig& stereo_rig() const { return stereo_.rig(); }
+  const VergenceRig& vergence_rig() const { return heads_.rig(); }
+
+ private:
+  const Pipeline& pipeline_;
+  const Scene& scene_;
+  RigLoopOptions options_;
+  StereoPairSimulator stereo_;
+  SimulatedHeads heads_;
+};
+
+}  // namespace qs
