@@ -93,6 +93,11 @@ qs_layer(sim DEPS pipeline control dynamics config frames estimation vision geom
 qs_layer(io DEPS pipeline config frames estimation vision geometry base
   PRIVATE_LIBS yaml-cpp nlohmann_json::nlohmann_json SOURCES
   io/calibration.cpp
+  io/calibration_detail.cpp
+  io/calibration_opencv.cpp
+  io/calibration_ros.cpp
+  io/chessboard_calibration.cpp
+  io/rectification.cpp
   io/pfm.cpp
   io/middlebury.cpp
   io/truth_json.cpp

@@ -17,7 +17,8 @@
 #include <vector>
 
 #include "app/cli/command.h"
-#include "core/io/calibration.h"
+#include "core/io/calibration_opencv.h"
+#include "core/io/chessboard_calibration.h"
 
 namespace qs::cli {
 namespace {

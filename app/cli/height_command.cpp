@@ -20,8 +20,10 @@
 #include "app/cli/command.h"
 #include "core/io/image_height.h"
 #include "core/geometry/rotation.h"
-#include "core/io/calibration.h"
+#include "core/io/calibration_opencv.h"
+#include "core/io/calibration_ros.h"
 #include "core/io/height_report.h"
+#include "core/io/rectification.h"
 #include "core/sim/servo.h"
 
 namespace qs::cli {

@@ -1,0 +1,437 @@
+#include "core/io/calibration_opencv.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <opencv2/core/persistence.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/io/calibration_detail.h"
+
+namespace qs {
+
+using calibration_detail::FisheyeMat;
+using calibration_detail::FisheyeNote;
+using calibration_detail::FromMat;
+using calibration_detail::InterpretDistortion;
+using calibration_detail::IntrinsicsFrom;
+using calibration_detail::KMat;
+using calibration_detail::Lens;
+using calibration_detail::Num;
+using calibration_detail::OneLine;
+using calibration_detail::PlumbBobMat;
+using calibration_detail::RequireCameraMatrix;
+using calibration_detail::ShapeText;
+using calibration_detail::SplitField;
+using calibration_detail::StartsWith;
+using calibration_detail::ToMat;
+
+namespace {
+
+std::string Describe(const cv::FileNode& n) {
+  if (n.isNone()) return "nothing";
+  if (n.isInt()) return "the integer " + std::to_string(static_cast<int>(n));
+  if (n.isReal()) return "the number " + Num(n.real());
+  if (n.isString()) return "'" + n.string() + "'";
+  if (n.isSeq()) return "a sequence of " + std::to_string(n.size());
+  if (n.isMap()) return "a mapping";
+  return "an unreadable value";
+}
+
+void OpenFileStorage(cv::FileStorage& fs, const std::string& path) {
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe)
+      throw CalibrationError(path, "", std::string("cannot open file: ") + std::strerror(errno));
+  }
+  try {
+    fs.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception& e) {
+    throw CalibrationError(
+        path, "",
+        "expected an OpenCV FileStorage file (YAML, XML or JSON), got a parse error: " +
+            OneLine(e.err));
+  }
+  if (!fs.isOpened()) {
+    throw CalibrationError(path, "",
+                           "expected an OpenCV FileStorage file (YAML, XML or JSON), got a file "
+                           "cv::FileStorage cannot open");
+  }
+  const cv::FileNode root = fs.root();
+  if (!root.isMap()) {
+    throw CalibrationError(path, "",
+                           "expected a mapping of keys (K1, D1, ...), got " + Describe(root));
+  }
+}
+
+// Keys of one or two files, looked up in order.
+class FileKeys {
+ public:
+  struct Found {
+    cv::FileNode node;   // none when absent
+    std::string source;  // the file it came from (all files when absent)
+    std::string key;     // the name it was found under (the first name when absent)
+  };
+
+  void Add(const cv::FileStorage& fs, const std::string& source) {
+    files_.push_back({&fs, source});
+  }
+
+  std::string all_sources() const {
+    std::string s;
+    for (const auto& f : files_) s += (s.empty() ? "" : " + ") + f.source;
+    return s;
+  }
+
+  Found Get(std::initializer_list<const char*> keys) const {
+    for (const auto& f : files_) {
+      for (const char* key : keys) {
+        cv::FileNode n = (*f.fs)[key];
+        if (!n.isNone()) return {n, f.source, key};
+      }
+    }
+    return {cv::FileNode(), all_sources(), *keys.begin()};
+  }
+
+  bool Has(std::initializer_list<const char*> keys) const { return !Get(keys).node.isNone(); }
+
+ private:
+  struct File {
+    const cv::FileStorage* fs;
+    std::string source;
+  };
+  std::vector<File> files_;
+};
+
+// A single-channel CV_64F matrix from an !!opencv-matrix (its shape) or a flat sequence (1xN).
+struct Numbers {
+  cv::Mat m;
+  bool from_sequence = false;
+};
+
+Numbers ReadNumbers(const FileKeys::Found& f, const std::string& expected) {
+  const cv::FileNode& n = f.node;
+  Numbers out;
+  if (n.isSeq()) {
+    out.from_sequence = true;
+    out.m = cv::Mat(1, static_cast<int>(n.size()), CV_64F);
+    for (int i = 0; i < static_cast<int>(n.size()); ++i) {
+      const cv::FileNode e = n[i];
+      if (!e.isInt() && !e.isReal()) {
+        throw CalibrationError(f.source, f.key,
+                               "expected " + expected + ", got a sequence whose element " +
+                                   std::to_string(i + 1) + " is " + Describe(e));
+      }
+      out.m.at<double>(0, i) = e.real();
+    }
+  } else if (n.isMap()) {
+    cv::Mat m;
+    try {
+      n >> m;
+    } catch (const cv::Exception& e) {
+      throw CalibrationError(
+          f.source, f.key,
+          "expected " + expected + ", got a malformed matrix (" + OneLine(e.err) + ")");
+    }
+    if (m.empty()) {
+      throw CalibrationError(f.source, f.key,
+                             "expected " + expected + ", got a mapping that is no !!opencv-matrix");
+    }
+    if (m.channels() != 1) {
+      throw CalibrationError(f.source, f.key,
+                             "expected " + expected + ", got a matrix of " +
+                                 std::to_string(m.channels()) + " channels");
+    }
+    m.convertTo(out.m, CV_64F);
+  } else {
+    throw CalibrationError(f.source, f.key, "expected " + expected + ", got " + Describe(n));
+  }
+  for (int r = 0; r < out.m.rows; ++r) {
+    for (int c = 0; c < out.m.cols; ++c) {
+      const double v = out.m.at<double>(r, c);
+      if (!std::isfinite(v)) {
+        throw CalibrationError(f.source, f.key,
+                               "expected finite numbers, got " + Num(v) + " at row " +
+                                   std::to_string(r + 1) + ", column " + std::to_string(c + 1));
+      }
+    }
+  }
+  return out;
+}
+
+template <int R, int C>
+Eigen::Matrix<double, R, C> ReadMatrix(const FileKeys::Found& f) {
+  const std::string expected = "a " + ShapeText(R, C) + " matrix";
+  if (f.node.isNone())
+    throw CalibrationError(f.source, f.key, "expected " + expected + ", got nothing");
+  const Numbers n = ReadNumbers(f, expected);
+  cv::Mat m = n.m;
+  const bool vector_shape =
+      (R == 1 || C == 1) && static_cast<int>(m.total()) == R * C && (m.rows == 1 || m.cols == 1);
+  if (n.from_sequence && static_cast<int>(m.total()) == R * C) {
+    m = m.reshape(1, R);
+  } else if (vector_shape) {
+    m = m.reshape(1, R);
+  } else if (m.rows != R || m.cols != C) {
+    throw CalibrationError(
+        f.source, f.key,
+        "expected " + expected + ", got " +
+            (n.from_sequence ? "a sequence of " + std::to_string(m.total()) + " numbers"
+                             : ShapeText(m.rows, m.cols)));
+  }
+  return FromMat<R, C>(m);
+}
+
+std::vector<double> ReadVector(const FileKeys::Found& f, const std::string& expected) {
+  if (f.node.isNone())
+    throw CalibrationError(f.source, f.key, "expected " + expected + ", got nothing");
+  const Numbers n = ReadNumbers(f, expected);
+  if (n.m.rows != 1 && n.m.cols != 1) {
+    throw CalibrationError(f.source, f.key,
+                           "expected " + expected + ", got " + ShapeText(n.m.rows, n.m.cols));
+  }
+  std::vector<double> v;
+  for (int r = 0; r < n.m.rows; ++r)
+    for (int c = 0; c < n.m.cols; ++c) v.push_back(n.m.at<double>(r, c));
+  return v;
+}
+
+int ReadSizeValue(const FileKeys::Found& f) {
+  if (!f.node.isInt() || static_cast<int>(f.node) < 1 || static_cast<int>(f.node) > 65536) {
+    throw CalibrationError(
+        f.source, f.key,
+        "expected an image size in pixels, an integer in [1, 65536], got " + Describe(f.node));
+  }
+  return static_cast<int>(f.node);
+}
+
+// Image size from image_width/image_height, width/height or image_size; 0 x 0 when absent.
+cv::Size ReadImageSize(const FileKeys& keys) {
+  for (const auto& names : {std::pair<const char*, const char*>{"image_width", "image_height"},
+                            std::pair<const char*, const char*>{"width", "height"}}) {
+    const auto w = keys.Get({names.first}), h = keys.Get({names.second});
+    if (w.node.isNone() && h.node.isNone()) continue;
+    if (w.node.isNone()) {
+      throw CalibrationError(
+          w.source, w.key,
+          std::string("expected the image width (") + names.second + " is given), got nothing");
+    }
+    if (h.node.isNone()) {
+      throw CalibrationError(
+          h.source, h.key,
+          std::string("expected the image height (") + names.first + " is given), got nothing");
+    }
+    return {ReadSizeValue(w), ReadSizeValue(h)};
+  }
+  const auto s = keys.Get({"image_size"});
+  if (s.node.isNone()) return {0, 0};
+  const bool ok = s.node.isSeq() && s.node.size() == 2 && s.node[0].isInt() && s.node[1].isInt() &&
+                  static_cast<int>(s.node[0]) >= 1 && static_cast<int>(s.node[1]) >= 1 &&
+                  static_cast<int>(s.node[0]) <= 65536 && static_cast<int>(s.node[1]) <= 65536;
+  if (!ok) {
+    throw CalibrationError(
+        s.source, s.key,
+        "expected [width, height] in pixels, integers in [1, 65536], got " + Describe(s.node));
+  }
+  return {static_cast<int>(s.node[0]), static_cast<int>(s.node[1])};
+}
+
+// Member field of Validate() -> the file key it came from.
+std::string OpenCvKeyOf(const std::string& member) {
+  if (StartsWith(member, "left.distortion") || StartsWith(member, "left_fisheye")) return "D1";
+  if (StartsWith(member, "right.distortion") || StartsWith(member, "right_fisheye")) return "D2";
+  if (StartsWith(member, "left.width_px") || StartsWith(member, "right.width_px"))
+    return "image_width";
+  if (StartsWith(member, "left.height_px") || StartsWith(member, "right.height_px"))
+    return "image_height";
+  if (StartsWith(member, "left.")) return "K1";
+  if (StartsWith(member, "right.")) return "K2";
+  if (member == "R_CrCl") return "R";
+  if (member == "p_CrCl") return "T";
+  if (StartsWith(member, "rectification.")) return member.substr(std::strlen("rectification."));
+  return member;
+}
+
+StereoCalibration ParseOpenCv(const FileKeys& keys) {
+  // Intrinsics first: an intrinsics-only file then fails on R with a message that says so.
+  const auto k1 = keys.Get({"K1", "M1"}), k2 = keys.Get({"K2", "M2"});
+  const Eigen::Matrix3d K1 = ReadMatrix<3, 3>(k1);
+  const Eigen::Matrix3d K2 = ReadMatrix<3, 3>(k2);
+  RequireCameraMatrix(K1, k1.source, k1.key);
+  RequireCameraMatrix(K2, k2.source, k2.key);
+  const auto d1 = keys.Get({"D1"}), d2 = keys.Get({"D2"});
+  const std::vector<double> D1 = ReadVector(d1, "distortion coefficients (a 1xN or Nx1 matrix)");
+  const std::vector<double> D2 = ReadVector(d2, "distortion coefficients (a 1xN or Nx1 matrix)");
+
+  const auto r = keys.Get({"R"}), t = keys.Get({"T"});
+  if (r.node.isNone() || t.node.isNone()) {
+    const auto& missing = r.node.isNone() ? r : t;
+    throw CalibrationError(
+        missing.source, missing.key,
+        std::string("expected ") + (r.node.isNone() ? "a 3x3 matrix" : "a 3x1 vector") +
+            " (the rig's extrinsics), got nothing: the file holds intrinsics only. "
+            "OpenCV's stereo_calib writes R and T to extrinsics.yml; load both files");
+  }
+
+  std::string declared;
+  const auto model = keys.Get({"distortion_model"});
+  if (!model.node.isNone()) {
+    if (!model.node.isString()) {
+      throw CalibrationError(model.source, model.key,
+                             "expected plumb_bob or equidistant, got " + Describe(model.node));
+    }
+    declared = model.node.string();
+  }
+  const Lens left = InterpretDistortion(D1, declared, d1.source, d1.key);
+  const Lens right = InterpretDistortion(D2, declared, d2.source, d2.key);
+  if (left.model != right.model) {
+    throw CalibrationError(d2.source, d2.key,
+                           std::string("expected the lens model of D1 (") +
+                               DistortionModelName(left.model) + ", " + std::to_string(D1.size()) +
+                               " coefficients), got " + std::to_string(D2.size()) +
+                               " coefficients");
+  }
+
+  const cv::Size size = ReadImageSize(keys);
+  StereoCalibration c;
+  c.left = IntrinsicsFrom(K1, size.width, size.height);
+  c.right = IntrinsicsFrom(K2, size.width, size.height);
+  c.distortion_model = left.model;
+  c.left.distortion = left.plumb_bob;
+  c.right.distortion = right.plumb_bob;
+  c.left_fisheye = left.fisheye;
+  c.right_fisheye = right.fisheye;
+  if (left.inferred_fisheye)
+    c.distortion_model_note = FisheyeNote(d1.source + ": D1 and D2", declared);
+  c.R_CrCl = ReadMatrix<3, 3>(r);
+  c.p_CrCl = ReadMatrix<3, 1>(t);
+
+  const char* rect_keys[] = {"R1", "R2", "P1", "P2", "Q"};
+  int present = 0;
+  for (const char* k : rect_keys) present += keys.Has({k}) ? 1 : 0;
+  if (present > 0) {
+    for (const char* k : rect_keys) {
+      if (!keys.Has({k})) {
+        const auto f = keys.Get({k});
+        throw CalibrationError(f.source, k,
+                               "expected R1 R2 P1 P2 Q all present or all absent, got " +
+                                   std::to_string(present) + " of the five");
+      }
+    }
+    StereoRectification rect;
+    rect.R1 = ReadMatrix<3, 3>(keys.Get({"R1"}));
+    rect.R2 = ReadMatrix<3, 3>(keys.Get({"R2"}));
+    rect.P1 = ReadMatrix<3, 4>(keys.Get({"P1"}));
+    rect.P2 = ReadMatrix<3, 4>(keys.Get({"P2"}));
+    rect.Q = ReadMatrix<4, 4>(keys.Get({"Q"}));
+    c.rectification = rect;
+  }
+
+  const auto rms = keys.Get({"rms_reprojection_error_px", "rms"});
+  if (!rms.node.isNone()) {
+    if (!(rms.node.isReal() || rms.node.isInt()) || !std::isfinite(rms.node.real()) ||
+        rms.node.real() < 0) {
+      throw CalibrationError(rms.source, rms.key,
+                             "expected a finite RMS error >= 0 px, got " + Describe(rms.node));
+    }
+    c.rms_reprojection_error_px = rms.node.real();
+  }
+
+  try {
+    c.Validate();
+  } catch (const std::invalid_argument& e) {
+    const auto [member, rest] = SplitField(e.what());
+    const std::string key = OpenCvKeyOf(member);
+    const auto f = keys.Get({key.c_str()});
+    throw CalibrationError(f.node.isNone() ? keys.all_sources() : f.source, key,
+                           rest + (member.empty() || member == key ? "" : " (" + member + ")"));
+  }
+  return c;
+}
+
+}  // namespace
+
+StereoCalibration LoadOpenCvStereoCalibration(const std::string& path) {
+  cv::FileStorage fs;
+  OpenFileStorage(fs, path);
+  FileKeys keys;
+  keys.Add(fs, path);
+  return ParseOpenCv(keys);
+}
+
+StereoCalibration LoadOpenCvStereoCalibration(const std::string& intrinsics_path,
+                                              const std::string& extrinsics_path) {
+  cv::FileStorage a, b;
+  OpenFileStorage(a, intrinsics_path);
+  OpenFileStorage(b, extrinsics_path);
+  FileKeys keys;
+  keys.Add(a, intrinsics_path);
+  keys.Add(b, extrinsics_path);
+  return ParseOpenCv(keys);
+}
+
+void SaveOpenCvStereoCalibration(const StereoCalibration& c, const std::string& path) {
+  c.Validate();
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return std::tolower(ch); });
+  const int format = ext == ".xml"    ? cv::FileStorage::FORMAT_XML
+                     : ext == ".json" ? cv::FileStorage::FORMAT_JSON
+                                      : cv::FileStorage::FORMAT_YAML;
+  const char* memory_name = ext == ".xml" ? ".xml" : ext == ".json" ? ".json" : ".yml";
+  std::string text;
+  try {
+    cv::FileStorage fs(memory_name, cv::FileStorage::WRITE | cv::FileStorage::MEMORY | format);
+    if (format != cv::FileStorage::FORMAT_JSON) {
+      fs.writeComment(
+          "quadsight stereo calibration. p_R = R p_L + T, T in metres; K, P in pixels.");
+    }
+    if (c.has_image_size()) {
+      fs << "image_width" << c.left.width_px << "image_height" << c.left.height_px;
+    }
+    fs << "distortion_model" << DistortionModelName(c.distortion_model);
+    const bool fisheye = c.distortion_model == DistortionModel::kEquidistant;
+    fs << "K1" << KMat(c.left) << "D1"
+       << (fisheye ? FisheyeMat(c.left_fisheye) : PlumbBobMat(c.left.distortion));
+    fs << "K2" << KMat(c.right) << "D2"
+       << (fisheye ? FisheyeMat(c.right_fisheye) : PlumbBobMat(c.right.distortion));
+    fs << "R" << ToMat<3, 3>(c.R_CrCl) << "T" << ToMat<3, 1>(c.p_CrCl);
+    if (c.rectification) {
+      const StereoRectification& r = *c.rectification;
+      fs << "R1" << ToMat<3, 3>(r.R1) << "R2" << ToMat<3, 3>(r.R2) << "P1" << ToMat<3, 4>(r.P1)
+         << "P2" << ToMat<3, 4>(r.P2) << "Q" << ToMat<4, 4>(r.Q);
+    }
+    if (c.rms_reprojection_error_px)
+      fs << "rms_reprojection_error_px" << *c.rms_reprojection_error_px;
+    text = fs.releaseAndGetString();
+  } catch (const cv::Exception& e) {
+    throw CalibrationError(path, "", "cannot format the calibration: " + OneLine(e.err));
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out)
+      throw CalibrationError(path, "", std::string("cannot write file: ") + std::strerror(errno));
+    out << text;
+    out.close();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw CalibrationError(path, "", "cannot write file");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw CalibrationError(path, "", "cannot write file: " + why);
+  }
+}
+
+}  // namespace qs

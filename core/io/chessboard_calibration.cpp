@@ -1,0 +1,164 @@
+#include "core/io/chessboard_calibration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "core/io/calibration_detail.h"
+#include "core/io/rectification.h"
+
+namespace qs {
+
+using calibration_detail::FromMat;
+using calibration_detail::IntrinsicsFrom;
+using calibration_detail::KMat;
+using calibration_detail::Num;
+using calibration_detail::PlumbBobMat;
+using calibration_detail::Require;
+using calibration_detail::ToMat;
+
+namespace {
+
+cv::Mat ToGrey(const cv::Mat& image) {
+  if (image.channels() == 1) return image;
+  cv::Mat grey;
+  cv::cvtColor(image, grey, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+bool FindCorners(const cv::Mat& grey, cv::Size board, std::vector<cv::Point2f>* corners) {
+  if (!cv::findChessboardCorners(grey, board, *corners,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+    return false;
+  }
+  // Half-window a quarter of the smallest corner spacing: the window then never reaches a
+  // neighbouring corner, which would pull the refined position towards it.
+  double spacing = std::numeric_limits<double>::infinity();
+  for (int y = 0; y < board.height; ++y) {
+    for (int x = 0; x < board.width; ++x) {
+      const cv::Point2f& p = (*corners)[static_cast<std::size_t>(y * board.width + x)];
+      if (x + 1 < board.width)
+        spacing = std::min(spacing,
+                           static_cast<double>(cv::norm(
+                               p - (*corners)[static_cast<std::size_t>(y * board.width + x + 1)])));
+      if (y + 1 < board.height)
+        spacing = std::min(
+            spacing, static_cast<double>(cv::norm(
+                         p - (*corners)[static_cast<std::size_t>((y + 1) * board.width + x)])));
+    }
+  }
+  const int half = std::max(2, static_cast<int>(std::ceil(0.25 * spacing)));
+  cv::cornerSubPix(grey, *corners, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01));
+  return true;
+}
+
+}  // namespace
+
+StereoCalibrationResult CalibrateStereoFromChessboards(
+    const std::vector<std::pair<cv::Mat, cv::Mat>>& pairs, cv::Size inner_corners,
+    double square_m) {
+  Require(!pairs.empty(), "pairs", "at least one image pair");
+  Require(inner_corners.width >= 2 && inner_corners.height >= 2, "inner_corners",
+          "at least 2x2 inner corners, got " + std::to_string(inner_corners.width) + "x" +
+              std::to_string(inner_corners.height));
+  Require(std::isfinite(square_m) && square_m > 0, "square_m",
+          "a square size > 0 m, got " + Num(square_m));
+  const cv::Size size = pairs.front().first.size();
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    for (const cv::Mat* image : {&pairs[i].first, &pairs[i].second}) {
+      const std::string field =
+          "pairs[" + std::to_string(i) + "]." + (image == &pairs[i].first ? "left" : "right");
+      Require(!image->empty() && image->depth() == CV_8U &&
+                  (image->channels() == 1 || image->channels() == 3 || image->channels() == 4),
+              field, "an 8-bit grey or BGR image");
+      Require(image->size() == size, field,
+              "the size of the first image, " + std::to_string(size.width) + "x" +
+                  std::to_string(size.height) + ", got " + std::to_string(image->cols) + "x" +
+                  std::to_string(image->rows));
+    }
+  }
+
+  std::vector<cv::Point3f> board;
+  for (int y = 0; y < inner_corners.height; ++y)
+    for (int x = 0; x < inner_corners.width; ++x)
+      board.emplace_back(static_cast<float>(x * square_m), static_cast<float>(y * square_m), 0.0f);
+
+  StereoCalibrationResult result;
+  result.pair_used.assign(pairs.size(), false);
+  std::vector<std::vector<cv::Point3f>> object_points;
+  std::vector<std::vector<cv::Point2f>> left_points, right_points;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    std::vector<cv::Point2f> l, r;
+    if (!FindCorners(ToGrey(pairs[i].first), inner_corners, &l)) continue;
+    if (!FindCorners(ToGrey(pairs[i].second), inner_corners, &r)) continue;
+    // The board's corner order is ambiguous up to a half turn; both views of one pair must agree.
+    if ((l.back() - l.front()).dot(r.back() - r.front()) < 0) std::reverse(r.begin(), r.end());
+    object_points.push_back(board);
+    left_points.push_back(std::move(l));
+    right_points.push_back(std::move(r));
+    result.pair_used[i] = true;
+  }
+  result.pairs_used = static_cast<int>(object_points.size());
+  Require(result.pairs_used >= 3, "pairs",
+          "at least 3 pairs in which both images show the whole " +
+              std::to_string(inner_corners.width) + "x" + std::to_string(inner_corners.height) +
+              " board, got " + std::to_string(result.pairs_used) + " of " +
+              std::to_string(pairs.size()));
+
+  cv::Mat K1, D1, K2, D2, R, T, E, F;
+  std::vector<cv::Mat> rvecs, tvecs;
+  result.left_rms_px = cv::calibrateCamera(object_points, left_points, size, K1, D1, rvecs, tvecs);
+  result.right_rms_px =
+      cv::calibrateCamera(object_points, right_points, size, K2, D2, rvecs, tvecs);
+  result.rms_reprojection_error_px = cv::stereoCalibrate(
+      object_points, left_points, right_points, K1, D1, K2, D2, size, R, T, E, F,
+      cv::CALIB_FIX_INTRINSIC,
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-6));
+
+  StereoCalibration& c = result.calibration;
+  c.left = IntrinsicsFrom(FromMat<3, 3>(K1), size.width, size.height);
+  c.right = IntrinsicsFrom(FromMat<3, 3>(K2), size.width, size.height);
+  auto distortion = [](const cv::Mat& D) {
+    cv::Mat d;
+    D.convertTo(d, CV_64F);
+    return Distortion{d.at<double>(0), d.at<double>(1), d.at<double>(2), d.at<double>(3),
+                      d.at<double>(4)};
+  };
+  c.left.distortion = distortion(D1);
+  c.right.distortion = distortion(D2);
+  c.distortion_model = DistortionModel::kPlumbBob;
+  c.R_CrCl = FromMat<3, 3>(R);
+  c.p_CrCl = FromMat<3, 1>(T);
+  c.rms_reprojection_error_px = result.rms_reprojection_error_px;
+  c.rectification = ComputeStereoRectification(c, 0.0);
+
+  const StereoRectification& rect = *c.rectification;
+  const cv::Mat R1 = ToMat<3, 3>(rect.R1), R2 = ToMat<3, 3>(rect.R2);
+  const cv::Mat P1 = ToMat<3, 4>(rect.P1), P2 = ToMat<3, 4>(rect.P2);
+  const cv::Mat k1 = KMat(c.left), k2 = KMat(c.right);
+  const cv::Mat d1 = PlumbBobMat(c.left.distortion), d2 = PlumbBobMat(c.right.distortion);
+  double sum = 0.0, worst = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < left_points.size(); ++i) {
+    std::vector<cv::Point2f> ul, ur;
+    cv::undistortPoints(left_points[i], ul, k1, d1, R1, P1);
+    cv::undistortPoints(right_points[i], ur, k2, d2, R2, P2);
+    for (std::size_t j = 0; j < ul.size(); ++j) {
+      const double e = std::abs(static_cast<double>(ul[j].y) - static_cast<double>(ur[j].y));
+      sum += e;
+      worst = std::max(worst, e);
+      ++count;
+    }
+  }
+  result.epipolar_error_mean_px = sum / static_cast<double>(count);
+  result.epipolar_error_max_px = worst;
+  c.Validate();
+  return result;
+}
+
+}  // namespace qs
