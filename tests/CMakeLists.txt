@@ -23,6 +23,7 @@ if(QS_BUILD_TESTS)
     vision/disparity_test.cpp
     estimation/stereo_height_test.cpp
     sim/servo_test.cpp
+    sim/ahrs_test.cpp
     geometry/disk_image_test.cpp
     sim/renderer_test.cpp
     sim/scene_test.cpp
