@@ -28,7 +28,7 @@ if(QS_BUILD_TESTS)
     sim/renderer_test.cpp
     sim/scene_test.cpp
     sim/pair_simulator_test.cpp
-    sim/region_tracking_test.cpp
+    sim/rig_loop_test.cpp
     # dynamics and flight control (issue 7)
     dynamics/quad_params_test.cpp
     dynamics/quad_model_test.cpp
@@ -36,8 +36,10 @@ if(QS_BUILD_TESTS)
     control/cascade_controller_test.cpp
     control/visual_hover_test.cpp
     # ground-station pipeline and frame sources (issue 9)
+    sim/scenario_test.cpp
     sim/simulated_source_test.cpp
     pipeline/pipeline_test.cpp
+    pipeline/source_registry_test.cpp
     # vergence, monocular, fusion, pan-tilt tracking (issue 6)
     geometry/ray_triangulation_test.cpp
     estimation/vergence_test.cpp
@@ -49,6 +51,7 @@ if(QS_BUILD_TESTS)
     io/image_height_test.cpp
     # sweep and plots (issue 8)
     sim/hover_sweep_test.cpp
+    io/plot_test.cpp
     # world stepping (issue 7)
     sim/world_test.cpp
   )

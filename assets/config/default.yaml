@@ -48,3 +48,5 @@ simulation:
   camera_rate_hz: 30.0  # camera frame rate (Hz)
   dynamics_rate_hz: 1000.0  # dynamics integration rate (Hz)
   seed: 1  # random seed of noise and textures
+  vision_latency_s: 0.045  # exposure to estimate at the controller (s)
+  imu: "default"  # simulated IMU the attitude comes from (ideal: no noise or bias); one of 'default', 'ideal'

@@ -233,8 +233,13 @@ FusionResult Pipeline::Fuse(std::int64_t t_ns, const std::vector<const RigResult
       break;
     }
   }
-  const std::optional<double> a_z =
-      attitude.valid && attitude.has_vertical_accel ? std::optional<double>(attitude.a_z_W_mps2) : std::nullopt;
+  // The IMU's vertical acceleration drives the filter's prediction from the last fused frame;
+  // an instantaneous sample stands for the interval only at camera rates, so a longer gap (a
+  // slow or stalled source) predicts without it.
+  constexpr std::int64_t kMaxAccelHoldNs = 100'000'000;
+  const bool accel_usable = attitude.valid && attitude.has_vertical_accel &&
+                            (!fusion->initialized || t_ns - fusion->t_ns <= kMaxAccelHoldNs);
+  const std::optional<double> a_z = accel_usable ? std::optional<double>(attitude.a_z_W_mps2) : std::nullopt;
   const HeightFusionOutput fused = StepHeightFusion(fusion, t_ns, out.inputs, a_z, fusion_params_);
   out.fused = fused.estimate;
   out.warning = fused.warning;

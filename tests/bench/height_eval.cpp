@@ -1,53 +1,46 @@
-// Every height source on rendered sequences (the vergence issue's accuracy check): the default
-// scene and webcams, heights 0.5 to 4.5 m, 50 frames per height at 30 Hz, the craft hovering as
-// a real hover does (HoverMotion of core/sim/hover_sweep.h: smooth, x, y 3 cm and z 1 cm
-// amplitude, roll and pitch 2 deg, a slow yaw drift). Both rigs fly together:
-//   stereo:     the stereo pair, StereoHeightEstimator;
-//   monocular:  the same two images, MonocularHeightEstimator (both cameras combined);
-//   vergence:   two vergence rigs, one with "14bit" servos (refined estimator, the default) and
-//               one with "ax12" servos (the paper-like system, closed form and refined); each
-//               head runs the pan-tilt visual servo on its own images and the servo model is
-//               stepped between frames; the heads start at the fixation of the first pose and
-//               settle for 20 frames before scoring;
-//   fused:      the height filter over stereo, vergence (14bit refined) and monocular.
-// Prints per source and height the bias, RMSE, RMS reported sigma and their ratio, then the
-// issue's criteria as PASS/FAIL. Usage: height_eval [frames] [height step m] [seed].
+// Every height source on rendered hover sequences, through the one pipeline (the sweep's
+// RunSweep: SimulatedRigs and the simulated AHRS, core/sim/hover_sweep.h): the default scene and
+// webcams, heights 0.5 to 4.5 m, 50 frames per height at 30 Hz after 20 to settle, the craft
+// hovering as a real hover does (HoverMotion: smooth, x, y 3 cm and z 1 cm amplitude, roll and
+// pitch 2 deg, a slow yaw drift). Both rigs fly together; the fused estimate is the filter over
+// stereo, vergence and monocular.
+//   default:                 sub-pixel stereo, 14-bit heads, refined vergence; the attitude from
+//                            the simulated AHRS (simulation.imu "default": ICM-20602 noise);
+//   same with an ideal IMU:  the AHRS with no noise or bias: what the attitude error costs;
+//   vergence variants:       14-bit closed form, AX-12 closed form (the paper's), AX-12 refined.
+// Prints per source and height the bias, RMSE, RMS reported sigma and their ratio, the AHRS's
+// cost (RMSE with the default IMU minus with the ideal one), then the vergence issue's criteria
+// as PASS/FAIL. Usage: height_eval [frames] [height step m] [seed].
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include "core/estimation/fusion.h"
-#include "core/estimation/monocular.h"
-#include "core/estimation/stereo_height.h"
-#include "core/estimation/vergence.h"
-#include "core/geometry/rotation.h"
 #include "core/config/config.h"
-#include "core/sim/pair_simulator.h"
 #include "core/sim/hover_sweep.h"
-#include "core/vision/tracker.h"
 
 namespace {
 
+using Rows = std::vector<qs::SweepRow>;
 
-struct Stats {
-  int n = 0, valid = 0;
-  double se = 0, sum_e = 0, s2 = 0;
-  void Add(bool ok, double e, double sigma) {
-    ++n;
-    if (!ok) return;
-    ++valid;
-    se += e * e;
-    sum_e += e;
-    s2 += sigma * sigma;
-  }
-  double Rmse() const { return valid ? std::sqrt(se / valid) : NAN; }
-  double Bias() const { return valid ? sum_e / valid : NAN; }
-  double Sigma() const { return valid ? std::sqrt(s2 / valid) : NAN; }
-};
+// rows[height][system] of one sweep.
+std::map<std::string, std::vector<qs::SweepRow>> BySystem(const Rows& rows) {
+  std::map<std::string, std::vector<qs::SweepRow>> out;
+  for (const qs::SweepRow& r : rows) out[r.system].push_back(r);
+  return out;
+}
+
+qs::SweepProfile Variant(const std::string& name, const std::string& servo, qs::VergenceMethod method) {
+  qs::SweepProfile p;
+  p.name = name;
+  p.servo_profile = servo;
+  p.vergence_method = method;
+  return p;
+}
 
 }  // namespace
 
@@ -60,99 +53,71 @@ int main(int argc, char** argv) {
     return 2;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const qs::Config config;
-  const qs::Scene scene = qs::Scene::FromConfig(config);
-  const qs::StereoRig srig = config.MakeStereoRig();
-  const qs::StereoPairSimulator ssim(srig, qs::SensorModel::FromConfig(config.sensor));
-  const qs::StereoHeightEstimator stereo(srig);
-  const qs::MonocularHeightEstimator mono(srig.camera);
-  const qs::LandmarkTracker tracker(config.hsv);
-  qs::VergenceHeadsLoop v14(config, "14bit", qs::VergenceMethod::kRefined),
-      vax(config, "ax12", qs::VergenceMethod::kClosedForm);
-  const qs::HeightFusionParams fusion_params;
-  const double dt = 1.0 / 30.0;
-  const int settle = 20;
-
-  const std::vector<std::string> names{"stereo", "monocular", "vergence", "vergence_ax12_closed", "vergence_ax12_refined",
-                                       "vergence_14bit_closed", "fused"};
-  std::map<std::string, std::vector<Stats>> table;
+  qs::Config config;
   std::vector<double> heights;
   for (double h = 0.5; h <= 4.5 + 1e-9; h += step) heights.push_back(h);
-  std::uint64_t height_index = 0;
-  for (double h : heights) {
-    for (const auto& n : names) table[n].emplace_back();
-    const qs::HoverMotion motion(srig.X_BS, h, seed + height_index++);
-    auto pose = [&](double t) { return motion.X_WB(t); };
-    v14.Start(pose(0));
-    vax.Start(pose(0));
-    qs::TrackerState sl, sr;
-    qs::HeightFusionState fusion;
-    for (int i = 0; i < settle + frames; ++i) {
-      const double t = i * dt;
-      const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-      const qs::RigidTransform X_WB = pose(t);
-      const std::uint64_t frame_seed = seed * 1000003u + static_cast<std::uint64_t>(h * 1000) * 100000u + static_cast<std::uint64_t>(i) * 10u;
-      const qs::FramePair pair = ssim.Render(scene, X_WB, t_ns, frame_seed);
-      const qs::TrackResult tl = tracker.Step(pair.left, t_ns, &sl), tr = tracker.Step(pair.right, t_ns, &sr);
-      const qs::StereoMeasurement sm =
-          stereo.Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, X_WB.rotation());
-      const Eigen::Matrix3d R_WS = X_WB.rotation() * srig.X_BS.rotation();
-      const qs::MonocularMeasurement mm = qs::MonocularHeightEstimator::Combine(
-          mono.Estimate(tl.found, tl.landmark, srig.X_SCl(), R_WS), mono.Estimate(tr.found, tr.landmark, srig.X_SCr(), R_WS));
-      qs::VergenceMeasurement r14, c14, rax, cax;
-      double h14 = 0, hax = 0;
-      r14 = v14.Step(scene, tracker, X_WB, t_ns, frame_seed + 1, dt, &h14, &c14);
-      cax = vax.Step(scene, tracker, X_WB, t_ns, frame_seed + 5, dt, &hax, &rax);
-      const qs::HeightFusionOutput fo = qs::StepHeightFusion(
-          &fusion, t_ns, {sm.ToHeightEstimate(t_ns), r14.ToHeightEstimate(t_ns), mm.ToHeightEstimate(t_ns)}, std::nullopt,
-          fusion_params);
-      if (i < settle) continue;
-      const double ht = pair.truth->height_m;
-      table["stereo"].back().Add(sm.valid, sm.height_m - ht, sm.sigma_height_m);
-      table["monocular"].back().Add(mm.valid, mm.height_m - ht, mm.sigma_height_m);
-      table["vergence"].back().Add(r14.valid, r14.height_m - h14, r14.sigma_height_m);
-      table["vergence_14bit_closed"].back().Add(c14.valid, c14.height_m - h14, c14.sigma_height_m);
-      table["vergence_ax12_closed"].back().Add(cax.valid, cax.height_m - hax, cax.sigma_height_m);
-      table["vergence_ax12_refined"].back().Add(rax.valid, rax.height_m - hax, rax.sigma_height_m);
-      table["fused"].back().Add(fo.estimate.valid, fo.estimate.h_m - ht, fo.estimate.sigma_m);
-    }
+  qs::SweepOptions o;
+  o.frames = frames;
+  o.settle_frames = 20;
+  o.seed = seed;
+  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+
+  const auto main_rows = BySystem(qs::RunSweep(config, qs::SweepProfile::Named("default", config), heights, o, threads));
+  qs::Config ideal = config;
+  ideal.simulation.imu = "ideal";
+  const auto ideal_rows = BySystem(qs::RunSweep(ideal, qs::SweepProfile::Named("default", ideal), heights, o, threads));
+  qs::SweepOptions vo = o;
+  vo.systems = {qs::HeightSource::kVergence};
+  std::map<std::string, std::vector<qs::SweepRow>> variants;
+  for (const qs::SweepProfile& p : {Variant("vergence_14bit_closed", "14bit", qs::VergenceMethod::kClosedForm),
+                                    Variant("vergence_ax12_closed", "ax12", qs::VergenceMethod::kClosedForm),
+                                    Variant("vergence_ax12_refined", "ax12", qs::VergenceMethod::kRefined)}) {
+    variants[p.name] = qs::RunSweep(config, p, heights, vo, threads);
   }
 
-  std::printf("height sources on rendered hover sequences, %d frames per height (after %d to settle)\n", frames, settle);
-  std::printf("%-22s %6s %7s %10s %10s %10s %7s\n", "source", "h_m", "valid", "bias_mm", "rmse_mm", "sigma_mm", "s/rmse");
+  std::printf("height sources on rendered hover sequences through the pipeline, %d frames per height (after %d to settle)\n",
+              frames, o.settle_frames);
+  std::printf("attitude from the simulated AHRS (ICM-20602 noise, Mahony filter); 'ahrs' = RMSE minus that with an ideal IMU\n");
+  std::printf("%-22s %6s %7s %10s %10s %10s %7s %10s\n", "source", "h_m", "valid", "bias_mm", "rmse_mm", "sigma_mm", "s/rmse",
+              "ahrs_mm");
   bool sigma_ok = true;
-  for (const auto& n : names) {
-    for (std::size_t k = 0; k < heights.size(); ++k) {
-      const Stats& s = table[n][k];
-      const double ratio = s.Sigma() / s.Rmse();
-      const bool core_source = n == "stereo" || n == "monocular" || n == "vergence" || n == "fused" ||
-                               n == "vergence_ax12_closed";
+  auto print = [&](const std::string& n, const std::vector<qs::SweepRow>& rows, const std::vector<qs::SweepRow>* ideal_of,
+                   bool core_source) {
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const qs::SweepRow& s = rows[k];
+      const double ratio = s.rmse_m > 0 ? s.sigma_reported_m / s.rmse_m : NAN;
       // Below 0.1 mm (sigma and RMSE both) the errors are under what the renderer's truth was
       // verified to (0.05 px centroids; these are 0.003 px disparities): not scored.
-      const bool resolvable = s.Rmse() >= 1e-4 || s.Sigma() >= 1e-4;
+      const bool resolvable = s.rmse_m >= 1e-4 || s.sigma_reported_m >= 1e-4;
       const bool ok = !resolvable || (ratio >= 1 / 1.5 && ratio <= 1.5);
       if (core_source && !ok) sigma_ok = false;
-      std::printf("%-22s %6.2f %3d/%-3d %10.2f %10.2f %10.2f %7.2f%s\n", n.c_str(), heights[k], s.valid, s.n, 1000 * s.Bias(),
-                  1000 * s.Rmse(), 1000 * s.Sigma(), ratio, core_source && !ok ? "  <- sigma off by > 1.5x" : "");
+      char ahrs[32] = "";
+      if (ideal_of) std::snprintf(ahrs, sizeof ahrs, "%10.2f", 1000 * (s.rmse_m - (*ideal_of)[k].rmse_m));
+      std::printf("%-22s %6.2f %3d/%-3d %10.2f %10.2f %10.2f %7.2f %s%s\n", n.c_str(), s.h_true_m, s.n_valid, s.n,
+                  1000 * s.bias_m, 1000 * s.rmse_m, 1000 * s.sigma_reported_m, ratio, ahrs,
+                  core_source && !ok ? "  <- sigma off by > 1.5x" : "");
     }
-  }
+  };
+  for (const char* n : {"stereo", "monocular", "vergence", "fused"}) print(n, main_rows.at(n), &ideal_rows.at(n), true);
+  for (const auto& [n, rows] : variants) print(n, rows, nullptr, n == "vergence_ax12_closed");
+
   const std::size_t last = heights.size() - 1;
   const bool at45 = std::abs(heights[last] - 4.5) < 1e-9;
-  const double v45 = table["vergence"][last].Rmse(), f45 = table["fused"][last].Rmse();
+  const double v45 = main_rows.at("vergence")[last].rmse_m, f45 = main_rows.at("fused")[last].rmse_m;
   bool fused_best = true;
   for (std::size_t k = 0; k < heights.size(); ++k) {
     double best = 1e9;
-    for (const char* n : {"stereo", "monocular", "vergence"}) best = std::min(best, table[n][k].Rmse());
-    if (!(table["fused"][k].Rmse() <= best * 1.0001)) {
+    for (const char* n : {"stereo", "monocular", "vergence"}) best = std::min(best, main_rows.at(n)[k].rmse_m);
+    if (!(main_rows.at("fused")[k].rmse_m <= best * 1.0001)) {
       fused_best = false;
-      std::printf("fused %.1f mm is worse than the best single source %.1f mm at %.2f m\n", 1000 * table["fused"][k].Rmse(),
-                  1000 * best, heights[k]);
+      std::printf("fused %.1f mm is worse than the best single source %.1f mm at %.2f m\n",
+                  1000 * main_rows.at("fused")[k].rmse_m, 1000 * best, heights[k]);
     }
   }
   bool ax12_ok = true;
-  for (std::size_t k = 0; k < heights.size(); ++k) {
-    const double r = table["vergence_ax12_closed"][k].Sigma() / table["vergence_ax12_closed"][k].Rmse();
-    if (!(r >= 1 / 1.5 && r <= 1.5)) ax12_ok = false;
+  for (const qs::SweepRow& r : variants["vergence_ax12_closed"]) {
+    const double ratio = r.sigma_reported_m / r.rmse_m;
+    if (!(ratio >= 1 / 1.5 && ratio <= 1.5)) ax12_ok = false;
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("\ncriteria (vergence issue):\n");

@@ -7,6 +7,7 @@
 #    is a declared layer, and a file of layer L includes "core/X/..." only for X = L or a layer
 #    that L depends on, directly or through others. The check first runs on a small tree with one
 #    wrong include and fails if it does not find it, so that it cannot pass by finding nothing.
+cmake_policy(VERSION 3.22)
 foreach(v CXX INCLUDE_PATH CORE_DIR WORK_DIR LAYERS)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "core_boundary.cmake: -D${v}=... is required")

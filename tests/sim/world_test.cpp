@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace qs {
@@ -15,11 +16,13 @@ struct FlightStats {
   double last_h = 0;
 };
 
-FlightStats Fly(const std::string& scenario, double duration, VisionMode vision, double settle_s = 0.5) {
+FlightStats Fly(const std::string& scenario, double duration, VisionMode vision, double settle_s = 0.5,
+               double period_s = 0.0) {
   Config config;
   WorldOptions o;
   o.scenario = scenario;
   o.duration_s = duration;
+  o.scenario_period_s = period_s;
   o.vision = vision;
   World world(config, Cf2x(), o);
   FlightStats s;
@@ -52,8 +55,8 @@ TEST(World, VisualHoverHoldsTheHeightOnTheFusedEstimate) {
 }
 
 TEST(World, AHeightStepIsFlownOnVergenceAlone) {
-  const FlightStats s = Fly("step", 6.0, VisionMode::kVergence, 100.0);
-  EXPECT_NEAR(s.last_h, 2.0, 0.05);  // 1.5 m, then 2.0 m from t = 2 s
+  const FlightStats s = Fly("step", 6.0, VisionMode::kVergence, 100.0, 6.0);
+  EXPECT_NEAR(s.last_h, 2.0, 0.05);  // 1.5 m, then 2.0 m from t = 2 s (a third of the period)
 }
 
 TEST(World, IsDeterministicAndRejectsBadOptions) {
@@ -87,6 +90,7 @@ TEST(World, RegionRenderingGivesTheWholeFramesFlight) {
     WorldOptions o;
     o.scenario = scenario;
     o.duration_s = duration;
+    o.scenario_period_s = 18.0;  // the staircase climbs from 0.5 m at 2 s
     o.render_regions = true;
     World regions(config, Cf2x(), o);
     o.render_regions = false;
@@ -110,28 +114,64 @@ TEST(World, RegionRenderingGivesTheWholeFramesFlight) {
   }
 }
 
-TEST(World, FliesTheGroundStationsSimulatedSource) {
-  Config config;
-  SimulatedFrameSource source(config, RigKind::kStereo);
-  source.SetFlight(std::make_unique<WorldFlight>(config, Cf2x(), VisionMode::kFused, &source.scene()));
-  std::optional<FramePair> pair;
-  for (int k = 0; k < 10; ++k) pair = source.Next();
-  ASSERT_TRUE(pair && pair->truth);
-  EXPECT_NEAR(pair->truth->height_m, config.simulation.hover_height_m, 0.01);  // the world's hover
-  ASSERT_TRUE(source.last_flight());
-  EXPECT_EQ(source.last_flight()->h_setpoint_m, config.simulation.hover_height_m);
+// The ground station's simulated source is the world that `fly` runs: the same setpoints, the
+// same flight, frame by frame, and the pairs it shows are those the world flew on.
+TEST(World, TheGroundStationsSourceFliesWhatFlyFlies) {
+  for (const std::string scenario : {"staircase", "figure17"}) {
+    Config config;
+    config.simulation.scenario = scenario;
+    WorldFrameSource source(config, Cf2x(), RigKind::kStereo);
+    EXPECT_EQ(source.name(), "sim:" + scenario + " (stereo), dynamics on fused");
+    WorldOptions o;  // as quadsight-cli fly --scenario NAME sets them
+    o.scenario = scenario;
+    o.duration_s = 5.0;
+    World fly(config, Cf2x(), o);
+    int frames = 0;
+    while (!fly.done()) {
+      const WorldFrame& f = fly.StepFrame();
+      const std::optional<FramePair> pair = source.Next();
+      ASSERT_TRUE(pair && source.last_frame());
+      const WorldFrame& g = *source.last_frame();
+      ASSERT_EQ(f.t_ns, g.t_ns);
+      ASSERT_EQ(f.command.h_m, g.command.h_m) << scenario << " frame " << frames;
+      ASSERT_EQ(f.command.offset_W, g.command.offset_W) << scenario << " frame " << frames;
+      ASSERT_EQ(f.fused.h_m, g.fused.h_m) << scenario << " frame " << frames;
+      ASSERT_EQ(f.state.p_WB, g.state.p_WB) << scenario << " frame " << frames;
+      ASSERT_TRUE(pair->truth);
+      EXPECT_EQ(pair->truth->height_m, g.h_true_m);
+      EXPECT_FALSE(pair->left.empty());
+      ++frames;
+    }
+    EXPECT_EQ(frames, 150);
+  }
 }
 
-TEST(World, ScenariosCommandWhatTheyPromise) {
-  EXPECT_EQ(ScenarioAt("staircase", 0.0, 36, 1.5).h_m, 0.5);
-  EXPECT_EQ(ScenarioAt("staircase", 35.9, 36, 1.5).h_m, 4.5);
-  EXPECT_EQ(ScenarioAt("step", 1.0, 6, 1.5).h_m, 1.5);
-  EXPECT_EQ(ScenarioAt("step", 2.5, 6, 1.5).h_m, 2.0);
-  // Past its timeline a scenario repeats (the open-ended ground station).
-  EXPECT_EQ(ScenarioAt("staircase", 36.0 + 5.0, 36, 1.5).h_m, 1.0);
-  EXPECT_EQ(ScenarioAt("step", 6.0 + 1.0, 6, 1.5).h_m, 1.5);
-  EXPECT_EQ(ScenarioAt("figure17", 1.0, 30, 1.5).offset_W.norm(), 0.0);
-  EXPECT_NEAR(ScenarioAt("figure17", 7.0, 30, 1.5).offset_W.x(), 0.4, 1e-12);  // a quarter loop in
+// The estimators and the controller get the AHRS's attitude, not the truth: off by a fraction
+// of a degree, and a vision estimate reaches the controller vision_latency_s after its exposure.
+TEST(World, FliesOnTheAhrsAttitudeWithVisionLatency) {
+  Config config;
+  WorldOptions o;
+  o.duration_s = 2.0;
+  World world(config, Cf2x(), o);
+  double max_tilt_error = 0.0, sum_tilt_error = 0.0;
+  int n = 0;
+  while (!world.done()) {
+    const WorldFrame& f = world.StepFrame();
+    ASSERT_TRUE(f.attitude.valid);
+    const double e = Eigen::AngleAxisd(f.attitude.R_WB.transpose() * f.state.q_WB.toRotationMatrix()).angle();
+    max_tilt_error = std::max(max_tilt_error, e);
+    sum_tilt_error += e;
+    ++n;
+  }
+  EXPECT_GT(sum_tilt_error / n, 1e-5);                      // not the truth
+  EXPECT_LT(max_tilt_error, 3.0 * 3.14159265358979 / 180);  // but within a few degrees (yaw drifts)
+  // With no latency the flight differs: the controller acts on each estimate sooner.
+  Config instant = config;
+  instant.simulation.vision_latency_s = 0.0;
+  World a(config, Cf2x(), o), b(instant, Cf2x(), o);
+  bool differ = false;
+  while (!a.done()) differ = a.StepFrame().state.p_WB != b.StepFrame().state.p_WB || differ;
+  EXPECT_TRUE(differ);
 }
 
 }  // namespace
