@@ -32,6 +32,7 @@ namespace {
 struct FlyOptions {
   std::string scenario, vision = "fused", params, config_path, out_dir;
   double duration_s = 0.0;
+  double period_s = 0.0;  // 0: the scenario's default cycle
   std::int64_t seed = -1;
 };
 
@@ -68,6 +69,7 @@ int RunFly(const FlyOptions& o) {
   WorldOptions wo;
   wo.scenario = o.scenario;
   wo.duration_s = o.duration_s;
+  wo.scenario_period_s = o.period_s;
   if (!ParseVisionMode(o.vision, &wo.vision))
     return Fail("--vision: expected stereo, vergence, fused or truth, got '" + o.vision + "'");
   try {
@@ -271,6 +273,9 @@ void RegisterFlyCommand(CLI::App& app, Action& action) {
                                             "summary.json and flight figures in --out");
   cmd->add_option("--scenario", o->scenario, "hover, staircase, step or figure17")->required();
   cmd->add_option("--duration", o->duration_s, "simulated time (s)")->required();
+  cmd->add_option("--period", o->period_s,
+                  "cycle of the scenario (s), after which it repeats; default 36: the staircase climbs 0.5 to "
+                  "4.5 m in 4 s steps, the step is up from 12 s to 36 s (the ground station flies the same)");
   cmd->add_option("--params", o->params, "quadrotor parameter set: paper, cf2x, hummingbird (default: the config's)");
   cmd->add_option("--vision", o->vision, "what the controller flies on: stereo, vergence, fused (default) or truth");
   cmd->add_option("--config", o->config_path, "configuration (default built-in)");

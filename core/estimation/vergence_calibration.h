@@ -22,7 +22,6 @@
 #include <vector>
 
 #include "core/geometry/rigs.h"
-#include "core/frames/frame_pair.h"
 
 namespace qs {
 
