@@ -210,6 +210,17 @@ RigResult Pipeline::StepRig(const FramePair& pair, PipelineState* state) const {
     out.estimates.push_back(out.monocular->ToHeightEstimate(pair.t_ns));
   }
   out.latencies.push_back({"monocular height", MsSince(start)});
+
+  // The estimators take the attitude as exact; its own error tilts the line to the landmark, so
+  // the height moves by the landmark's horizontal distance times the tilt error (first order).
+  // Added here once, for every source of the rig.
+  if (pair.attitude.valid && pair.attitude.tilt_sigma_rad > 0 && out.p_SL) {
+    const double lever_m = (R_WS * *out.p_SL).head<2>().norm();
+    const double sigma_attitude_m = pair.attitude.tilt_sigma_rad * lever_m;
+    for (HeightEstimate& e : out.estimates) {
+      if (e.valid) e.sigma_m = std::hypot(e.sigma_m, sigma_attitude_m);
+    }
+  }
   return out;
 }
 
@@ -228,8 +239,10 @@ FusionResult Pipeline::Fuse(std::int64_t t_ns, const std::vector<const RigResult
     }
   }
   for (const RigResult* r : rigs) {
-    if (r->monocular) {
-      out.inputs.push_back(AtReference(r->monocular->ToHeightEstimate(r->t_ns), R_WB, X_B_ref, mount(r->rig)));
+    const auto mono = std::find_if(r->estimates.begin(), r->estimates.end(),
+                                   [](const HeightEstimate& e) { return e.source == HeightSource::kMonocular; });
+    if (mono != r->estimates.end()) {
+      out.inputs.push_back(AtReference(*mono, R_WB, X_B_ref, mount(r->rig)));
       break;
     }
   }

@@ -116,7 +116,8 @@ struct RigResult {
   std::optional<StereoMeasurement> stereo;      // stereo rig
   std::optional<VergenceMeasurement> vergence;  // vergence rig with encoder readings
   std::optional<MonocularMeasurement> monocular;  // both cameras combined (when the cameras are posed)
-  // The rig's estimates of its own origin's height: its own estimator, then monocular.
+  // The rig's estimates of its own origin's height: its own estimator, then monocular; their
+  // sigmas include the attitude sample's tilt error (the measurements above do not).
   std::vector<HeightEstimate> estimates;
   // The landmark centre in the rig frame from the rig's own estimator, when valid.
   std::optional<Eigen::Vector3d> p_SL;

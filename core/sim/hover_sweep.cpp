@@ -113,10 +113,11 @@ std::vector<SweepRow> RunSweepHeight(const Config& base_config, const Scene& sce
   const double dt = 1.0 / options.camera_rate_hz;
   const std::uint64_t height_seed = Mix(options.seed, static_cast<std::uint64_t>(std::llround(height_m * 1e6)));
   const HoverMotion motion(pipeline.stereo_rig().X_BS, height_m, height_seed);
-  // The AHRS flies along the hover's own motion from 1 s before the first frame, so that its
-  // filter has settled as a flight controller's has by the time a hover is measured.
+  // The AHRS flies along the hover's own motion from 30 s before the first frame, so that its
+  // filter has settled (the gyro bias learnt) as a flight controller's has by the time a hover
+  // is measured.
   KinematicImu imu(AhrsParamsForImu(config.simulation.imu), Mix(height_seed, 0xA11CE5ull));
-  imu.Reset(-1'000'000'000, motion.X_WB(-1.0));
+  imu.Reset(-30'000'000'000, motion.X_WB(-30.0));
   auto pose_at = [&](std::int64_t t) { return motion.X_WB(1e-9 * static_cast<double>(t)); };
 
   rigs.Start(motion.X_WB(0));
