@@ -40,6 +40,7 @@ if(QS_BUILD_TESTS)
     sim/simulated_source_test.cpp
     pipeline/pipeline_test.cpp
     pipeline/source_registry_test.cpp
+    pipeline/station_runner_test.cpp
     # vergence, monocular, fusion, pan-tilt tracking (issue 6)
     geometry/ray_triangulation_test.cpp
     estimation/vergence_test.cpp

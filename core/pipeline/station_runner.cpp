@@ -122,7 +122,13 @@ double StationRunner::Pump() {
     if (sh.stop) return 0.0;
     if (sh.new_config) {
       rebuild = rebuild || !l.source || NeedsNewSource(l.config, *sh.new_config);
-      if (l.pipeline && !Pipeline::StateCarriesOver(l.config, *sh.new_config)) l.state = PipelineState{};
+      if (l.pipeline && !Pipeline::StateCarriesOver(l.config, *sh.new_config)) {
+        // The trackers' and the filter's memory is stale; the flight goes on, and so does its
+        // frame count (frame_index must not repeat within one flight's history).
+        const std::int64_t frames = l.state.frames;
+        l.state = PipelineState{};
+        l.state.frames = frames;
+      }
       l.config = *sh.new_config;
       sh.new_config.reset();
       reconfigure = true;
@@ -136,11 +142,13 @@ double StationRunner::Pump() {
       if (sh.new_options->dense_scale != l.options.dense_scale) l.state.dense = DenseDisparityCache{};
       l.options = *sh.new_options;
       sh.new_options.reset();
+      rebuild = rebuild || !l.pipeline;  // the last options (or config) failed: start again
       reconfigure = true;
     }
     rebuild = rebuild || sh.restart;
     sh.restart = false;
     if (!sh.paused) {
+      sh.steps = 0;  // a step is one frame while paused: one asked while running is void
       do_frame = true;
     } else if (sh.steps > 0) {
       --sh.steps;
@@ -156,6 +164,7 @@ double StationRunner::Pump() {
       std::lock_guard<std::mutex> lock(sh.mutex);
       sh.status.error = e.what();
       sh.status.running = false;
+      sh.status.source_name.clear();
       l.pipeline.reset();
       l.source.reset();
       return 0.0;
@@ -196,6 +205,7 @@ double StationRunner::Pump() {
     std::lock_guard<std::mutex> lock(sh.mutex);
     sh.status.error = error.empty() ? "the source ended" : "source: " + error;
     sh.status.running = false;
+    sh.status.source_name.clear();
     l.source.reset();
     return 0.0;
   }
