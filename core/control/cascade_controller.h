@@ -2,7 +2,7 @@
 // take-off and landing (DESIGN.md, The pipeline: the controller that flies the dynamics).
 //
 // Inputs are explicit each step: the navigation state (NavState: p_WB, v_WB_W in W, q_WB,
-// w_WB_B in B; truth in simulation or an estimate), a setpoint, dt (s) and the controller's
+// w_WB_B in B; an estimate: the simulated AHRS in simulation), a setpoint, dt (s) and the controller's
 // CascadeState, which holds everything that persists (integrators, flight phase, ramps).
 // The stages can be used alone: PositionControl gives an AttitudeSetpoint (attitude + collective
 // thrust), AttitudeControl turns one into rotor commands; VisualHoverController (visual_hover.h)

@@ -3,7 +3,7 @@
 // A disk of radius r at range s along the ray through its image centroid covers, to first order,
 // A = pi f^2 r^2 cos(theta) / s^2 px^2 (theta: the angle between the ray and the disk's normal).
 // Starting from that, the range is refined so that the exact image of the disk (the conic of
-// truth.h, for the camera's attitude) has the measured area: s <- s sqrt(A_pred / A_meas), a few
+// disk_image.h in core/geometry, for the camera's attitude) has the measured area: s <- s sqrt(A_pred / A_meas), a few
 // iterations. The disk centre is then at s along the ray (the centroid corrected for perspective
 // the same way), and the height of the rig origin is
 //   h = -(R_WC s ray_C).z - (R_WS p_SC).z,   i.e. the camera's height minus its offset in the rig.

@@ -1,7 +1,6 @@
 #include "core/sim/world.h"
 
 #include <cmath>
-#include <chrono>
 #include <stdexcept>
 
 #include <deque>
@@ -185,11 +184,17 @@ struct World::Impl {
     frame.state = state;
     frame.command = cmd;
     frame.attitude = ahrs.Sample(t_ns);
-    const auto start = std::chrono::steady_clock::now();
     RigLoopFrame f = rigs.Step(X_WB_now, frame.attitude, t_ns, FrameSeed(config.simulation.seed, frame_index, 0),
                                FrameSeed(config.simulation.seed, frame_index, 1), 1e-9 * static_cast<double>(frame_period_ns),
                                &pipeline_state);
-    frame.pipeline_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    auto stages_ms = [](const std::optional<RigResult>& r) {
+      double ms = 0.0;
+      if (r) {
+        for (const StageLatency& l : r->latencies) ms += l.ms;
+      }
+      return ms;
+    };
+    frame.pipeline_ms = std::max(stages_ms(f.stereo), stages_ms(f.vergence)) + f.fusion.ms;
     frame.h_true_m = f.h_true_stereo_m;
     // The fusion's inputs are the rigs' estimates at the reference (stereo) rig's origin, in
     // the order stereo, vergence, monocular.

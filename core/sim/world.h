@@ -64,7 +64,9 @@ struct WorldFrame {
   HeightEstimate stereo, vergence, monocular, fused;
   HeightEstimate flown;             // what the controller will get (one of the above, or truth)
   AttitudeSample attitude;          // the AHRS sample the estimators used
-  double pipeline_ms = 0.0;         // wall-clock time of the pipeline's stages for both rigs
+  // Wall-clock time of the pipeline's stages for this frame, rendering aside: the slower rig's
+  // (the two run in parallel) plus the fusion. What vision latency a ground station adds.
+  double pipeline_ms = 0.0;
   FramePair stereo_pair, vergence_pair;  // images only with keep_images
 };
 
