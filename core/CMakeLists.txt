@@ -8,6 +8,7 @@
 # through /usr/include); VTK and ImGui are simply not on the path. quadsight_core is the whole
 # core as one interface target, for ui/, app/ and the tests.
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # crc32 for the floor texture cache (sim/scene.cpp)
 
 function(qs_layer name)
   cmake_parse_arguments(L "" "" "DEPS;SOURCES;PRIVATE_LIBS" ${ARGN})
@@ -77,7 +78,8 @@ qs_layer(control DEPS dynamics estimation vision geometry SOURCES
   control/cascade_controller.cpp
   control/visual_hover.cpp
   control/pantilt_tracking.cpp)
-qs_layer(sim DEPS pipeline control dynamics config frames estimation vision geometry SOURCES
+qs_layer(sim DEPS pipeline control dynamics config frames estimation vision geometry base
+  PRIVATE_LIBS ZLIB::ZLIB SOURCES
   sim/scene.cpp
   sim/renderer.cpp
   sim/pair_simulator.cpp

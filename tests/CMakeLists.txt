@@ -85,8 +85,9 @@ if(QS_BUILD_TESTS)
   target_compile_definitions(quadsight_tests PRIVATE QS_CLI="$<TARGET_FILE:quadsight-cli>")
   target_link_libraries(quadsight_tests PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(quadsight_tests quadsight-cli)
+  # The floor texture cache of the tests is the build's own, never the user's.
   gtest_discover_tests(quadsight_tests DISCOVERY_MODE PRE_TEST
-                       PROPERTIES ENVIRONMENT "QS_DATA_DIR=${QS_DATA_DIR}")
+                       PROPERTIES ENVIRONMENT "QS_DATA_DIR=${QS_DATA_DIR};QS_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
 
   # The headless boundary: core/ includes nothing with a window, and cannot (see core/CMakeLists.txt).
   add_test(NAME core_headless_boundary

@@ -9,6 +9,19 @@
 //
 // Scene::FromConfig throws ConfigError-style std::invalid_argument naming the field for values
 // the config loader cannot catch on its own.
+//
+// Texture cache: generating the default 2048 x 2048 floor (carpet) takes 0.6 s of CPU, most of a
+// short `fly`'s start-up, so FloorTexture::GenerateCached (which Scene::FromConfig uses) keeps
+// level 0 of each generated texture (the mips are rebuilt from it) in a file, 16 MB for the
+// default size, keyed by everything its texels depend on: pattern, seed, size_px, texel_m, the
+// generator's version, and the OpenCV version and CPU features its resize and RNG run with.
+// Folder: $QS_CACHE_DIR, else $XDG_CACHE_HOME/quadsight, else $HOME/.cache/quadsight, created if
+// missing; QS_CACHE_DIR set to "" or "off" turns the cache off. Nothing evicts old files. A
+// missing, truncated, corrupt (CRC-32) or mismatching file is regenerated and rewritten, through
+// a temporary file and a rename, so neither concurrent processes nor a crashed writer leave a
+// half-written file under a cache name; a folder that cannot be written only costs the
+// generation. The cache never throws and never changes a texel: a loaded texture is byte for
+// byte the generated one.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,6 +43,10 @@ class FloorTexture {
   // size_px must be a power of two >= 64; texel_m > 0.
   static FloorTexture Generate(FloorPattern pattern, std::uint64_t seed, int size_px = 2048,
                                double texel_m = 0.001);
+  // Generate, through the disk cache described at the top of this file. Throws only what
+  // Generate throws (bad arguments); cache failures fall back to generating.
+  static FloorTexture GenerateCached(FloorPattern pattern, std::uint64_t seed, int size_px = 2048,
+                                     double texel_m = 0.001);
   // A featureless floor of one albedo (BGR in [0, 1]), for radiometric tests.
   static FloorTexture Uniform(const cv::Vec3f& albedo_bgr, int size_px = 64, double texel_m = 0.001);
 
@@ -48,6 +65,11 @@ class FloorTexture {
 
  private:
   void AddLevel(const cv::Mat& texels);  // stores a padded copy
+  // The n x n view of fresh padded storage for one more level; the caller fills it, then calls
+  // WrapLastLevel to copy its first row and column into the padding.
+  cv::Mat& AppendLevel(int n);
+  void WrapLastLevel();
+  void AddPyramid();  // the levels below the last one, down to 4 x 4
   std::vector<cv::Mat> levels_;
   double texel_m_ = 0.001;
 };

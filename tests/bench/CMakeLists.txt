@@ -24,6 +24,11 @@ qs_add_bench(fly_bench fly_bench.cpp)
 target_compile_definitions(fly_bench PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # vergence, monocular, fusion (issue 6)
 qs_add_bench(height_eval height_eval.cpp)
+# the whole `quadsight-cli fly` process, with the floor texture cache cold and warm
+qs_add_bench(fly_process_bench fly_process_bench.cpp)
+target_compile_definitions(fly_process_bench PRIVATE QS_CLI_PATH="$<TARGET_FILE:quadsight-cli>")
+target_link_libraries(fly_process_bench PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(fly_process_bench quadsight-cli)
 
 get_property(_benches GLOBAL PROPERTY QS_BENCH_TARGETS)
 set(_run_cmds)
