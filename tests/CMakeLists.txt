@@ -75,19 +75,20 @@ if(QS_BUILD_TESTS)
     message(NOTICE "Test data not found at QS_DATA_DIR=${QS_DATA_DIR}; left out: ${QS_DATA_TEST_SOURCES}")
   endif()
 
-  add_executable(quadsight_tests ${QS_TEST_SOURCES})
+  add_executable(quadsight_tests test_environment.cpp ${QS_TEST_SOURCES})
   target_include_directories(quadsight_tests PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
   target_link_libraries(quadsight_tests PRIVATE quadsight_core GTest::gtest_main GTest::gmock quadsight_warnings)
   target_compile_definitions(quadsight_tests PRIVATE
     QS_DATA_DIR="${QS_DATA_DIR}"
-    QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    # The floor texture cache of the tests is the build's own, never the user's (test_environment.cpp).
+    QS_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
   # image_height_test runs the CLI on the files it checks in process.
   target_compile_definitions(quadsight_tests PRIVATE QS_CLI="$<TARGET_FILE:quadsight-cli>")
   target_link_libraries(quadsight_tests PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(quadsight_tests quadsight-cli)
-  # The floor texture cache of the tests is the build's own, never the user's.
   gtest_discover_tests(quadsight_tests DISCOVERY_MODE PRE_TEST
-                       PROPERTIES ENVIRONMENT "QS_DATA_DIR=${QS_DATA_DIR};QS_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
+                       PROPERTIES ENVIRONMENT "QS_DATA_DIR=${QS_DATA_DIR}")
 
   # The headless boundary: core/ includes nothing with a window, and cannot (see core/CMakeLists.txt).
   add_test(NAME core_headless_boundary
@@ -107,6 +108,7 @@ if(QS_BUILD_TESTS)
                    -DDATA_DIR=${QS_DATA_DIR}
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_contract.cmake)
+  set_tests_properties(cli_contract PROPERTIES ENVIRONMENT "QS_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
 endif()
 
 if(QS_BUILD_BENCH)
