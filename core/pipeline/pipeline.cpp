@@ -137,6 +137,7 @@ RigResult Pipeline::StepRig(const FramePair& pair, PipelineState* state) const {
     out.warnings.push_back("expected two BGR images of one size");
     return out;
   }
+  out.images_ok = true;
   PipelineState::Cameras& cams = state->of(pair.rig);
   const cv::Rect frame(0, 0, pair.left.cols, pair.left.rows);
 
@@ -290,8 +291,7 @@ PipelineSnapshot Pipeline::Step(const FramePair& pair, PipelineState* state) {
     const Eigen::Vector3d c_W(config_.landmark.position_m[0], config_.landmark.position_m[1], 0.0);
     s.p_WS_estimated = c_W - R_WB * X_BS.rotation() * *r.p_SL;
   }
-  const bool images_ok = !r.latencies.empty();
-  if (!images_ok) {
+  if (!r.images_ok) {
     ++state->frames;
     return s;
   }

@@ -112,6 +112,7 @@ struct CameraTrack {
 struct RigResult {
   RigKind rig = RigKind::kStereo;
   std::int64_t t_ns = 0;
+  bool images_ok = false;  // two BGR images of one size: the stages ran
   CameraTrack track_left, track_right;
   std::optional<StereoMeasurement> stereo;      // stereo rig
   std::optional<VergenceMeasurement> vergence;  // vergence rig with encoder readings

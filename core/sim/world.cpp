@@ -196,6 +196,10 @@ struct World::Impl {
     };
     frame.pipeline_ms = std::max(stages_ms(f.stereo), stages_ms(f.vergence)) + f.fusion.ms;
     frame.h_true_m = f.h_true_stereo_m;
+    // A source that did not run this frame is invalid under its own name.
+    frame.stereo = MakeHeightEstimate(t_ns, HeightSource::kStereo, false, 0, 0, "not estimated");
+    frame.vergence = MakeHeightEstimate(t_ns, HeightSource::kVergence, false, 0, 0, "not estimated");
+    frame.monocular = MakeHeightEstimate(t_ns, HeightSource::kMonocular, false, 0, 0, "not estimated");
     // The fusion's inputs are the rigs' estimates at the reference (stereo) rig's origin, in
     // the order stereo, vergence, monocular.
     for (const HeightEstimate& e : f.fusion.inputs) {
