@@ -70,13 +70,6 @@ StereoHeightEstimator::PocPlan StereoHeightEstimator::Plan(const LandmarkMeasure
   return p;
 }
 
-std::array<cv::Rect, 2> StereoHeightEstimator::PocWindows(const LandmarkMeasurement& l, const LandmarkMeasurement& r,
-                                                          const Eigen::Matrix3d& R_WB) const {
-  if (!options_.use_poc) return {};
-  const PocPlan p = Plan(l, r, R_WB);
-  return {p.wl, p.wr};
-}
-
 StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv::Mat& right, bool found_left,
                                                   const LandmarkMeasurement& l, bool found_right,
                                                   const LandmarkMeasurement& r, const Eigen::Matrix3d& R_WB) const {
@@ -121,6 +114,7 @@ StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv:
     if (!wl.empty() && (wl & frame) == wl && (wr & frame) == wr) {
       const PhaseCorrelator& poc = correlators_[static_cast<std::size_t>(std::log2(n / 32))];
       const PocResult pr = options_.poc_1d ? poc.Correlate1D(left(wl), right(wr)) : poc.Correlate(left(wl), right(wr));
+      m.poc_windows = {wl, wr};
       m.poc_peak = pr.peak;
       if (pr.valid) {
         // The right window starts shift0 px left of the left one; the landmark sits (shift0 - d)

@@ -73,6 +73,10 @@ struct StereoMeasurement {
   double poc_disparity_px = 0.0, poc_sigma_px = 0.0;
   std::string poc_note;   // why POC was not used
   int window_px = 0;
+  // The left and right windows POC correlated (empty when it read none): with the trackers'
+  // ROIs, all of the images an estimate reads (a simulator that rendered only a region checks
+  // them, core/sim/rig_loop.h), and the windows a display shows the POC surface of.
+  std::array<cv::Rect, 2> poc_windows;
 
   HeightEstimate ToHeightEstimate(std::int64_t t_ns) const;
 };
@@ -88,11 +92,6 @@ class StereoHeightEstimator {
 
   const StereoRig& rig() const { return rig_; }
   const StereoHeightOptions& options() const { return options_; }
-
-  // The left and right POC windows Estimate reads for these measurements (empty without POC):
-  // with the trackers' ROIs, all of the images an estimate reads. For rendering only that.
-  std::array<cv::Rect, 2> PocWindows(const LandmarkMeasurement& l, const LandmarkMeasurement& r,
-                                     const Eigen::Matrix3d& R_WB) const;
 
  private:
   // The centroids after perspective correction, the coarse disparity and the POC windows.

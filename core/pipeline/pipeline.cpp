@@ -164,34 +164,29 @@ RigResult Pipeline::StepRig(const FramePair& pair, PipelineState* state) const {
   const Eigen::Matrix3d R_WB = pair.attitude.valid ? pair.attitude.R_WB : Eigen::Matrix3d::Identity();
   if (!pair.attitude.valid) out.warnings.push_back("no attitude: the estimators assume a level craft");
 
+  // The rig's own estimator: its estimate, its landmark position, its reason when invalid.
+  auto take = [&](auto measurement, const char* name, Clock::time_point start, auto* slot) {
+    out.latencies.push_back({std::string(name) + " height", MsSince(start)});
+    out.estimates.push_back(measurement.ToHeightEstimate(pair.t_ns));
+    if (measurement.valid) {
+      out.p_SL = measurement.p_SL;
+    } else {
+      out.warnings.push_back(std::string(name) + ": " + measurement.reason);
+    }
+    *slot = std::move(measurement);
+  };
   if (pair.rig == RigKind::kStereo) {
     const auto start = Clock::now();
-    if (tl.found && tr.found) {
-      const std::array<cv::Rect, 2> windows = stereo_->PocWindows(tl.landmark, tr.landmark, R_WB);
-      for (std::size_t i = 0; i < 2; ++i) {
-        if (!windows[i].empty()) out.read[i] = (out.read[i] | windows[i]) & frame;
-      }
+    take(stereo_->Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, R_WB), "stereo", start,
+         &out.stereo);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const cv::Rect& w = out.stereo->poc_windows[i];
+      if (!w.empty()) out.read[i] = (out.read[i] | w) & frame;
     }
-    StereoMeasurement sm = stereo_->Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, R_WB);
-    out.latencies.push_back({"stereo height", MsSince(start)});
-    out.estimates.push_back(sm.ToHeightEstimate(pair.t_ns));
-    if (sm.valid) {
-      out.p_SL = sm.p_SL;
-    } else {
-      out.warnings.push_back("stereo: " + sm.reason);
-    }
-    out.stereo = std::move(sm);
   } else if (pair.measured) {
     const auto start = Clock::now();
-    VergenceMeasurement vm = vergence_->Estimate(tl.found, tl.landmark, tr.found, tr.landmark, *pair.measured, R_WB);
-    out.latencies.push_back({"vergence height", MsSince(start)});
-    out.estimates.push_back(vm.ToHeightEstimate(pair.t_ns));
-    if (vm.valid) {
-      out.p_SL = vm.p_SL;
-    } else {
-      out.warnings.push_back("vergence: " + vm.reason);
-    }
-    out.vergence = std::move(vm);
+    take(vergence_->Estimate(tl.found, tl.landmark, tr.found, tr.landmark, *pair.measured, R_WB), "vergence", start,
+         &out.vergence);
   } else {
     out.warnings.push_back("vergence rig: the pair carries no head angles");
   }
@@ -311,16 +306,12 @@ PipelineSnapshot Pipeline::Step(const FramePair& pair, PipelineState* state) {
       s.landmark_disparity_px = tl.landmark.centroid_px.x() - tr.landmark.centroid_px.x();
     }
     // The POC surface of the estimator's own landmark windows (for display).
-    if (options_.poc_surface && tl.found && tr.found) {
+    if (options_.poc_surface && s.stereo && !s.stereo->poc_windows[0].empty()) {
       const auto poc_start = Clock::now();
-      const Eigen::Matrix3d R_WB = pair.attitude.valid ? pair.attitude.R_WB : Eigen::Matrix3d::Identity();
-      const std::array<cv::Rect, 2> w = stereo_->PocWindows(tl.landmark, tr.landmark, R_WB);
-      const cv::Rect frame(0, 0, pair.left.cols, pair.left.rows);
-      if (!w[0].empty() && (w[0] & frame) == w[0] && (w[1] & frame) == w[1]) {
-        const PhaseCorrelator poc(w[0].size(), stereo_->options().poc);
-        const PocResult pr = poc.Correlate(pair.left(w[0]), pair.right(w[1]), &s.poc_surface);
-        s.poc_peak = pr.peak;
-      }
+      const std::array<cv::Rect, 2>& w = s.stereo->poc_windows;
+      const PhaseCorrelator poc(w[0].size(), stereo_->options().poc);
+      const PocResult pr = poc.Correlate(pair.left(w[0]), pair.right(w[1]), &s.poc_surface);
+      s.poc_peak = pr.peak;
       s.latencies.push_back({"POC surface", MsSince(poc_start)});
     }
 

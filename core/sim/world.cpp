@@ -150,11 +150,10 @@ struct World::Impl {
           ScenarioAt(options.scenario, 1e-9 * static_cast<double>(t_ns), options.scenario_period_s,
                      config.simulation.hover_height_m);
       // The controller knows what the flight controller's IMU and the vision give it.
-      const AttitudeSample att = ahrs.Sample(t_ns);
       VisualHoverInput in;
       in.height = flown;
       in.offset = offset;
-      in.q_WB = Eigen::Quaterniond(att.R_WB);
+      in.q_WB = ahrs.state().q_WB;
       in.w_WB_B = ahrs.state().w_B_measured;
       const VisualHoverOutput vo = hover.Step(in, cmd.h_m, dt, &hover_state);
       NavState nav;

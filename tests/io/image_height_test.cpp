@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/config/config.h"
 #include "core/io/height_report.h"
@@ -70,6 +72,56 @@ TEST(ImageHeight, RenderedHeadImagesGiveTheirHeight) {
   EXPECT_EQ(r.system, "vergence");
   EXPECT_LT(std::abs(r.h_m - p.truth->height_m), std::max(0.005, 4 * r.sigma_m));
   EXPECT_FALSE(r.disparity_px);
+}
+
+// A pair our renderer did not make: OpenCV draws a textured floor (blurred Gaussian noise) and an
+// anti-aliased red disk at a sub-pixel centre, the right image is the same plane shifted by a
+// known disparity d (cv::warpAffine, bilinear), and both go through JPEG at a webcam's quality.
+// The rig is level and rectified, so the height is f b / d.
+cv::Mat EncodeDecodeJpeg(const cv::Mat& image, int quality) {
+  std::vector<unsigned char> bytes;
+  cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
+  return cv::imdecode(bytes, cv::IMREAD_COLOR);
+}
+
+TEST(ImageHeight, APairDrawnByOpenCvGivesFbOverD) {
+  const StereoRig& rig = W().stereo;
+  cv::Mat noise(560, 800, CV_32FC1);
+  cv::RNG rng(7);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 2.0);
+  cv::Mat grey;
+  cv::normalize(noise, grey, 60, 190, cv::NORM_MINMAX, CV_8UC1);
+  cv::Mat floor;
+  cv::cvtColor(grey, floor, cv::COLOR_GRAY2BGR);
+  for (double d : {22.37, 55.61}) {
+    const double radius_px = rig.camera.fx_px * 0.10 * d / (rig.camera.fx_px * rig.baseline_m);  // r f / Z
+    const cv::Point2d centre(rig.camera.cx_px + 0.3 * d, rig.camera.cy_px - 7.25);  // left image
+    auto draw = [&](double shift) {
+      // The floor plane at the landmark's depth moves by the same disparity as the disk.
+      cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, -80 - shift, 0, 1, -40);
+      cv::Mat image;
+      cv::warpAffine(floor, image, m, cv::Size(rig.camera.width_px, rig.camera.height_px), cv::INTER_LINEAR);
+      constexpr int kShift = 8;  // sub-pixel bits of cv::circle
+      const cv::Point c(static_cast<int>(std::lround((centre.x - shift) * (1 << kShift))),
+                        static_cast<int>(std::lround(centre.y * (1 << kShift))));
+      cv::circle(image, c, static_cast<int>(std::lround(radius_px * (1 << kShift))), cv::Scalar(40, 30, 200), cv::FILLED,
+                 cv::LINE_AA, kShift);
+      return EncodeDecodeJpeg(image, 80);
+    };
+    const cv::Mat left = draw(0.0), right = draw(d);
+    const ImageHeightResult r =
+        StereoHeightFromImages(left, right, rig, nullptr, W().config.hsv, Eigen::Matrix3d::Identity());
+    ASSERT_TRUE(r.valid) << r.reason;
+    const double h_true = rig.camera.fx_px * rig.baseline_m / d;
+    ASSERT_TRUE(r.disparity_px);
+    // Measured: 0.05 px of disparity off at 22 px (0.22 % of the height), 0.02 px at 56 px; on
+    // our renderer's images the stereo estimate is within 0.01 px. The reported sigma is about
+    // half of these errors here: an open point for the realistic-rig work.
+    EXPECT_NEAR(*r.disparity_px, d, 0.06) << "d " << d;
+    EXPECT_NEAR(r.h_m, h_true, 0.003 * h_true) << "d " << d;
+    std::printf("OpenCV-drawn JPEG pair: d %.2f px -> h %.4f m (true %.4f m, sigma %.4f m)\n", d, r.h_m, h_true, r.sigma_m);
+  }
 }
 
 TEST(ImageHeight, AMissingLandmarkOrAWrongSizeIsInvalidWithAReason) {
