@@ -8,7 +8,11 @@
 # through /usr/include); VTK and ImGui are simply not on the path. quadsight_core is the whole
 # core as one interface target, for ui/, app/ and the tests.
 find_package(Threads REQUIRED)
-find_package(ZLIB REQUIRED)  # crc32 for the floor texture cache (sim/scene.cpp)
+find_package(ZLIB REQUIRED)  # crc32 for the floor texture cache (sim/scene.cpp) and the session file
+find_package(SQLite3 REQUIRED)  # the session file (record/)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # lossless frames (record/frame_codec.cpp)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 
 function(qs_layer name)
   cmake_parse_arguments(L "" "" "DEPS;SOURCES;PRIVATE_LIBS" ${ARGN})
@@ -106,6 +110,12 @@ qs_layer(io DEPS pipeline config frames estimation vision geometry base
   io/image_height.cpp
   io/height_report.cpp
   io/plot.cpp)
+# Recording, replay and exports (issue 16): the session file, the replay source, MCAP and CSV.
+qs_layer(record DEPS pipeline io config frames estimation vision geometry base
+  PRIVATE_LIBS SQLite::SQLite3 ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4 nlohmann_json::nlohmann_json SOURCES
+  record/frame_codec.cpp
+  record/mcap_writer.cpp
+  record/foxglove.cpp)
 
 add_library(quadsight_core INTERFACE)
 get_property(_qs_layers GLOBAL PROPERTY QS_LAYER_TARGETS)

@@ -55,6 +55,9 @@ if(QS_BUILD_TESTS)
     io/plot_test.cpp
     # world stepping (issue 7)
     sim/world_test.cpp
+    # recording, replay, exports (issue 16)
+    record/frame_codec_test.cpp
+    record/mcap_writer_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES

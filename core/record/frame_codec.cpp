@@ -1,0 +1,1 @@
+#include "core/record/frame_codec.h"

@@ -1,0 +1,1 @@
+// Frame codec tests (issue 16).

@@ -1,0 +1,1 @@
+// MCAP writer tests (issue 16).
