@@ -11,8 +11,17 @@ add_executable(quadsight-cli
   cli/height_command.cpp
   cli/sweep_command.cpp
   cli/fly_command.cpp
+  cli/session_commands.cpp
 )
-target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 quadsight_warnings)
+target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 nlohmann_json::nlohmann_json quadsight_warnings)
+# --vtp writes with VTK's own XML writer, in a target of its own outside core (export/), when this
+# build has VTK (the UI build); a headless build says it has none.
+if(QS_BUILD_UI)
+  add_subdirectory(export)
+  target_link_libraries(quadsight-cli PRIVATE quadsight_vtp)
+else()
+  target_sources(quadsight-cli PRIVATE cli/session_export_novtk.cpp)
+endif()
 target_compile_definitions(quadsight-cli PRIVATE QS_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 
 if(QS_BUILD_UI)

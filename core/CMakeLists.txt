@@ -114,6 +114,13 @@ qs_layer(io DEPS pipeline config frames estimation vision geometry base
 qs_layer(record DEPS pipeline io config frames estimation vision geometry base
   PRIVATE_LIBS SQLite::SQLite3 ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4 nlohmann_json::nlohmann_json SOURCES
   record/frame_codec.cpp
+  record/session.cpp
+  record/session_writer.cpp
+  record/session_reader.cpp
+  record/recorder.cpp
+  record/replay_source.cpp
+  record/session_tools.cpp
+  record/mcap_export.cpp
   record/mcap_writer.cpp
   record/foxglove.cpp)
 

@@ -36,5 +36,7 @@ void RegisterDisparityCommand(CLI::App& app, Action& action);
 void RegisterHeightCommand(CLI::App& app, Action& action);
 void RegisterSweepCommand(CLI::App& app, Action& action);
 void RegisterFlyCommand(CLI::App& app, Action& action);
+// record, replay, info, export
+void RegisterSessionCommands(CLI::App& app, Action& action);
 
 }  // namespace qs::cli

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   qs::cli::RegisterHeightCommand(app, action);
   qs::cli::RegisterSweepCommand(app, action);
   qs::cli::RegisterFlyCommand(app, action);
+  qs::cli::RegisterSessionCommands(app, action);
 
   try {
     app.parse(argc, argv);

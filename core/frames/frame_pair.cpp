@@ -16,6 +16,7 @@ bool ParseRigName(const std::string& name, RigKind* rig) {
 
 FramePair WithoutTruth(FramePair pair) {
   pair.truth.reset();
+  pair.vehicle.reset();
   return pair;
 }
 

@@ -15,10 +15,13 @@
 // positions px in the pixel-centre convention of core/geometry/camera.h. Frames as in DESIGN.md.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/frames/attitude.h"
 #include "core/geometry/disk_image.h"
@@ -45,6 +48,21 @@ struct FramePairTruth {
   double depth_m = 0.0;   // z_S of the landmark centre (depth along the rig's optical axes)
 };
 
+// What a simulated flight knows of the vehicle at the exposure: its true state and what the
+// controller was asked and flew on. Recorded (core/record) and shown; read by no estimator.
+struct VehicleSample {
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_WB_W = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d w_WB_B = Eigen::Vector3d::Zero();
+  std::vector<double> rotor_speed_radps;
+  double command_h_m = 0.0;                                      // the scenario's height command
+  Eigen::Vector2d command_offset_W = Eigen::Vector2d::Zero();   // commanded rig minus landmark, x_W y_W
+  std::string flown_source;      // the estimate the controller flies on ("fused", ..., "truth")
+  bool flown_valid = false;
+  double flown_h_m = 0.0, flown_sigma_m = 0.0;
+};
+
 struct FramePair {
   std::int64_t t_ns = 0;                   // the pair's time: the left (head 1) exposure
   std::int64_t t_left_ns = 0, t_right_ns = 0;  // each camera's exposure
@@ -53,9 +71,13 @@ struct FramePair {
   std::optional<HeadAngles> measured;      // encoder readings at the exposure (vergence rig)
   AttitudeSample attitude;                 // valid = false: none
   std::optional<FramePairTruth> truth;     // simulated sources only (see above)
+  std::optional<VehicleSample> vehicle;    // simulated flights only (see VehicleSample)
+  // The camera's own compressed bytes of left/right (an MJPG camera), when it delivered them so:
+  // a recorder stores these as they came instead of encoding the images again.
+  std::shared_ptr<const std::vector<std::uint8_t>> left_jpeg, right_jpeg;
 };
 
-// The pair without its truth: what a real rig would have delivered.
+// The pair without its truth (and vehicle sample): what a real rig would have delivered.
 FramePair WithoutTruth(FramePair pair);
 
 }  // namespace qs

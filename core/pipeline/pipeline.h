@@ -178,6 +178,9 @@ struct PipelineSnapshot {
 
   double fx_px = 0.0, baseline_m = 0.0;  // to turn a disparity into a depth: Z = fx b / d
 
+  // A recorded source: the estimates recorded for this frame (filled by the station runner).
+  std::vector<HeightEstimate> recorded_estimates;
+
   std::vector<StageLatency> latencies;
   std::vector<std::string> warnings;
 

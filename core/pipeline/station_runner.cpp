@@ -1,11 +1,13 @@
 #include "core/pipeline/station_runner.h"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <exception>
 #include <mutex>
+#include <string>
 #include <thread>
 
 namespace qs {
@@ -35,12 +37,19 @@ struct StationRunner::Shared {
   int steps = 0;
   double speed = 1.0;
   bool stop = false;
+  std::optional<std::int64_t> seek_ns;   // a seek asked
+  std::int64_t step_frames = 0;          // a relative move asked (playback)
+  std::optional<bool> loop;
+  bool tap_changed = false;
+  std::shared_ptr<StationTap> new_tap;
   // Results (under mutex).
   std::shared_ptr<const PipelineSnapshot> latest;
   std::vector<HistorySample> history;
   RunnerStatus status;
 
-  bool HasCommand() const { return new_config || new_source || new_options || restart; }
+  bool HasCommand() const {
+    return new_config || new_source || new_options || restart || seek_ns || step_frames != 0 || loop || tap_changed;
+  }
 };
 
 // The loop's own state: touched only by the thread that turns it.
@@ -53,6 +62,10 @@ struct StationRunner::Loop {
   std::unique_ptr<Pipeline> pipeline;
   PipelineState state;
   std::deque<Clock::time_point> recent;  // wall times of recent frames, for frames_per_s
+  std::shared_ptr<StationTap> tap;
+  std::int64_t last_t_ns = 0;             // of the last frame processed
+  bool loop_playback = false;
+  std::int64_t playback_next = -1;        // the playback's frame number after the last Next()
   explicit Loop(const SourceRegistry& r) : registry(r) {}
 };
 
@@ -108,7 +121,16 @@ void StationRunner::SetOptions(const PipelineOptions& options) { QS_RUNNER_COMMA
 void StationRunner::Restart() { QS_RUNNER_COMMAND(shared_->restart = true) }
 void StationRunner::SetPaused(bool paused) { QS_RUNNER_COMMAND(shared_->paused = paused) }
 void StationRunner::Step() { QS_RUNNER_COMMAND(++shared_->steps) }
-void StationRunner::SetSpeed(double speed) { QS_RUNNER_COMMAND(shared_->speed = std::clamp(speed, 0.05, 8.0)) }
+void StationRunner::SetSpeed(double speed) { QS_RUNNER_COMMAND(shared_->speed = std::clamp(speed, 0.05, 10.0)) }
+void StationRunner::Seek(double t_s) {
+  QS_RUNNER_COMMAND(shared_->seek_ns = static_cast<std::int64_t>(std::llround(std::clamp(t_s, -1e9, 1e9) * 1e9));
+                    shared_->step_frames = 0)
+}
+void StationRunner::StepFrames(std::int64_t n) { QS_RUNNER_COMMAND(shared_->step_frames += n) }
+void StationRunner::SetLoop(bool loop) { QS_RUNNER_COMMAND(shared_->loop = loop) }
+void StationRunner::SetTap(std::shared_ptr<StationTap> tap) {
+  QS_RUNNER_COMMAND(shared_->new_tap = std::move(tap); shared_->tap_changed = true)
+}
 
 #undef QS_RUNNER_COMMAND
 
@@ -117,10 +139,31 @@ double StationRunner::Pump() {
   Loop& l = *loop_;
   bool rebuild = false, reconfigure = false, do_frame = false;
   double speed = 1.0;
+  std::optional<std::int64_t> seek_ns;
+  std::int64_t step_frames = 0;
+  std::optional<Config> old_config;
+  bool attach = false;
   {
     std::lock_guard<std::mutex> lock(sh.mutex);
     if (sh.stop) return 0.0;
+    if (sh.tap_changed) {
+      if (l.tap && l.tap != sh.new_tap) l.tap->OnSourceEnd("recording stopped");
+      l.tap = std::move(sh.new_tap);
+      sh.new_tap.reset();
+      sh.tap_changed = false;
+      attach = l.tap != nullptr;
+    }
+    if (sh.loop) {
+      l.loop_playback = *sh.loop;
+      sh.loop.reset();
+      sh.status.loop = l.loop_playback;
+    }
+    seek_ns = sh.seek_ns;
+    sh.seek_ns.reset();
+    step_frames = sh.step_frames;
+    sh.step_frames = 0;
     if (sh.new_config) {
+      old_config = l.config;
       rebuild = rebuild || !l.source || NeedsNewSource(l.config, *sh.new_config);
       if (l.pipeline && !Pipeline::StateCarriesOver(l.config, *sh.new_config)) {
         // The trackers' and the filter's memory is stale; the flight goes on, and so does its
@@ -156,6 +199,18 @@ double StationRunner::Pump() {
     }
     speed = sh.speed;
   }
+  if (l.tap && old_config && !rebuild) {
+    const HsvThresholds &a = old_config->hsv, &b = l.config.hsv;
+    if (a.h_lo != b.h_lo || a.h_hi != b.h_hi || a.s_lo != b.s_lo || a.s_hi != b.s_hi || a.v_lo != b.v_lo || a.v_hi != b.v_hi)
+      l.tap->OnEvent(l.last_t_ns, "hsv",
+                     std::to_string(b.h_lo) + "," + std::to_string(b.h_hi) + "," + std::to_string(b.s_lo) + "," +
+                         std::to_string(b.s_hi) + "," + std::to_string(b.v_lo) + "," + std::to_string(b.v_hi));
+    if (*old_config != l.config) l.tap->OnConfig(l.last_t_ns, l.config);
+  }
+  if (l.tap && rebuild && l.source) {
+    l.tap->OnSourceEnd("the source restarted");
+    l.tap.reset();
+  }
 
   if (reconfigure || rebuild) {
     try {
@@ -173,6 +228,8 @@ double StationRunner::Pump() {
   if (rebuild) {
     l.state = PipelineState{};
     l.recent.clear();
+    l.last_t_ns = 0;
+    l.playback_next = -1;
     try {
       l.source = l.registry.Make(l.spec, l.config);
       std::lock_guard<std::mutex> lock(sh.mutex);
@@ -182,6 +239,15 @@ double StationRunner::Pump() {
       sh.status.frames = 0;
       sh.status.source_time_s = 0.0;
       sh.history.clear();
+      ++sh.status.history_epoch;
+      if (auto* pb = dynamic_cast<Playback*>(l.source.get())) {
+        pb->SetLoop(l.loop_playback);
+        // A straight play starts from the state the recorder started with.
+        if (std::optional<PipelineState> first = pb->StateBeforeNext(l.config)) l.state = *first;
+        sh.status.playback = pb->position();
+      } else {
+        sh.status.playback.reset();
+      }
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(sh.mutex);
       sh.status.error = e.what();
@@ -190,7 +256,28 @@ double StationRunner::Pump() {
       l.source.reset();
     }
   }
-  if (!l.source || !l.pipeline || !do_frame) return 0.0;
+  if (!l.source || !l.pipeline) return 0.0;
+  if (attach && l.tap) l.tap->OnAttach(l.last_t_ns, l.config, l.state);
+  Playback* playback = dynamic_cast<Playback*>(l.source.get());
+  if (playback && (seek_ns || step_frames != 0)) {
+    if (seek_ns) {
+      playback->Seek(*seek_ns);
+    } else {
+      playback->StepFrames(step_frames);
+    }
+    SeekPipelineState(playback);
+    do_frame = true;  // show the frame landed on, paused or not
+    std::lock_guard<std::mutex> lock(sh.mutex);
+    sh.history.clear();
+    ++sh.status.history_epoch;
+  } else if (playback && l.playback_next >= 0 && playback->position().frame < l.playback_next) {
+    SeekPipelineState(playback);  // the play looped: start again as a straight play does
+  } else if (!playback && step_frames > 0) {
+    std::lock_guard<std::mutex> lock(sh.mutex);
+    sh.steps += static_cast<int>(std::min<std::int64_t>(step_frames, 1000)) - 1;
+    do_frame = true;
+  }
+  if (!do_frame) return 0.0;
 
   const auto start = Clock::now();
   std::optional<FramePair> pair;
@@ -202,6 +289,10 @@ double StationRunner::Pump() {
   }
   const double source_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   if (!pair) {
+    if (l.tap) {
+      l.tap->OnSourceEnd(error.empty() ? "the source ended" : "source: " + error);
+      l.tap.reset();
+    }
     std::lock_guard<std::mutex> lock(sh.mutex);
     sh.status.error = error.empty() ? "the source ended" : "source: " + error;
     sh.status.running = false;
@@ -212,12 +303,18 @@ double StationRunner::Pump() {
   PipelineSnapshot snap = l.pipeline->Step(*pair, &l.state);
   snap.source = l.source->name();
   snap.latencies.insert(snap.latencies.begin(), StageLatency{"source", source_ms});
+  const RecordedOutputs* recorded = playback ? playback->last_recorded() : nullptr;
+  if (playback) l.playback_next = playback->position().frame;
+  if (recorded) snap.recorded_estimates = recorded->estimates;
+  l.last_t_ns = snap.t_ns;
+  if (l.tap) l.tap->OnFrame(*pair, snap, l.state);
 
   HistorySample h;
   h.frame_index = snap.frame_index;
   h.t_s = static_cast<double>(snap.t_ns) * 1e-9;
   h.estimates = snap.estimates;
   h.p_WS_estimated = snap.p_WS_estimated;
+  h.recorded = snap.recorded_estimates;
   if (snap.truth) {
     h.has_truth = true;
     h.h_true_m = snap.truth->height_m;
@@ -236,8 +333,36 @@ double StationRunner::Pump() {
     sh.status.source_time_s = t_s;
     sh.status.frames += 1;
     sh.status.frames_per_s = l.recent.size() > 1 && span_s > 0 ? static_cast<double>(l.recent.size() - 1) / span_s : 0.0;
+    if (playback) sh.status.playback = playback->position();
+    sh.status.tapped = l.tap != nullptr;
   }
   return l.source->pacing_period_s() / speed;
+}
+
+void StationRunner::SeekPipelineState(Playback* playback) {
+  Loop& l = *loop_;
+  const std::int64_t frames = l.state.frames;
+  if (std::optional<PipelineState> recorded = playback->StateBeforeNext(l.config)) {
+    l.state = *recorded;  // exactly what a straight play had here
+    return;
+  }
+  // No state to restore (not recorded, or under a config this one cannot carry on from): warm
+  // the trackers and the filter up over the frames before the target.
+  const PlaybackPosition target = playback->position();
+  l.state = PipelineState{};
+  l.state.frames = frames;
+  playback->Seek(target.t_ns - static_cast<std::int64_t>(kSeekWarmupS * 1e9));
+  while (playback->position().t_ns < target.t_ns && playback->position().frame < target.frame) {
+    std::optional<FramePair> pair;
+    try {
+      pair = l.source->Next();
+    } catch (const std::exception&) {
+      break;
+    }
+    if (!pair) break;
+    l.pipeline->Step(*pair, &l.state);
+  }
+  playback->Seek(target.t_ns);
 }
 
 void StationRunner::Run() {

@@ -30,6 +30,7 @@
 #include "core/config/config.h"
 #include "core/estimation/height_estimate.h"
 #include "core/pipeline/pipeline.h"
+#include "core/pipeline/playback.h"
 #include "core/pipeline/source_registry.h"
 
 namespace qs {
@@ -45,6 +46,8 @@ struct HistorySample {
   // The rig origin from the rig's own estimator and the attitude sample, when valid
   // (PipelineSnapshot::p_WS_estimated).
   std::optional<Eigen::Vector3d> p_WS_estimated;
+  // A recorded source: what was recorded for this frame (the what-if's other trace).
+  std::vector<HeightEstimate> recorded;
 };
 
 struct RunnerStatus {
@@ -57,6 +60,13 @@ struct RunnerStatus {
   bool behind_real_time = false;  // the loop cannot keep up with speed x real time
   std::string error;              // the last failure building or running the source ("" none)
   std::int64_t frames = 0;        // since the source (re)started
+  // A recorded source (Playback): where the play is. nullopt for other sources.
+  std::optional<PlaybackPosition> playback;
+  bool loop = false;
+  // Incremented whenever the history starts again (a new source, a seek): a display that keeps
+  // the history drops what it has when this changes.
+  std::int64_t history_epoch = 0;
+  bool tapped = false;            // a tap (the recorder) is attached
 };
 
 class StationRunner {
@@ -79,7 +89,20 @@ class StationRunner {
   void Restart();
   void SetPaused(bool paused);
   void Step();                  // one frame while paused
-  void SetSpeed(double speed);  // source seconds per wall second, clamped to [0.05, 8]
+  void SetSpeed(double speed);  // source seconds per wall second, clamped to [0.05, 10]
+  // A recorded source (Playback): move to the frame at or before t_s (seconds of the recording's
+  // clock) and show it, paused or not; the pipeline state is the one recorded before it when
+  // the config allows (Playback::StateBeforeNext), else the pipeline warms up over the
+  // warmup_s before it. Ignored for other sources.
+  void Seek(double t_s);
+  // Moves n frames (negative: back) and shows the frame landed on. For a source that cannot
+  // seek, n > 0 is n Step()s and n < 0 does nothing.
+  void StepFrames(std::int64_t n);
+  void SetLoop(bool loop);
+  // Every processed frame goes to the tap (nullptr: none). The tap is dropped, after
+  // OnSourceEnd, when the source restarts, changes or ends.
+  void SetTap(std::shared_ptr<StationTap> tap);
+  static constexpr double kSeekWarmupS = 2.0;
 
   // One turn of the loop without a worker (threaded = false): applies the queued commands and
   // processes one frame unless paused with no step pending. Returns the wall-clock time (s) the
@@ -91,6 +114,7 @@ class StationRunner {
   struct Shared;
   struct Loop;
   void Run();
+  void SeekPipelineState(Playback* playback);
   std::unique_ptr<Shared> shared_;
   std::unique_ptr<Loop> loop_;
   std::thread worker_;

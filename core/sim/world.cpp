@@ -303,12 +303,30 @@ std::string WorldFrameSource::name() const {
   return std::string("sim:") + scenario_ + " (" + RigName(rig_) + "), dynamics on " + VisionModeName(vision_);
 }
 
+VehicleSample VehicleSampleOf(const WorldFrame& f, VisionMode vision) {
+  VehicleSample v;
+  v.p_WB = f.state.p_WB;
+  v.v_WB_W = f.state.v_WB_W;
+  v.q_WB = f.state.q_WB;
+  v.w_WB_B = f.state.w_WB_B;
+  v.rotor_speed_radps.assign(f.state.rotor_speed_radps.data(), f.state.rotor_speed_radps.data() + f.state.rotor_speed_radps.size());
+  v.command_h_m = f.command.h_m;
+  v.command_offset_W = f.command.offset_W;
+  v.flown_source = VisionModeName(vision);
+  v.flown_valid = f.flown.valid;
+  v.flown_h_m = f.flown.h_m;
+  v.flown_sigma_m = f.flown.sigma_m;
+  return v;
+}
+
 std::optional<FramePair> WorldFrameSource::Next() {
   if (world_.done()) return std::nullopt;
   last_ = world_.StepFrame();
   has_frame_ = true;
   world_.TakeTrajectory();  // the station does not keep the 100 Hz log
-  return rig_ == RigKind::kStereo ? last_.stereo_pair : last_.vergence_pair;
+  FramePair pair = rig_ == RigKind::kStereo ? last_.stereo_pair : last_.vergence_pair;
+  pair.vehicle = VehicleSampleOf(last_, vision_);
+  return pair;
 }
 
 }  // namespace qs

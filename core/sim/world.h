@@ -70,6 +70,10 @@ struct WorldFrame {
   FramePair stereo_pair, vergence_pair;  // images only with keep_images
 };
 
+// The frame's vehicle state, command and flown estimate (flown in `vision` mode), as a FramePair
+// carries them.
+VehicleSample VehicleSampleOf(const WorldFrame& frame, VisionMode vision);
+
 class World {
  public:
   // config: camera, rigs, landmark, scene, sensor, simulation (rates, hover height, seed).
