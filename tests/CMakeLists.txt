@@ -3,6 +3,7 @@
 # QS_DATA_DIR exists; configure says which were left out.
 if(QS_BUILD_TESTS)
   find_package(GTest REQUIRED)
+  find_package(SQLite3 REQUIRED)  # the session tests damage files with SQL
   include(GoogleTest)
 
   set(QS_TEST_SOURCES
@@ -58,6 +59,7 @@ if(QS_BUILD_TESTS)
     # recording, replay, exports (issue 16)
     record/frame_codec_test.cpp
     record/mcap_writer_test.cpp
+    record/session_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES
@@ -88,7 +90,7 @@ if(QS_BUILD_TESTS)
     QS_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
   # image_height_test runs the CLI on the files it checks in process.
   target_compile_definitions(quadsight_tests PRIVATE QS_CLI="$<TARGET_FILE:quadsight-cli>")
-  target_link_libraries(quadsight_tests PRIVATE nlohmann_json::nlohmann_json)
+  target_link_libraries(quadsight_tests PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
   add_dependencies(quadsight_tests quadsight-cli)
   gtest_discover_tests(quadsight_tests DISCOVERY_MODE PRE_TEST
                        PROPERTIES ENVIRONMENT "QS_DATA_DIR=${QS_DATA_DIR}")

@@ -1,0 +1,436 @@
+// The session file end to end: recording through the station runner, the round trip (frames and
+// estimates read back bit-exact), the seek (the estimates after a seek equal a straight play's),
+// drops when the writer cannot keep up, a process killed mid-recording, and damaged files.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/pipeline/station_runner.h"
+#include "core/record/recorder.h"
+#include "core/record/replay_source.h"
+#include "core/record/session_reader.h"
+#include "core/record/session_tools.h"
+#include "core/sim/sim_sources.h"
+
+namespace qs {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("qs_session_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+SourceRegistry Registry() {
+  SourceRegistry r;
+  RegisterSimulatedSources(&r, std::string(QS_SOURCE_DIR) + "/assets");
+  RegisterReplaySource(&r);
+  return r;
+}
+
+PipelineOptions FastOptions() {
+  PipelineOptions o;
+  o.dense_disparity = false;
+  o.poc_surface = false;
+  return o;
+}
+
+// A 2 s kinematic flight (deterministic), recorded lossless through the runner.
+fs::path RecordKinematic(const fs::path& dir, const std::string& frames = "lossless", double seconds = 2.0) {
+  const fs::path file = dir / "kinematic.qsdb";
+  const SourceRegistry registry = Registry();
+  RecordOptions o;
+  o.source = SourceSpec::Parse("sim:kinematic");
+  o.duration_s = seconds;
+  o.writer.frames = FrameEncoding::Parse(frames);
+  o.pipeline = FastOptions();
+  const RecordResult r = RecordSession(file.string(), registry, Config{}, o);
+  EXPECT_TRUE(r.recorder.writer.error.empty()) << r.recorder.writer.error;
+  EXPECT_EQ(r.recorder.writer.frames_dropped, 0);
+  return file;
+}
+
+bool SameImage(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
+}
+
+TEST(Session, FramesAndEstimatesReadBackBitExact) {
+  const fs::path dir = TempDir("roundtrip");
+  const fs::path file = RecordKinematic(dir);
+  // The same flight again, frame by frame, and the pipeline over it from a fresh state.
+  const SourceRegistry registry = Registry();
+  std::unique_ptr<FrameSource> again = registry.Make(SourceSpec::Parse("sim:kinematic"), Config{});
+  Pipeline pipeline(Config{}, FastOptions());
+  PipelineState state;
+  SessionReader reader(file.string());
+  EXPECT_EQ(reader.info().frames, "lossless");
+  EXPECT_FALSE(reader.info().ended_utc.empty());
+  const std::int64_t n = reader.frame_count();
+  ASSERT_GE(n, 55);
+  std::int64_t t = *reader.first_frame_t_ns() - 1;
+  for (std::int64_t k = 0; k < n; ++k) {
+    const std::optional<RecordedFrame> f = reader.ReadFrameAfter(t);
+    ASSERT_TRUE(f) << "frame " << k;
+    const std::optional<FramePair> truth_pair = again->Next();
+    ASSERT_TRUE(truth_pair);
+    t = f->pair.t_ns;
+    EXPECT_EQ(f->index, k);
+    EXPECT_EQ(f->pair.t_ns, truth_pair->t_ns);
+    EXPECT_EQ(f->pair.t_left_ns, truth_pair->t_left_ns);
+    EXPECT_EQ(f->pair.t_right_ns, truth_pair->t_right_ns);
+    ASSERT_TRUE(f->has_images);
+    EXPECT_TRUE(SameImage(f->pair.left, truth_pair->left)) << "left image of frame " << k;
+    EXPECT_TRUE(SameImage(f->pair.right, truth_pair->right)) << "right image of frame " << k;
+    EXPECT_EQ(f->pair.attitude.valid, truth_pair->attitude.valid);
+    EXPECT_EQ(f->pair.attitude.R_WB, truth_pair->attitude.R_WB);
+    EXPECT_EQ(f->pair.attitude.tilt_sigma_rad, truth_pair->attitude.tilt_sigma_rad);
+    ASSERT_TRUE(f->pair.truth);
+    EXPECT_EQ(f->pair.truth->height_m, truth_pair->truth->height_m);
+    EXPECT_EQ(f->pair.truth->X_WS.translation(), truth_pair->truth->X_WS.translation());
+    EXPECT_EQ(f->pair.truth->landmark_left.centroid_px, truth_pair->truth->landmark_left.centroid_px);
+    // The estimates recorded are those of the pipeline on these frames, to the last bit.
+    const PipelineSnapshot snap = pipeline.Step(*truth_pair, &state);
+    const std::optional<RecordedEstimates> e = reader.ReadEstimates(t);
+    ASSERT_TRUE(e);
+    ASSERT_EQ(e->estimates.size(), snap.estimates.size());
+    for (std::size_t i = 0; i < snap.estimates.size(); ++i) {
+      EXPECT_EQ(e->estimates[i].source, snap.estimates[i].source);
+      EXPECT_EQ(e->estimates[i].valid, snap.estimates[i].valid);
+      EXPECT_EQ(e->estimates[i].h_m, snap.estimates[i].h_m);
+      EXPECT_EQ(e->estimates[i].sigma_m, snap.estimates[i].sigma_m);
+      EXPECT_EQ(e->estimates[i].reason, snap.estimates[i].reason);
+    }
+    // The state checkpoint is the pipeline's state after the frame.
+    const std::optional<PipelineState> s = reader.ReadState(t);
+    ASSERT_TRUE(s);
+    EXPECT_EQ(s->fusion.x, state.fusion.x);
+    EXPECT_EQ(s->fusion.P, state.fusion.P);
+    EXPECT_EQ(s->stereo.left.last_centroid_px, state.stereo.left.last_centroid_px);
+    EXPECT_EQ(s->frames, state.frames);
+  }
+  EXPECT_FALSE(reader.ReadFrameAfter(t));
+  EXPECT_EQ(reader.corrupt_messages(), 0);
+  const SessionSummary sum = reader.Summarize();
+  EXPECT_EQ(sum.frames, n);
+  EXPECT_EQ(sum.frames_with_images, n);
+  EXPECT_TRUE(sum.gaps.empty());
+  fs::remove_all(dir);
+}
+
+// Every estimate a runner publishes over a replay, by frame time.
+std::map<std::int64_t, std::vector<HeightEstimate>> Collect(StationRunner* runner, int frames) {
+  std::map<std::int64_t, std::vector<HeightEstimate>> out;
+  for (int i = 0; i < frames; ++i) {
+    runner->Pump();
+    const auto snap = runner->Latest();
+    if (snap) out[snap->t_ns] = snap->estimates;
+  }
+  return out;
+}
+
+void ExpectSameEstimates(const std::vector<HeightEstimate>& a, const std::vector<HeightEstimate>& b, std::int64_t t) {
+  ASSERT_EQ(a.size(), b.size()) << "t_ns " << t;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].valid, b[i].valid) << "t_ns " << t << " " << HeightSourceName(a[i].source);
+    EXPECT_EQ(a[i].h_m, b[i].h_m) << "t_ns " << t << " " << HeightSourceName(a[i].source);
+    EXPECT_EQ(a[i].sigma_m, b[i].sigma_m) << "t_ns " << t << " " << HeightSourceName(a[i].source);
+  }
+}
+
+TEST(Session, EstimatesAfterASeekEqualAStraightPlay) {
+  const fs::path dir = TempDir("seek");
+  const fs::path file = RecordKinematic(dir);
+  const SourceRegistry registry = Registry();
+  const SourceSpec spec = SourceSpec::Parse("replay:" + file.string());
+  StationRunner straight(registry, Config{}, spec, FastOptions(), /*threaded=*/false);
+  const auto play = Collect(&straight, 200);
+  ASSERT_GE(play.size(), 55u);
+  EXPECT_EQ(straight.status().error, "the source ended");
+  // The straight replay equals what was recorded live.
+  SessionReader reader(file.string());
+  for (const auto& [t, est] : play) ExpectSameEstimates(est, reader.ReadEstimates(t)->estimates, t);
+
+  StationRunner seeking(registry, Config{}, spec, FastOptions(), /*threaded=*/false);
+  seeking.SetPaused(true);
+  seeking.Pump();  // builds the source
+  std::vector<std::int64_t> times;
+  for (const auto& [t, est] : play) times.push_back(t);
+  const std::int64_t t0 = times.front();
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 8; ++trial) {
+    const std::size_t k = std::uniform_int_distribution<std::size_t>(0, times.size() - 4)(rng);
+    // Somewhere inside frame k's period: the seek lands on frame k.
+    seeking.Seek(1e-9 * static_cast<double>(times[k] + 1000) );
+    seeking.Pump();
+    auto snap = seeking.Latest();
+    ASSERT_TRUE(snap);
+    ASSERT_EQ(snap->t_ns, times[k]) << "trial " << trial;
+    ExpectSameEstimates(snap->estimates, play.at(times[k]), times[k]);
+    ASSERT_TRUE(seeking.status().playback);
+    EXPECT_EQ(seeking.status().playback->frame, static_cast<std::int64_t>(k) + 1);
+    // Two frames on, one back: still the straight play's.
+    seeking.StepFrames(2);
+    seeking.Pump();
+    snap = seeking.Latest();
+    ASSERT_EQ(snap->t_ns, times[k + 2]);
+    ExpectSameEstimates(snap->estimates, play.at(times[k + 2]), times[k + 2]);
+    seeking.StepFrames(-1);
+    seeking.Pump();
+    snap = seeking.Latest();
+    ASSERT_EQ(snap->t_ns, times[k + 1]);
+    ExpectSameEstimates(snap->estimates, play.at(times[k + 1]), times[k + 1]);
+  }
+  (void)t0;
+  fs::remove_all(dir);
+}
+
+TEST(Session, AReplayUnderOtherThresholdsWarmsUpAndDiffers) {
+  const fs::path dir = TempDir("whatif");
+  const fs::path file = RecordKinematic(dir);
+  Config other;
+  other.hsv.s_lo = 250;  // almost nothing is red enough: the landmark is lost
+  const ReplayComparison c = ReplaySession(file.string(), other, FastOptions(), ReplayOptions{});
+  EXPECT_FALSE(c.state_restored);
+  ASSERT_FALSE(c.estimators.empty());
+  const ReplayComparison same = ReplaySession(file.string(), Config{}, FastOptions(), ReplayOptions{});
+  EXPECT_TRUE(same.state_restored);
+  for (const EstimatorComparison& s : same.estimators) {
+    ASSERT_TRUE(s.rmse_rerun_vs_recorded_m) << s.source;
+    EXPECT_EQ(*s.rmse_rerun_vs_recorded_m, 0.0) << s.source;
+    EXPECT_EQ(s.valid_rerun, s.valid_recorded);
+    ASSERT_TRUE(s.rmse_rerun_vs_truth_m);
+    EXPECT_LT(*s.rmse_rerun_vs_truth_m, 0.01) << s.source;
+  }
+  for (const EstimatorComparison& s : c.estimators) {
+    EXPECT_LT(s.valid_rerun, s.valid_recorded) << s.source << ": the strict thresholds lose the landmark";
+  }
+  // The outputs.
+  WriteReplayComparison(c, file.string(), "other.yaml", (dir / "out").string());
+  for (const char* f : {"comparison.csv", "summary.json", "comparison.png"}) EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  fs::remove_all(dir);
+}
+
+TEST(SessionWriter, DropsImagesNotEstimatesWhenTheDiskCannotKeepUp) {
+  const fs::path dir = TempDir("drops");
+  const fs::path file = dir / "drops.qsdb";
+  SessionWriterOptions o;
+  o.max_queued_frames = 2;
+  // A writer stalled for 0.4 s after its first commit, as a slow disk would.
+  std::atomic<int> commits{0};
+  o.on_commit = [&](std::int64_t) {
+    if (commits++ == 0) std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  };
+  const SourceRegistry registry = Registry();
+  std::unique_ptr<FrameSource> src = registry.Make(SourceSpec::Parse("sim:kinematic"), Config{});
+  std::vector<FramePair> pairs;
+  for (int i = 0; i < 12; ++i) pairs.push_back(*src->Next());
+  {
+    SessionWriter w(file.string(), SessionInfo{}, o);
+    w.WriteFrame(0, pairs[0]);
+    w.Write(channel::kEvents, pairs[0].t_ns, EventToJson({pairs[0].t_ns, "note", "first"}));
+    while (commits.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    for (int i = 1; i < 12; ++i) {
+      w.WriteFrame(i, pairs[static_cast<std::size_t>(i)]);
+      w.Write(channel::kEvents, pairs[static_cast<std::size_t>(i)].t_ns, EventToJson({pairs[static_cast<std::size_t>(i)].t_ns, "note", std::to_string(i)}));
+    }
+    EXPECT_TRUE(w.Close());
+    const SessionWriterStats s = w.stats();
+    EXPECT_GE(s.frames_dropped, 8);  // 11 frames while stalled, 2 may wait
+    EXPECT_EQ(s.frames_written + s.frames_dropped, 12);
+  }
+  SessionReader reader(file.string());
+  const SessionSummary sum = reader.Summarize();
+  EXPECT_EQ(sum.frames, 12);  // every frame's message is there...
+  EXPECT_GE(sum.frames_dropped, 8);  // ...the dropped ones without images, marked
+  EXPECT_EQ(sum.frames_with_images + sum.frames_dropped, 12);
+  EXPECT_EQ(reader.Events().size(), 12u);  // no event dropped
+  EXPECT_EQ(reader.info().frames_dropped, sum.frames_dropped);
+  fs::remove_all(dir);
+}
+
+// Runs the CLI recording a simulated flight, kills it with SIGKILL after `kill_after_s`, and
+// returns the commit counts it printed with the time each arrived (s since the start).
+struct KilledRun {
+  std::vector<std::pair<double, std::int64_t>> commits;
+  double killed_at_s = 0.0;
+};
+KilledRun RecordAndKill(const fs::path& file, const std::string& frames, double kill_after_s) {
+  int out[2];
+  EXPECT_EQ(::pipe(out), 0);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::dup2(out[1], 1);
+    ::close(out[0]);
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, 2);
+    ::execl(QS_CLI, QS_CLI, "record", "--duration", "600", "--frames", frames.c_str(), "--commit-log",
+            file.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(out[1]);
+  KilledRun run;
+  const auto start = std::chrono::steady_clock::now();
+  auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  std::string buffer;
+  while (now_s() < kill_after_s) {
+    pollfd p{out[0], POLLIN, 0};
+    if (::poll(&p, 1, 5) > 0 && (p.revents & POLLIN)) {
+      char chunk[512];
+      const ssize_t n = ::read(out[0], chunk, sizeof chunk);
+      if (n <= 0) break;
+      buffer.append(chunk, static_cast<std::size_t>(n));
+      std::size_t nl;
+      while ((nl = buffer.find('\n')) != std::string::npos) {
+        const std::string line = buffer.substr(0, nl);
+        buffer.erase(0, nl + 1);
+        long long c = 0;
+        if (std::sscanf(line.c_str(), "committed %lld", &c) == 1) run.commits.emplace_back(now_s(), c);
+      }
+    }
+  }
+  ::kill(pid, SIGKILL);
+  run.killed_at_s = now_s();
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ::close(out[0]);
+  EXPECT_TRUE(WIFSIGNALED(status)) << "the recorder ended before it was killed";
+  return run;
+}
+
+TEST(Session, AKilledRecorderLeavesEveryMessageCommittedBeforeTheKill) {
+  const fs::path dir = TempDir("crash");
+  std::mt19937 rng(20261218);
+  const char* frames[] = {"jpeg:75", "lossless", "jpeg:90"};
+  for (int seed = 0; seed < 3; ++seed) {
+    const fs::path file = dir / ("crash" + std::to_string(seed) + ".qsdb");
+    const double kill_at = std::uniform_real_distribution<double>(2.0, 3.5)(rng);
+    const KilledRun run = RecordAndKill(file, frames[seed], kill_at);
+    // The commits reported at least 0.5 s before the kill must all be in the file.
+    std::int64_t must_have = 0;
+    for (const auto& [t, c] : run.commits)
+      if (t <= run.killed_at_s - 0.5) must_have = c;
+    ASSERT_GT(must_have, 0) << "seed " << seed << ": nothing committed in " << kill_at << " s";
+    SessionReader reader(file.string());  // opens: the write-ahead log is folded in
+    EXPECT_TRUE(reader.info().ended_utc.empty()) << "the session was cut off, not closed";
+    const SessionSummary s = reader.Summarize();
+    std::int64_t messages = 0;
+    for (const ChannelSummary& c : s.channels) messages += c.count;
+    EXPECT_GE(messages, must_have) << "seed " << seed;
+    EXPECT_EQ(s.corrupt_messages, 0) << "seed " << seed;
+    // Every frame there is whole: it decodes, images and all.
+    std::int64_t t = *reader.first_frame_t_ns() - 1, decoded = 0;
+    while (auto f = reader.ReadFrameAfter(t)) {
+      EXPECT_TRUE(f->has_images);
+      EXPECT_EQ(f->pair.left.cols, 640);
+      t = f->pair.t_ns;
+      ++decoded;
+    }
+    EXPECT_EQ(decoded, s.frames) << "seed " << seed;
+    EXPECT_EQ(reader.corrupt_messages(), 0) << "seed " << seed;
+    // And it replays.
+    ReplaySource replay(file.string());
+    EXPECT_TRUE(replay.Next());
+  }
+  fs::remove_all(dir);
+}
+
+void Exec(const fs::path& file, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  sqlite3_close(db);
+}
+
+std::string OpenError(const fs::path& file) {
+  try {
+    SessionReader r(file.string());
+  } catch (const SessionError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Session, BadFilesGetOneClearLine) {
+  const fs::path dir = TempDir("bad");
+  EXPECT_NE(OpenError(dir / "missing.qsdb").find("no such file"), std::string::npos);
+  EXPECT_NE(OpenError(dir).find("not a regular file"), std::string::npos);
+  std::ofstream(dir / "text.qsdb") << "hello, this is not a database\n";
+  EXPECT_NE(OpenError(dir / "text.qsdb").find("not a session file"), std::string::npos);
+  std::ofstream(dir / "empty.qsdb");
+  EXPECT_NE(OpenError(dir / "empty.qsdb").find("not a session file"), std::string::npos);
+  Exec(dir / "other.db", "CREATE TABLE t(x)");
+  EXPECT_NE(OpenError(dir / "other.db").find("not a quadsight session"), std::string::npos);
+
+  const fs::path good = RecordKinematic(dir, "jpeg:80", 1.0);
+  const fs::path newer = dir / "newer.qsdb";
+  fs::copy_file(good, newer);
+  Exec(newer, "UPDATE session SET value = '99' WHERE key = 'schema_version'");
+  EXPECT_NE(OpenError(newer).find("newer quadsight (session schema 99; this program reads up to 1)"), std::string::npos)
+      << OpenError(newer);
+
+  // A truncated file: an error line, or a session whose intact part reads; never a crash.
+  const fs::path cut = dir / "cut.qsdb";
+  {
+    std::ifstream in(good, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  const std::string cut_error = OpenError(cut);
+  if (cut_error.empty()) {
+    SessionReader r(cut.string());
+    (void)r.Summarize();
+  } else {
+    EXPECT_NE(cut_error.find(cut.string()), std::string::npos);
+  }
+
+  // A message whose bytes changed after its CRC was written: left out, counted, the rest plays.
+  const fs::path flipped = dir / "flipped.qsdb";
+  fs::copy_file(good, flipped);
+  std::int64_t frames = 0;
+  {
+    SessionReader r(good.string());
+    frames = r.frame_count();
+  }
+  Exec(flipped,
+       "UPDATE messages SET data = CAST(substr(data, 1, 30) || 'X' || substr(data, 32) AS BLOB) WHERE id = (SELECT "
+       "id FROM messages WHERE channel = 1 ORDER BY t_ns LIMIT 1 OFFSET 3)");
+  ReplaySource replay(flipped.string());
+  std::int64_t played = 0;
+  while (replay.Next()) ++played;
+  EXPECT_EQ(played, frames - 1);
+  EXPECT_GE(replay.corrupt_messages() + replay.skipped_frames(), 1);
+
+  // A session without images: info reads it, replay says why it cannot.
+  const fs::path none_dir = dir / "none";
+  fs::create_directories(none_dir);
+  const fs::path none = RecordKinematic(none_dir, "none", 1.0);
+  try {
+    ReplaySource r(none.string());
+    ADD_FAILURE() << "a --frames none session replayed";
+  } catch (const SessionError& e) {
+    EXPECT_NE(std::string(e.what()).find("--frames none"), std::string::npos) << e.what();
+  }
+  SessionReader none_reader(none.string());
+  EXPECT_GT(none_reader.Summarize().frames, 20);
+  EXPECT_EQ(none_reader.Summarize().frames_with_images, 0);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace qs
