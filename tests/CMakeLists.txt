@@ -91,6 +91,16 @@ if(QS_BUILD_TESTS)
   # image_height_test runs the CLI on the files it checks in process.
   target_compile_definitions(quadsight_tests PRIVATE QS_CLI="$<TARGET_FILE:quadsight-cli>")
   target_link_libraries(quadsight_tests PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
+  # The MCAP interop test reads our files with Foxglove's reader, @mcap/core under Node
+  # (tests/record/mcap_check.h). Without node or its npm packages that test fails and says to run
+  # scripts/install-deps.sh: it is part of `make test` on purpose.
+  find_program(NODE node)
+  if(NOT NODE)
+    message(NOTICE "node not found: the McapInterop tests will fail; run scripts/install-deps.sh")
+  endif()
+  target_compile_definitions(quadsight_tests PRIVATE
+    QS_NODE_EXECUTABLE="${NODE}"
+    QS_MCAP_CHECK_DIR="${PROJECT_SOURCE_DIR}/tests/interop/mcap_check")
   add_dependencies(quadsight_tests quadsight-cli)
   gtest_discover_tests(quadsight_tests DISCOVERY_MODE PRE_TEST
                        PROPERTIES ENVIRONMENT "QS_DATA_DIR=${QS_DATA_DIR}")
