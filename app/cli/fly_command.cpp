@@ -24,6 +24,7 @@
 #include "core/geometry/rotation.h"
 #include "core/base/number_format.h"
 #include "core/io/plot.h"
+#include "core/record/recorder.h"
 #include "core/sim/world.h"
 
 namespace qs::cli {
@@ -31,6 +32,7 @@ namespace {
 
 struct FlyOptions {
   std::string scenario, vision = "fused", params, config_path, out_dir;
+  std::string record_path, record_frames = "lossless";
   double duration_s = 0.0;
   double period_s = 0.0;  // 0: the scenario's default cycle
   std::int64_t seed = -1;
@@ -91,11 +93,40 @@ int RunFly(const FlyOptions& o) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) return Fail("--out: cannot create the folder " + o.out_dir);
+  // --record: the stereo rig's whole frames (the world then renders them whole), through the
+  // station's pipeline, as the ground station records them (core/record/recorder.h).
+  SessionWriterOptions record_options;
+  if (!o.record_path.empty()) {
+    try {
+      record_options.frames = FrameEncoding::Parse(o.record_frames);
+    } catch (const std::invalid_argument& e) {
+      return Fail(e.what());
+    }
+    wo.keep_images = record_options.frames.kind != FrameEncoding::Kind::kNone;
+  }
   std::unique_ptr<World> world;
   try {
     world = std::make_unique<World>(*config, params, wo);
   } catch (const std::invalid_argument& e) {
     return Fail(e.what());
+  }
+  std::unique_ptr<Recorder> recorder;
+  std::unique_ptr<Pipeline> station;
+  PipelineState station_state;
+  if (!o.record_path.empty()) {
+    try {
+      SessionInfo info;
+      info.source = "fly:" + o.scenario + " (stereo), dynamics on " + o.vision;
+      info.rig = RigKind::kStereo;
+      recorder = std::make_unique<Recorder>(o.record_path, info, *config, record_options);
+      PipelineOptions po;
+      po.dense_disparity = false;
+      po.poc_surface = false;
+      station = std::make_unique<Pipeline>(*config, po);
+      recorder->OnAttach(0, *config, station_state);
+    } catch (const std::exception& e) {
+      return Fail(std::string("--record: ") + e.what());
+    }
   }
 
   std::ofstream traj(dir / "trajectory.csv"), est(dir / "estimates.csv");
@@ -115,6 +146,16 @@ int RunFly(const FlyOptions& o) {
   while (!world->done()) {
     const WorldFrame& f = world->StepFrame();
     ++frames;
+    if (recorder) {
+      FramePair pair = f.stereo_pair;
+      if (!wo.keep_images) {  // --frames none: the pair's times and attitude, no images
+        pair.left.release();
+        pair.right.release();
+      }
+      pair.vehicle = VehicleSampleOf(f, wo.vision);
+      const PipelineSnapshot snap = station->Step(pair, &station_state);
+      recorder->OnFrame(pair, snap, station_state);
+    }
     const double t = 1e-9 * static_cast<double>(f.t_ns);
     t_frames.push_back(t);
     h_true.push_back(f.h_true_m);
@@ -145,6 +186,14 @@ int RunFly(const FlyOptions& o) {
     }
   }
   std::fprintf(stderr, "\n");
+  if (recorder) {
+    recorder->Close("the flight ended");
+    const RecorderStatus rs = recorder->status();
+    if (!rs.writer.error.empty()) return Fail("--record: " + rs.writer.error);
+    std::fprintf(stderr, "recorded %s: %lld frames (%lld dropped), %.1f MB\n", o.record_path.c_str(),
+                 static_cast<long long>(rs.frames), static_cast<long long>(rs.writer.frames_dropped),
+                 static_cast<double>(rs.writer.file_bytes) / 1e6);
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;  // both threads: one core's worth
   traj.close();
@@ -281,6 +330,8 @@ void RegisterFlyCommand(CLI::App& app, Action& action) {
   cmd->add_option("--config", o->config_path, "configuration (default built-in)");
   cmd->add_option("--seed", o->seed, "seed of the sensor noise (default: the config's)");
   cmd->add_option("--out", o->out_dir, "folder for the outputs")->required();
+  cmd->add_option("--record", o->record_path, "also record the flight as a session file (.qsdb)");
+  cmd->add_option("--frames", o->record_frames, "with --record: lossless (default), jpeg[:Q] or none");
   cmd->callback([&action, o] { action = [o] { return RunFly(*o); }; });
 }
 

@@ -30,6 +30,10 @@ target_compile_definitions(fly_process_bench PRIVATE QS_CLI_PATH="$<TARGET_FILE:
 target_link_libraries(fly_process_bench PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(fly_process_bench quadsight-cli)
 
+# recording, seeking, replay (issue 16)
+qs_add_bench(session_bench session_bench.cpp)
+target_compile_definitions(session_bench PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 get_property(_benches GLOBAL PROPERTY QS_BENCH_TARGETS)
 set(_run_cmds)
 foreach(b IN LISTS _benches)

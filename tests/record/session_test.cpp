@@ -19,11 +19,13 @@
 #include <vector>
 
 #include "core/pipeline/station_runner.h"
+#include "core/record/mcap_export.h"
 #include "core/record/recorder.h"
 #include "core/record/replay_source.h"
 #include "core/record/session_reader.h"
 #include "core/record/session_tools.h"
 #include "core/sim/sim_sources.h"
+#include "tests/record/mcap_check.h"
 
 namespace qs {
 namespace {
@@ -347,6 +349,37 @@ TEST(Session, AKilledRecorderLeavesEveryMessageCommittedBeforeTheKill) {
     ReplaySource replay(file.string());
     EXPECT_TRUE(replay.Next());
   }
+  fs::remove_all(dir);
+}
+
+TEST(Session, ExportsAnMcapThatFoxglovesReaderReads) {
+  const fs::path dir = TempDir("mcap");
+  const fs::path file = RecordKinematic(dir, "jpeg:85", 1.0);
+  const fs::path mcap = dir / "out.mcap";
+  SessionReader reader(file.string());
+  const McapExportStats stats = ExportMcap(reader, mcap.string());
+  const std::int64_t frames = reader.frame_count();
+  const nlohmann::json j = mcap_test::RunMcapCheck(mcap.string());
+  EXPECT_TRUE(j["errors"].empty()) << j.dump();
+  EXPECT_EQ(j["messageCount"], stats.messages);
+  EXPECT_EQ(j["timeOrdered"], true);
+  EXPECT_EQ(j["jsonValid"], true);
+  std::map<std::string, std::pair<std::string, std::int64_t>> channels;
+  for (const auto& c : j["channels"]) channels[c["topic"]] = {c["schemaName"], c["count"]};
+  EXPECT_EQ(channels["/camera/left"], std::make_pair(std::string("foxglove.CompressedImage"), frames));
+  EXPECT_EQ(channels["/camera/right"], std::make_pair(std::string("foxglove.CompressedImage"), frames));
+  EXPECT_EQ(channels["/pose/true"], std::make_pair(std::string("foxglove.PoseInFrame"), frames));
+  EXPECT_EQ(channels["/pose/estimated"].first, "foxglove.PoseInFrame");
+  EXPECT_EQ(channels["/estimates"], std::make_pair(std::string("qs.Estimates"), frames));
+  EXPECT_EQ(channels["/tracks"].second, frames);
+  EXPECT_GE(channels["/events"].second, 1);
+  // The CSV export, too.
+  ExportCsv(reader, (dir / "csv").string());
+  std::ifstream est(dir / "csv" / "estimates.csv");
+  std::string line;
+  std::int64_t lines = 0;
+  while (std::getline(est, line)) ++lines;
+  EXPECT_EQ(lines, 1 + 3 * frames);  // a header, then stereo, monocular and fused of every frame
   fs::remove_all(dir);
 }
 
