@@ -13,6 +13,7 @@ find_package(SQLite3 REQUIRED)  # the session file (record/)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # lossless frames (record/frame_codec.cpp)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(JPEG REQUIRED)  # strict JPEG decoding of recorded frames (record/frame_codec.cpp)
 
 function(qs_layer name)
   cmake_parse_arguments(L "" "" "DEPS;SOURCES;PRIVATE_LIBS" ${ARGN})
@@ -112,7 +113,7 @@ qs_layer(io DEPS pipeline config frames estimation vision geometry base
   io/plot.cpp)
 # Recording, replay and exports (issue 16): the session file, the replay source, MCAP and CSV.
 qs_layer(record DEPS pipeline io config frames estimation vision geometry base
-  PRIVATE_LIBS SQLite::SQLite3 ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4 nlohmann_json::nlohmann_json SOURCES
+  PRIVATE_LIBS SQLite::SQLite3 ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4 JPEG::JPEG nlohmann_json::nlohmann_json SOURCES
   record/frame_codec.cpp
   record/session.cpp
   record/session_writer.cpp

@@ -7,7 +7,7 @@ set -euo pipefail
 
 build_tools=(cmake g++ make ninja-build pkg-config)
 core_libs=(libeigen3-dev libopencv-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
-           nlohmann-json3-dev libsqlite3-dev libhidapi-dev zlib1g-dev libzstd-dev liblz4-dev)
+           nlohmann-json3-dev libsqlite3-dev libhidapi-dev zlib1g-dev libzstd-dev liblz4-dev libjpeg-dev)
 test_libs=(libgtest-dev libgmock-dev libbenchmark-dev)
 ui_libs=(libvtk9-dev libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri xvfb xauth)
 

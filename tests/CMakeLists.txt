@@ -72,6 +72,8 @@ if(QS_BUILD_TESTS)
     io/image_height_data_test.cpp
     # dynamics data tests (issue 7)
     dynamics/quad_params_data_test.cpp
+    # frame codecs on photographs (issue 16)
+    record/frame_codec_data_test.cpp
   )
   if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
     list(APPEND QS_TEST_SOURCES ${QS_DATA_TEST_SOURCES})

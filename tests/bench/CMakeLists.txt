@@ -33,6 +33,11 @@ add_dependencies(fly_process_bench quadsight-cli)
 # recording, seeking, replay (issue 16)
 qs_add_bench(session_bench session_bench.cpp)
 target_compile_definitions(session_bench PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# the frame codec of the session file (issue 16): lossless candidates, JPEG, against OpenCV
+qs_add_bench(frame_codec_bench frame_codec_bench.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # its own: imported targets are per directory
+target_link_libraries(frame_codec_bench PRIVATE PkgConfig::ZSTD)  # the fresh-context comparison
 
 get_property(_benches GLOBAL PROPERTY QS_BENCH_TARGETS)
 set(_run_cmds)
