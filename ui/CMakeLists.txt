@@ -27,6 +27,8 @@ add_library(quadsight_ui STATIC
   height_plot.cpp
   scene_view.cpp
   status_panel.cpp
+  session_panel.cpp
+  timeline.cpp
 )
 find_package(Threads REQUIRED)
 target_link_libraries(quadsight_ui

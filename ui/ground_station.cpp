@@ -20,6 +20,8 @@
 #include <vector>
 
 #include "core/pipeline/station_runner.h"
+#include "core/record/recorder.h"
+#include "core/record/replay_source.h"
 #include "core/sim/sim_sources.h"
 #include "ui/camera_panel.h"
 #include "ui/config_panel.h"
@@ -29,7 +31,9 @@
 #include "ui/height_plot.h"
 #include "ui/hsv_panel.h"
 #include "ui/scene_view.h"
+#include "ui/session_panel.h"
 #include "ui/status_panel.h"
+#include "ui/timeline.h"
 
 namespace qs::ui {
 namespace {
@@ -177,6 +181,7 @@ int RunGroundStation(const GroundStationOptions& options) {
     Config applied = options.config;
     SourceRegistry sources;
     RegisterSimulatedSources(&sources, asset_dir);
+    RegisterReplaySource(&sources);
     SourceSpec source = SourceSpec::Parse(options.source, options.rig);
     PipelineOptions pipeline_options;
     StationRunner runner(sources, applied, source, pipeline_options);
@@ -188,9 +193,36 @@ int RunGroundStation(const GroundStationOptions& options) {
     SceneView scene_view(applied, asset_dir + "/meshes/quadrotor.obj");
     HeightPlot height_plot;
     StatusPanel status_panel;
+    std::shared_ptr<const PipelineSnapshot> shown;
+    SessionPanel session_panel;
+    Timeline timeline;
+    std::shared_ptr<Recorder> recorder;  // the current or last recording (the runner's tap while open)
+    bool record_pending = !options.record_path.empty(), seek_pending = options.seek_s.has_value();
+    bool showing_recorded = false;
+    std::int64_t history_epoch = -1;
+    // A recording follows the source that runs now; a file that cannot be created is a message.
+    auto start_recording = [&](const std::string& path, const RunnerStatus& st) {
+      try {
+        SessionInfo info;
+        info.source = st.source_name;
+        info.rig = shown ? shown->rig : source.rig;
+        auto r = std::make_shared<Recorder>(path, info, applied);
+        runner.SetTap(r);
+        recorder = std::move(r);
+        session_panel.AddRecent(path);
+      } catch (const std::exception& e) {
+        session_panel.SetMessage(e.what());
+      }
+    };
+    auto apply_playback = [&](const PlaybackCommand& c) {
+      if (c.paused) runner.SetPaused(*c.paused);
+      if (c.step_frames) runner.StepFrames(*c.step_frames);
+      if (c.seek_s) runner.Seek(*c.seek_s);
+      if (c.speed) runner.SetSpeed(*c.speed);
+      if (c.loop) runner.SetLoop(*c.loop);
+    };
     TileLayout layout;
     PairTextures textures;
-    std::shared_ptr<const PipelineSnapshot> shown;
     for (const std::string* e : {&hsv_panel.shader_error(), &disparity_panel.shader_error(), &scene_view.mesh_error()}) {
       if (!e->empty()) notes.push_back(*e);
     }
@@ -210,6 +242,29 @@ int RunGroundStation(const GroundStationOptions& options) {
         shown = latest;
         textures.Update(*shown);
       }
+      const RunnerStatus st = runner.status();
+      if (st.history_epoch != history_epoch) {
+        // A seek or a new source: the plotted history is of another play.
+        history_epoch = st.history_epoch;
+        height_plot.Clear();
+        scene_view.Clear();
+      }
+      if (timeline.Update(st)) {
+        scene_view.SetRecorded(timeline.overview());
+        showing_recorded = true;
+      } else if (showing_recorded && !st.playback) {
+        scene_view.SetRecorded(nullptr);
+        showing_recorded = false;
+      }
+      if (record_pending && st.running && !st.source_name.empty() && shown) {
+        record_pending = false;
+        start_recording(options.record_path, st);
+      }
+      if (seek_pending && st.playback) {
+        seek_pending = false;
+        runner.Seek(1e-9 * static_cast<double>(st.playback->begin_ns) + *options.seek_s);
+      }
+      apply_playback(timeline.Keys(st));
       const std::vector<HistorySample> history = runner.TakeHistory();
       height_plot.Add(history);
       scene_view.Add(history);
@@ -217,7 +272,13 @@ int RunGroundStation(const GroundStationOptions& options) {
       std::optional<Config> to_apply;
 
       if (layout.Begin("Camera pair", 0, 0)) {
+        // A recorded source: the timeline under the pair.
+        if (st.playback) ImGui::BeginChild("##pair", ImVec2(0, -timeline.height()), false, ImGuiWindowFlags_NoScrollbar);
         if (auto click = camera_panel.Draw(s, textures); click && s) hsv_panel.SuggestFrom(*s, *click);
+        if (st.playback) {
+          ImGui::EndChild();
+          apply_playback(timeline.Draw(st));
+        }
       }
       layout.End(0, 0);
       if (layout.Begin("HSV thresholds", 0, 1)) {
@@ -237,7 +298,22 @@ int RunGroundStation(const GroundStationOptions& options) {
       }
       layout.End(1, 1);
       if (layout.Begin("Status", 2, 0)) {
-        const SourceCommand cmd = status_panel.Draw(s, runner.status(), applied.simulation.scenario, source.rig,
+        if (ImGui::CollapsingHeader("Recording and sessions", ImGuiTreeNodeFlags_DefaultOpen)) {
+          const std::optional<RecorderStatus> rec = recorder ? std::optional<RecorderStatus>(recorder->status()) : std::nullopt;
+          const SessionCommand sc = session_panel.Draw(st, rec);
+          if (sc.record) start_recording(*sc.record, st);
+          if (sc.stop) runner.SetTap(nullptr);  // the runner closes the session ("recording stopped")
+          if (sc.open) {
+            source = SourceSpec::Parse("replay:" + *sc.open, source.rig);
+            runner.SetSource(source);
+            session_panel.AddRecent(*sc.open);
+          }
+          ImGui::Separator();
+        }
+        // The timeline and the keys move the same pause and speed.
+        status_panel.paused = st.paused;
+        status_panel.speed = static_cast<float>(st.speed);
+        const SourceCommand cmd = status_panel.Draw(s, st, applied.simulation.scenario, source.rig,
                                                     stats.last_ms(), stats.median_ms(), notes);
         if (cmd.scenario) {
           Config c = applied;

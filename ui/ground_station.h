@@ -6,6 +6,7 @@
 // screenshot cannot be written. No GLFW, GL or ImGui type appears in this header.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "core/config/config.h"
@@ -20,6 +21,8 @@ struct GroundStationOptions {
   RigKind rig = RigKind::kStereo;  // the source's rig (the scenario is in config)
   int frames = 0;              // quit after this many frames; 0 = run until closed
   std::string screenshot_path; // PNG of the last frame, "" for none
+  std::string record_path;     // record a session into this file from the start ("" none)
+  std::optional<double> seek_s;  // a replayed source: start at this many seconds from its first frame
   bool stats = false;          // print frame time median and p95 on exit
   // The UI draws at most this many frames per second and leaves the rest of the CPU to the
   // pipeline's worker (a software rasteriser shares the same cores); 0: no limit.

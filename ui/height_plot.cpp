@@ -84,6 +84,11 @@ void HeightPlot::Draw() {
     ImGui::Checkbox(HeightSourceName(src), &show_[k]);
     ImGui::PopStyleColor();
   }
+  const bool have_recorded = std::any_of(samples_.begin(), samples_.end(), [](const HistorySample& s) { return !s.recorded.empty(); });
+  if (have_recorded) {
+    ImGui::SameLine();
+    ImGui::Checkbox("recorded (dashed)", &show_recorded_);
+  }
   ImGui::SameLine();
   ImGui::TextDisabled("white: truth");
   if (samples_.empty()) {
@@ -102,6 +107,13 @@ void HeightPlot::Draw() {
       h_hi = std::max(h_hi, e.h_m + e.sigma_m);
       if (s.has_truth) e_abs = std::max(e_abs, std::abs(e.h_m - s.h_true_m) + e.sigma_m);
     }
+    if (!show_recorded_) continue;
+    for (const HeightEstimate& e : s.recorded) {
+      if (!e.valid || !show_[static_cast<int>(e.source)]) continue;
+      h_lo = std::min(h_lo, e.h_m);
+      h_hi = std::max(h_hi, e.h_m);
+      if (s.has_truth) e_abs = std::max(e_abs, std::abs(e.h_m - s.h_true_m));
+    }
   }
   if (h_lo > h_hi) h_lo = 0, h_hi = 1;
   const double pad = std::max(0.02, 0.1 * (h_hi - h_lo));
@@ -117,21 +129,33 @@ void HeightPlot::Draw() {
 
   // One source's curve (value(sample) -> optional y with sigma) as bands and polylines, with a gap
   // wherever the source is invalid. The bands are plain quads: no anti-aliased fringe.
-  auto curve = [&](const Axes& a, HeightSource src, bool error) {
+  // recorded: the session's own estimates, dashed and dimmer, without a band.
+  auto curve = [&](const Axes& a, HeightSource src, bool error, bool recorded = false) {
     std::vector<ImVec2> line;
     ImVec2 prev_hi, prev_lo;
     bool have = false;
     double last_t = -1e300;
-    const ImU32 band = SourceColor(src, 70), stroke = SourceColor(src, 255);
+    const ImU32 band = SourceColor(src, 70), stroke = SourceColor(src, recorded ? 150 : 255);
     auto flush = [&] {
-      if (line.size() > 1) dl->AddPolyline(line.data(), static_cast<int>(line.size()), stroke, 0, 1.5f);
+      if (recorded) {
+        // Dashes of ~6 px: every other run of points along the line.
+        float run = 0.0f;
+        bool on = true;
+        for (std::size_t i = 1; i < line.size(); ++i) {
+          if (on) dl->AddLine(line[i - 1], line[i], stroke, 1.2f);
+          run += std::hypot(line[i].x - line[i - 1].x, line[i].y - line[i - 1].y);
+          if (run > 6.0f) run = 0.0f, on = !on;
+        }
+      } else if (line.size() > 1) {
+        dl->AddPolyline(line.data(), static_cast<int>(line.size()), stroke, 0, 1.5f);
+      }
       line.clear();
       have = false;
     };
     for (const HistorySample& s : samples_) {
       if (s.t_s < t0 - px_s) continue;
       const HeightEstimate* e = nullptr;
-      for (const HeightEstimate& x : s.estimates) {
+      for (const HeightEstimate& x : recorded ? s.recorded : s.estimates) {
         if (x.source == src && x.valid) e = &x;
       }
       if (!e || (error && !s.has_truth)) {
@@ -141,7 +165,7 @@ void HeightPlot::Draw() {
       if (have && s.t_s - last_t < px_s) continue;
       const double y = error ? e->h_m - s.h_true_m : e->h_m;
       const ImVec2 hi = a.Map(s.t_s, y + e->sigma_m), lo = a.Map(s.t_s, y - e->sigma_m);
-      if (have) dl->AddQuadFilled(prev_hi, hi, lo, prev_lo, band);
+      if (have && !recorded) dl->AddQuadFilled(prev_hi, hi, lo, prev_lo, band);
       line.push_back(a.Map(s.t_s, y));
       prev_hi = hi, prev_lo = lo, have = true, last_t = s.t_s;
     }
@@ -154,6 +178,7 @@ void HeightPlot::Draw() {
   dl->Flags &= ~ImDrawListFlags_AntiAliasedFill;
   for (int k = 0; k < 4; ++k) {
     if (show_[k]) curve(a, static_cast<HeightSource>(k), false);
+    if (show_[k] && show_recorded_ && have_recorded) curve(a, static_cast<HeightSource>(k), false, true);
   }
   // Truth on top.
   std::vector<ImVec2> truth;
@@ -173,6 +198,7 @@ void HeightPlot::Draw() {
   dl->AddLine(b.Map(t0, 0), b.Map(t1, 0), IM_COL32(240, 240, 240, 160));
   for (int k = 0; k < 4; ++k) {
     if (show_[k]) curve(b, static_cast<HeightSource>(k), true);
+    if (show_[k] && show_recorded_ && have_recorded) curve(b, static_cast<HeightSource>(k), true, true);
   }
   dl->Flags = flags;
   dl->PopClipRect();

@@ -145,7 +145,9 @@ struct SceneView::Impl {
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window;
   vtkSmartPointer<vtkRenderer> renderer;
   vtkSmartPointer<vtkActor> quad, landmark, estimate_marker;
-  vtkSmartPointer<vtkPolyData> true_path, est_path, frusta, rays;
+  vtkSmartPointer<vtkPolyData> true_path, est_path, frusta, rays, rec_true_path, rec_est_path;
+  vtkSmartPointer<vtkActor> rec_marker;
+  std::shared_ptr<const SessionOverview> recorded;
   vtkSmartPointer<vtkActor> rays_actor;
   vtkSmartPointer<vtkDiskSource> disk;
   RenderTarget target;
@@ -159,7 +161,7 @@ struct SceneView::Impl {
   // History.
   std::deque<Eigen::Vector3d> true_pts, est_pts;
   double last_t = -1.0;
-  std::int64_t shown_frame = -2;
+  std::int64_t shown_frame = -2, shown_t_ns = -1;
   Eigen::Vector3d craft_W = Eigen::Vector3d::Zero();
 
   void Build(const std::string& mesh_path) {
@@ -230,6 +232,10 @@ struct SceneView::Impl {
     est_path = vtkSmartPointer<vtkPolyData>::New();
     frusta = vtkSmartPointer<vtkPolyData>::New();
     rays = vtkSmartPointer<vtkPolyData>::New();
+    rec_true_path = vtkSmartPointer<vtkPolyData>::New();
+    rec_est_path = vtkSmartPointer<vtkPolyData>::New();
+    renderer->AddActor(LineActor(rec_true_path, 0.22, 0.55, 0.30, 1.0f));
+    renderer->AddActor(LineActor(rec_est_path, 0.62, 0.42, 0.20, 1.0f));
     renderer->AddActor(LineActor(true_path, 0.3, 0.95, 0.4, 2.0f));
     renderer->AddActor(LineActor(est_path, 1.0, 0.6, 0.15, 2.0f));
     renderer->AddActor(LineActor(frusta, 0.35, 0.8, 1.0, 1.0f));
@@ -245,6 +251,16 @@ struct SceneView::Impl {
     estimate_marker->GetProperty()->SetColor(1.0, 0.6, 0.15);
     estimate_marker->VisibilityOff();
     renderer->AddActor(estimate_marker);
+    vtkNew<vtkSphereSource> rec_sphere;
+    rec_sphere->SetRadius(0.03);
+    auto rec_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+    rec_mapper->SetInputConnection(rec_sphere->GetOutputPort());
+    rec_marker = vtkSmartPointer<vtkActor>::New();
+    rec_marker->SetMapper(rec_mapper);
+    rec_marker->GetProperty()->SetColor(0.95, 0.95, 0.95);
+    rec_marker->GetProperty()->SetOpacity(0.8);
+    rec_marker->VisibilityOff();
+    renderer->AddActor(rec_marker);
 
     window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
     window->SetMultiSamples(0);
@@ -280,7 +296,29 @@ struct SceneView::Impl {
     renderer->ResetCameraClippingRange();
   }
 
+  // The recorded marker at the overview's point at or before t_ns (the true position, else the
+  // estimated one).
+  void PlaceRecordedMarker(std::int64_t t_ns) {
+    if (!recorded || recorded->points.empty()) {
+      rec_marker->VisibilityOff();
+      return;
+    }
+    const auto& pts = recorded->points;
+    auto it = std::upper_bound(pts.begin(), pts.end(), t_ns,
+                               [](std::int64_t t, const SessionOverview::Point& p) { return t < p.t_ns; });
+    if (it != pts.begin()) --it;
+    const std::optional<Eigen::Vector3d>& p = it->p_WS_true ? it->p_WS_true : it->p_WS_estimated;
+    if (p) {
+      rec_marker->SetPosition(p->x(), p->y(), p->z());
+      rec_marker->VisibilityOn();
+    } else {
+      rec_marker->VisibilityOff();
+    }
+  }
+
   void UpdateFrame(const PipelineSnapshot& s) {
+    PlaceRecordedMarker(s.t_ns);
+    dirty = true;
     if (!s.truth) return;
     const FramePairTruth& t = *s.truth;
     // Body pose of the mesh.
@@ -361,6 +399,32 @@ void SceneView::SetConfig(const Config& config) {
   impl_->SetLandmark();
 }
 
+void SceneView::Clear() {
+  Impl& m = *impl_;
+  m.true_pts.clear();
+  m.est_pts.clear();
+  SetPolyline(m.true_path, {});
+  SetPolyline(m.est_path, {});
+  m.dirty = true;
+}
+
+void SceneView::SetRecorded(std::shared_ptr<const SessionOverview> overview) {
+  Impl& m = *impl_;
+  std::vector<Eigen::Vector3d> true_W, est_W;
+  if (overview) {
+    for (const SessionOverview::Point& p : overview->points) {
+      if (p.p_WS_true) true_W.push_back(*p.p_WS_true);
+      if (p.p_WS_estimated) est_W.push_back(*p.p_WS_estimated);
+    }
+  }
+  SetPolyline(m.rec_true_path, true_W);
+  SetPolyline(m.rec_est_path, est_W);
+  m.recorded = std::move(overview);
+  m.shown_frame = -2;  // place the marker at the next Draw
+  if (!m.recorded) m.rec_marker->VisibilityOff();
+  m.dirty = true;
+}
+
 void SceneView::Add(const std::vector<HistorySample>& samples) {
   Impl& m = *impl_;
   if (samples.empty()) return;
@@ -390,9 +454,10 @@ void SceneView::Add(const std::vector<HistorySample>& samples) {
 
 void SceneView::Draw(const PipelineSnapshot* s) {
   Impl& m = *impl_;
-  if (s && s->frame_index != m.shown_frame) {
+  if (s && (s->frame_index != m.shown_frame || s->t_ns != m.shown_t_ns)) {
     m.UpdateFrame(*s);
     m.shown_frame = s->frame_index;
+    m.shown_t_ns = s->t_ns;
   }
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const int w = std::max(16, static_cast<int>(avail.x)), h = std::max(16, static_cast<int>(avail.y));
@@ -438,6 +503,7 @@ void SceneView::Draw(const PipelineSnapshot* s) {
   dl->AddText(ImVec2(p0.x + 160, p0.y + 4), IM_COL32(90, 200, 255, 255), "frusta");
   dl->AddText(ImVec2(p0.x + 214, p0.y + 4), s && s->rig == RigKind::kVergence ? IM_COL32(255, 80, 230, 255) : IM_COL32(255, 230, 50, 255),
               s && s->rig == RigKind::kVergence ? "vergence rays" : "rays");
+  if (m.recorded) dl->AddText(ImVec2(p0.x + 6, p0.y + 20), IM_COL32(150, 170, 150, 255), "thin: recorded session, white dot: its frame");
   dl->AddText(ImVec2(p0.x + 6, p0.y + h - 18), IM_COL32(170, 170, 170, 255), "drag: orbit, right/wheel: zoom, middle: pan");
 
   // The toolbar: its own window, so the view itself never takes the mouse from ImGui.

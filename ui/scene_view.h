@@ -4,6 +4,8 @@
 // (assets/meshes/quadrotor.obj) at the true body pose, the true and estimated trajectories of the
 // rig, both cameras' frusta down to the floor, and the rays from each camera through its tracked
 // landmark centroid (the vergence rays on the vergence rig; the stereo rays otherwise).
+// A replayed session also shows its whole recorded trajectory (true and estimated, dimmer and
+// thinner, from the timeline's overview) with a marker at the frame shown.
 //
 // Mouse: left drag orbits, right drag or wheel zooms, middle drag pans, only while ImGui does
 // not want the mouse (io.WantCaptureMouse false: the view's window takes no mouse input, and its
@@ -18,6 +20,7 @@
 #include "core/pipeline/pipeline.h"
 #include "core/config/config.h"
 #include "core/pipeline/station_runner.h"
+#include "core/record/session_tools.h"
 
 namespace qs::ui {
 
@@ -31,6 +34,9 @@ class SceneView {
 
   void Add(const std::vector<HistorySample>& samples);
   void SetConfig(const Config& config);  // landmark position and size
+  void Clear();                          // drops the trajectories drawn so far (a seek, a new source)
+  // The whole recorded trajectory of the session replayed (nullptr: none).
+  void SetRecorded(std::shared_ptr<const SessionOverview> overview);
   // Renders (when something changed) and draws into the current ImGui window; the toolbar is a
   // second window placed over the view's bottom-right corner.
   void Draw(const PipelineSnapshot* snapshot);

@@ -17,13 +17,17 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario, "Flight the simulated source plays (default: simulation.scenario of the config)")
       ->check(CLI::IsMember(qs::ScenarioNames()));
   app.add_option("--source", options.source, "Frame source: sim (the default: the dynamics world), sim:kinematic, "
-                                             "sim:stereo|vergence|truth (what the world flies on)");
+                                             "sim:stereo|vergence|truth (what the world flies on), replay:F.qsdb (a recorded session)");
   std::string rig = "stereo";
   app.add_option("--rig", rig, "Camera rig of the simulated source: stereo or vergence")
       ->check(CLI::IsMember({"stereo", "vergence"}));
   app.add_option("--frames", options.frames, "Quit after N frames (0: run until the window closes)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--screenshot", options.screenshot_path, "Write the last frame as PNG (with --frames)");
+  app.add_option("--record", options.record_path, "Record a session into this file (.qsdb) from the start");
+  double seek_s = -1.0;
+  app.add_option("--seek", seek_s, "A replayed source (--source replay:F.qsdb): start at S seconds from its first frame")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--stats", options.stats, "Print frame time median and p95 on exit");
   app.add_option("--max-fps", options.max_fps,
                  "Draw at most N frames per second, leaving the CPU to the pipeline (0: no limit)")
@@ -39,6 +43,7 @@ int main(int argc, char** argv) {
     std::cerr << "quadsight: --screenshot needs --frames N (the screenshot is of the last frame)\n";
     return 2;
   }
+  if (seek_s >= 0.0) options.seek_s = seek_s;
   try {
     if (!options.config_path.empty()) options.config = qs::LoadConfig(options.config_path);
     if (!scenario.empty()) options.config.simulation.scenario = scenario;
