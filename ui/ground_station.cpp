@@ -249,10 +249,12 @@ int RunGroundStation(const GroundStationOptions& options) {
         height_plot.Clear();
         scene_view.Clear();
       }
-      if (timeline.Update(st)) {
+      const bool overview_arrived = timeline.Update(st);
+      const bool want_recorded = st.playback && timeline.overview();
+      if (want_recorded && (overview_arrived || !showing_recorded)) {
         scene_view.SetRecorded(timeline.overview());
         showing_recorded = true;
-      } else if (showing_recorded && !st.playback) {
+      } else if (!want_recorded && showing_recorded) {
         scene_view.SetRecorded(nullptr);
         showing_recorded = false;
       }
