@@ -50,6 +50,7 @@ SessionCommand SessionPanel::Draw(const RunnerStatus& runner, const std::optiona
   const bool recording = recorder && recorder->open;
   if (was_recording_ && !recording) Copy(DefaultFileName(), record_path_, sizeof(record_path_));
   was_recording_ = recording;
+  if (recording && recorder->path != record_path_) Copy(recorder->path, record_path_, sizeof(record_path_));  // --record
   const float field_w = std::max(80.0f, ImGui::GetContentRegionAvail().x - 70.0f);
 
   // Record.
