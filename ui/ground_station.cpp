@@ -215,6 +215,7 @@ int RunGroundStation(const GroundStationOptions& options) {
       }
     };
     auto apply_playback = [&](const PlaybackCommand& c) {
+      if (c.restart) runner.Restart();
       if (c.paused) runner.SetPaused(*c.paused);
       if (c.step_frames) runner.StepFrames(*c.step_frames);
       if (c.seek_s) runner.Seek(*c.seek_s);

@@ -252,14 +252,13 @@ struct SceneView::Impl {
     estimate_marker->VisibilityOff();
     renderer->AddActor(estimate_marker);
     vtkNew<vtkSphereSource> rec_sphere;
-    rec_sphere->SetRadius(0.03);
+    rec_sphere->SetRadius(0.045);
     auto rec_mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
     rec_mapper->SetInputConnection(rec_sphere->GetOutputPort());
     rec_marker = vtkSmartPointer<vtkActor>::New();
     rec_marker->SetMapper(rec_mapper);
     rec_marker->GetProperty()->SetColor(0.95, 0.95, 0.95);
-    rec_marker->GetProperty()->SetOpacity(0.8);
-    rec_marker->VisibilityOff();
+        rec_marker->VisibilityOff();
     renderer->AddActor(rec_marker);
 
     window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();

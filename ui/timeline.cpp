@@ -68,7 +68,14 @@ PlaybackCommand Timeline::Draw(const RunnerStatus& runner) {
   const double span_s = std::max(end_s - begin_s, 1e-6);
 
   // Controls.
-  if (ImGui::Button(runner.paused ? "play" : "pause", ImVec2(52, 0))) cmd.paused = !runner.paused;
+  const bool ended = !runner.running;
+  if (ImGui::Button(ended ? "replay" : runner.paused ? "play" : "pause", ImVec2(52, 0))) {
+    if (ended) {
+      cmd.restart = true;
+    } else {
+      cmd.paused = !runner.paused;
+    }
+  }
   ImGui::SameLine();
   if (ImGui::ArrowButton("##back", ImGuiDir_Left)) cmd.step_frames = -1;
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("one frame back (left arrow; shift: 1 s)");
@@ -137,11 +144,15 @@ PlaybackCommand Timeline::Draw(const RunnerStatus& runner) {
     ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(MarkerColor(k)), "| %s", k);
     ImGui::SameLine();
   }
+  ImGui::TextDisabled("(%zu)   ", overview_ ? overview_->markers.size() : std::size_t{0});
+  ImGui::SameLine();
   if (!error_.empty()) {
     ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "%s", error_.c_str());
   } else {
     ImGui::TextDisabled("space: pause   left/right: frame   shift: 1 s");
   }
+  // An ended play is gone from the runner: whatever moves it builds it again first.
+  if (ended && (cmd.paused || cmd.step_frames || cmd.seek_s)) cmd.restart = true;
   return cmd;
 }
 
@@ -153,6 +164,10 @@ PlaybackCommand Timeline::Keys(const RunnerStatus& runner) const {
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) cmd.paused = !runner.paused;
   const bool left = ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow));
   const bool right = ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow));
+  if (!runner.running && (cmd.paused || left || right)) {
+    cmd.restart = true;
+    if (cmd.paused) cmd.paused = false;  // space on an ended play: play it again
+  }
   if (left != right) {
     if (io.KeyShift) {
       cmd.seek_s = now_s + (right ? 1.0 : -1.0);

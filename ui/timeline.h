@@ -24,6 +24,7 @@
 namespace qs::ui {
 
 struct PlaybackCommand {
+  bool restart = false;                     // the play had ended: build the source again first
   std::optional<bool> paused;
   std::optional<std::int64_t> step_frames;  // StepFrames(n)
   std::optional<double> seek_s;             // Seek(t_s)
