@@ -111,7 +111,11 @@ SessionCommand SessionPanel::Draw(const RunnerStatus& runner, const std::optiona
     message_.clear();
   }
   ImGui::EndDisabled();
-  if (!message_.empty()) ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "%s", message_.c_str());
+  if (!message_.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.6f, 0.3f, 1.0f));
+    ImGui::TextWrapped("%s", message_.c_str());
+    ImGui::PopStyleColor();
+  }
   return cmd;
 }
 

@@ -144,12 +144,12 @@ PlaybackCommand Timeline::Draw(const RunnerStatus& runner) {
     ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(MarkerColor(k)), "| %s", k);
     ImGui::SameLine();
   }
-  ImGui::TextDisabled("(%zu)   ", overview_ ? overview_->markers.size() : std::size_t{0});
+  ImGui::TextDisabled("(%zu)", overview_ ? overview_->markers.size() : std::size_t{0});
   ImGui::SameLine();
   if (!error_.empty()) {
     ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "%s", error_.c_str());
   } else {
-    ImGui::TextDisabled("space: pause   left/right: frame   shift: 1 s");
+    ImGui::TextDisabled("keys: space, left/right, shift: 1 s");
   }
   // An ended play is gone from the runner: whatever moves it builds it again first.
   if (ended && (cmd.paused || cmd.step_frames || cmd.seek_s)) cmd.restart = true;
