@@ -239,8 +239,8 @@ TEST_F(StationRunnerTest, PumpReturnsThePacingPeriodOverTheClampedSpeed) {
   EXPECT_DOUBLE_EQ(runner->status().speed, 2.0);
   EXPECT_DOUBLE_EQ(runner->Pump(), kPeriodS / 2.0);
   runner->SetSpeed(100.0);
-  EXPECT_DOUBLE_EQ(runner->status().speed, 8.0);
-  EXPECT_DOUBLE_EQ(runner->Pump(), kPeriodS / 8.0);
+  EXPECT_DOUBLE_EQ(runner->status().speed, 10.0);
+  EXPECT_DOUBLE_EQ(runner->Pump(), kPeriodS / 10.0);
   runner->SetSpeed(0.001);
   EXPECT_DOUBLE_EQ(runner->status().speed, 0.05);
   EXPECT_DOUBLE_EQ(runner->Pump(), kPeriodS / 0.05);

@@ -266,8 +266,9 @@ TEST(SessionWriter, DropsImagesNotEstimatesWhenTheDiskCannotKeepUp) {
   fs::remove_all(dir);
 }
 
-// Runs the CLI recording a simulated flight, kills it with SIGKILL after `kill_after_s`, and
-// returns the commit counts it printed with the time each arrived (s since the start).
+// Runs the CLI recording a simulated flight, kills it with SIGKILL `kill_after_s` after its first
+// commit (starting up takes a while on a loaded machine), and returns the commit counts it
+// printed with the time each arrived (s since the start).
 struct KilledRun {
   std::vector<std::pair<double, std::int64_t>> commits;
   double killed_at_s = 0.0;
@@ -290,7 +291,8 @@ KilledRun RecordAndKill(const fs::path& file, const std::string& frames, double 
   const auto start = std::chrono::steady_clock::now();
   auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   std::string buffer;
-  while (now_s() < kill_after_s) {
+  double deadline = 120.0;  // no commit in two minutes: give up (the expectations below fail)
+  while (now_s() < deadline) {
     pollfd p{out[0], POLLIN, 0};
     if (::poll(&p, 1, 5) > 0 && (p.revents & POLLIN)) {
       char chunk[512];
@@ -302,7 +304,10 @@ KilledRun RecordAndKill(const fs::path& file, const std::string& frames, double 
         const std::string line = buffer.substr(0, nl);
         buffer.erase(0, nl + 1);
         long long c = 0;
-        if (std::sscanf(line.c_str(), "committed %lld", &c) == 1) run.commits.emplace_back(now_s(), c);
+        if (std::sscanf(line.c_str(), "committed %lld", &c) == 1) {
+          if (run.commits.empty()) deadline = now_s() + kill_after_s;
+          run.commits.emplace_back(now_s(), c);
+        }
       }
     }
   }
@@ -321,7 +326,7 @@ TEST(Session, AKilledRecorderLeavesEveryMessageCommittedBeforeTheKill) {
   const char* frames[] = {"jpeg:75", "lossless", "jpeg:90"};
   for (int seed = 0; seed < 3; ++seed) {
     const fs::path file = dir / ("crash" + std::to_string(seed) + ".qsdb");
-    const double kill_at = std::uniform_real_distribution<double>(2.0, 3.5)(rng);
+    const double kill_at = std::uniform_real_distribution<double>(1.0, 2.5)(rng);
     const KilledRun run = RecordAndKill(file, frames[seed], kill_at);
     // The commits reported at least 0.5 s before the kill must all be in the file.
     std::int64_t must_have = 0;
