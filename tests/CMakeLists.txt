@@ -107,6 +107,16 @@ if(QS_BUILD_TESTS)
   gtest_discover_tests(quadsight_tests DISCOVERY_MODE PRE_TEST
                        PROPERTIES ENVIRONMENT "QS_DATA_DIR=${QS_DATA_DIR}")
 
+  # `export --vtp`, read back with VTK (the UI build has VTK).
+  if(QS_BUILD_UI)
+    add_executable(vtp_export_test export/vtp_export_test.cpp)
+    target_link_libraries(vtp_export_test PRIVATE quadsight_vtp GTest::gtest_main
+                          quadsight_warnings)
+    target_compile_definitions(vtp_export_test PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    gtest_discover_tests(vtp_export_test DISCOVERY_MODE PRE_TEST
+                         PROPERTIES ENVIRONMENT "QS_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
+  endif()
+
   # The headless boundary: core/ includes nothing with a window, and cannot (see core/CMakeLists.txt).
   add_test(NAME core_headless_boundary
            COMMAND ${CMAKE_COMMAND}

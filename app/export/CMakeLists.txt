@@ -6,5 +6,5 @@ if(NOT TARGET MPI::MPI_C)
 endif()
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 add_library(quadsight_vtp STATIC vtp_export.cpp)
-target_link_libraries(quadsight_vtp PUBLIC quadsight_core PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML
+target_link_libraries(quadsight_vtp PUBLIC quadsight_core VTK::CommonCore VTK::CommonDataModel VTK::IOXML PRIVATE
                       quadsight_warnings)

@@ -23,6 +23,7 @@ std::string ExportVtp(const SessionReader& session, const std::string& path) {
   const SessionOverview o = ReadOverview(session);
   const std::int64_t t0 = o.frame_t_ns.empty() ? 0 : o.frame_t_ns.front();
   vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();  // metres to the last bit, as the session has them
   vtkNew<vtkCellArray> lines;
   vtkNew<vtkDoubleArray> t_s, h_m;
   t_s->SetName("t_s");

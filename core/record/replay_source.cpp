@@ -29,7 +29,8 @@ ReplaySource::ReplaySource(const std::string& path, const ReplayOptions& options
     if (!t || *t < begin_ns_) throw SessionError(path + ": --to is before --from (or the first frame)");
     end_ns_ = *t;
   }
-  frames_ = reader_->FramesBefore(end_ns_) + 1 - reader_->FramesBefore(begin_ns_);
+  begin_count_ = reader_->FramesBefore(begin_ns_);
+  frames_ = reader_->FramesBefore(end_ns_) + 1 - begin_count_;
   if (const auto second = reader_->FrameAfter(begin_ns_); second && *second > begin_ns_)
     period_s_ = 1e-9 * static_cast<double>(*second - begin_ns_);
   else if (!configs_.empty())
@@ -45,6 +46,7 @@ ReplaySource::ReplaySource(const std::string& path, const ReplayOptions& options
       });
       if (stop_) return;
       const std::int64_t from = *ahead_from_, gen = generation_, end = end_ns_;
+      std::int64_t number = ahead_frame_;
       lock.unlock();
       Prefetched p;
       std::int64_t skipped = 0;
@@ -53,8 +55,10 @@ ReplaySource::ReplaySource(const std::string& path, const ReplayOptions& options
         p.frame = ahead_reader->ReadFrame(*t);
         if (p.frame) break;
         ++skipped;  // damaged: skip it
+        ++number;
         t = ahead_reader->FrameAfter(*t);
       }
+      p.frame_number = number;
       if (!t || *t > end) p.frame.reset();
       if (p.frame) {
         p.t_ns = *t;
@@ -65,6 +69,7 @@ ReplaySource::ReplaySource(const std::string& path, const ReplayOptions& options
       if (gen != generation_) continue;  // a seek came meanwhile
       if (p.frame) {
         ahead_from_ = p.t_ns;
+        ahead_frame_ = number + 1;
       } else {
         ahead_from_.reset();  // the end: nothing more to read until a seek
       }
@@ -97,10 +102,26 @@ double ReplaySource::pacing_period_s() const {
 
 void ReplaySource::ResetTo(std::int64_t t) {
   next_t_ = t;
-  frame_ = reader_->FramesBefore(t) - reader_->FramesBefore(begin_ns_);
+  // Read ahead already: drop what comes before it, keep the rest.
+  const auto ahead = std::find_if(ahead_.begin(), ahead_.end(), [&](const Prefetched& p) { return p.frame && p.t_ns == t; });
+  if (ahead != ahead_.end()) {
+    frame_ = ahead->frame_number;
+    ahead_.erase(ahead_.begin(), ahead);
+    return;
+  }
   ahead_.clear();
-  ahead_from_ = t - 1;
   ++generation_;
+  const auto recent = std::find_if(recent_.begin(), recent_.end(), [&](const Prefetched& p) { return p.t_ns == t; });
+  if (recent != recent_.end()) {  // returned lately (a step back): again, without reading it
+    frame_ = recent->frame_number;
+    ahead_.push_back(*recent);
+    ahead_from_ = t;
+    ahead_frame_ = frame_ + 1;
+  } else {
+    frame_ = reader_->FramesBefore(t) - begin_count_;
+    ahead_from_ = t - 1;
+    ahead_frame_ = frame_;
+  }
   wake_.notify_all();
 }
 
@@ -118,7 +139,9 @@ std::optional<FramePair> ReplaySource::Next() {
       return std::nullopt;
     }
     // Position: past this frame (and any damaged ones the read-ahead skipped).
-    frame_ = reader_->FramesBefore(p.t_ns) + 1 - reader_->FramesBefore(begin_ns_);
+    frame_ = p.frame_number + 1;
+    recent_.push_back(p);
+    while (recent_.size() > 16) recent_.pop_front();
     std::optional<std::int64_t> next = reader_->FrameAfter(p.t_ns);
     if (next && *next > end_ns_) next.reset();
     if (!next && options_.loop) {
@@ -139,7 +162,7 @@ std::optional<FramePair> ReplaySource::Next() {
       last_recorded_.estimates = p.estimates->estimates;
       last_recorded_.p_WS_estimated = p.estimates->p_WS_estimated;
     }
-    return std::move(p.frame->pair);
+    return p.frame->pair;  // shares the pixels with recent_ (nothing writes into a pair's images)
   }
 }
 

@@ -60,11 +60,14 @@ class ReplaySource : public FrameSource, public Playback {
  private:
   struct Prefetched {
     std::int64_t t_ns = 0;
+    std::int64_t frame_number = 0;       // its number in the range
     std::optional<RecordedFrame> frame;  // nullopt: the end
     std::optional<RecordedEstimates> estimates;
   };
   void ReadAhead();
-  void ResetTo(std::int64_t next_t_ns);  // under mutex_
+  // Moves so that Next() returns the frame at next_t_ns (under mutex_): from what was read ahead
+  // or returned lately when it is there (a step costs nothing then), else through the index.
+  void ResetTo(std::int64_t next_t_ns);
   std::int64_t Offset(double s) const;
 
   std::string path_;
@@ -83,6 +86,9 @@ class ReplaySource : public FrameSource, public Playback {
   std::optional<std::int64_t> last_t_;         // the frame last returned
   std::deque<Prefetched> ahead_;
   std::optional<std::int64_t> ahead_from_;     // the read-ahead thread reads after this time
+  std::int64_t ahead_frame_ = 0;               // the number of the frame it reads next
+  std::int64_t begin_count_ = 0;               // frames before begin_ns_
+  std::deque<Prefetched> recent_;              // the last frames Next() returned, newest last
   std::int64_t generation_ = 0;                // changes at each seek
   std::int64_t skipped_ = 0;
   bool stop_ = false;

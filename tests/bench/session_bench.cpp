@@ -19,8 +19,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "core/pipeline/station_runner.h"
 #include "core/record/recorder.h"
 #include "core/record/replay_source.h"
 #include "core/record/session_tools.h"
@@ -149,23 +151,36 @@ int main(int argc, char** argv) {
   const double open_ms = Ms(Clock::now() - t0);
   const qs::PlaybackPosition pos = replay.position();
   std::mt19937 rng(1);
-  std::vector<double> seek_ms, step_ms;
+  std::vector<double> seek_ms, step_now_ms, step_paused_ms, back_ms;
   for (int i = 0; i < 200; ++i) {
-    const std::int64_t t = std::uniform_int_distribution<std::int64_t>(pos.begin_ns, pos.end_ns)(rng);
+    const std::int64_t t = std::uniform_int_distribution<std::int64_t>(pos.begin_ns, pos.end_ns - 1000000000)(rng);
     t0 = Clock::now();
     replay.Seek(t);
     auto pair = replay.Next();
     seek_ms.push_back(Ms(Clock::now() - t0));
     if (!pair) continue;
+    // A step at once (the read-ahead may still be decoding the next frame)...
     t0 = Clock::now();
     replay.StepFrames(1);
     pair = replay.Next();
-    step_ms.push_back(Ms(Clock::now() - t0));
+    step_now_ms.push_back(Ms(Clock::now() - t0));
+    // ...and as an operator steps a paused play (the read-ahead had 50 ms), and back.
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    t0 = Clock::now();
+    replay.StepFrames(1);
+    pair = replay.Next();
+    step_paused_ms.push_back(Ms(Clock::now() - t0));
+    t0 = Clock::now();
+    replay.StepFrames(-1);
+    pair = replay.Next();
+    back_ms.push_back(Ms(Clock::now() - t0));
   }
+  auto mx = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   std::printf("%.0f-minute session: open %.1f ms (target < 100); seek + read + decode median %.2f ms, max %.2f ms "
-              "(targets < 10, < 50); step one frame median %.2f ms, max %.2f ms (target < 5)\n",
-              minutes, open_ms, Median(seek_ms), *std::max_element(seek_ms.begin(), seek_ms.end()), Median(step_ms),
-              *std::max_element(step_ms.begin(), step_ms.end()));
+              "(targets < 10, < 50)\n  step one frame (target < 5 ms): right after a seek median %.2f max %.2f ms; "
+              "paused median %.2f max %.2f ms; one back median %.2f max %.2f ms\n",
+              minutes, open_ms, Median(seek_ms), mx(seek_ms), Median(step_now_ms), mx(step_now_ms),
+              Median(step_paused_ms), mx(step_paused_ms), Median(back_ms), mx(back_ms));
 
   // 3. Replay with the pipeline, as fast as possible, against the live pipeline on the same frames.
   qs::RecorderStatus st3;
@@ -188,6 +203,26 @@ int main(int argc, char** argv) {
               1e3 * replay_s / static_cast<double>(c.frames), c.frames / 30.0 / replay_s,
               1e3 * live_s / static_cast<double>(f.pairs.size()),
               (live_s / static_cast<double>(f.pairs.size())) / (replay_s / static_cast<double>(c.frames)));
+  // The same through the station runner: live (the kinematic source renders, then the pipeline)
+  // against the replay of its recording, as the ground station runs either.
+  {
+    qs::SourceRegistry registry;
+    qs::RegisterSimulatedSources(&registry, std::string(QS_SOURCE_DIR) + "/assets");
+    qs::RegisterReplaySource(&registry);
+    auto run = [&](const std::string& spec) {
+      qs::StationRunner runner(registry, qs::Config{}, qs::SourceSpec::Parse(spec), po, /*threaded=*/false);
+      runner.Pump();  // builds the source, first frame
+      const auto start = Clock::now();
+      int n = 0;
+      for (; n < 89 && runner.status().running; ++n) runner.Pump();
+      return std::chrono::duration<double>(Clock::now() - start).count() / n;
+    };
+    const double live_ms = run("sim:kinematic");
+    const double rep = run("replay:" + short_file.string());
+    std::printf("station runner: live sim:kinematic %.2f ms/frame, replay of its recording %.2f ms/frame: replay x%.2f "
+                "the live speed (target >= 1)\n",
+                1e3 * live_ms, 1e3 * rep, live_ms / rep);
+  }
   fs::remove_all(dir);
   return 0;
 }
