@@ -7,6 +7,7 @@
 // on stderr, exit 2. SIGINT during record or replay finishes the current frame and keeps what
 // was done (the session is closed properly; replay writes its outputs for the frames it ran).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -44,6 +45,33 @@ std::string Mb(double bytes) {
   return buf;
 }
 
+// "\rNAME [#####     ]  NN%" on stderr, redrawn at every 5 %.
+class ProgressBar {
+ public:
+  explicit ProgressBar(const char* name, bool enabled = true) : name_(name), enabled_(enabled) {}
+  void Show(double fraction) {
+    const int pct = static_cast<int>(100 * std::clamp(fraction, 0.0, 1.0));
+    if (!enabled_ || pct == last_ || pct % 5 != 0) return;
+    std::fprintf(stderr, "\r%s [%-20s] %3d%%", name_, std::string(static_cast<std::size_t>(pct / 5), '#').c_str(), pct);
+    std::fflush(stderr);
+    last_ = pct;
+  }
+  void Done() {
+    if (enabled_ && last_ >= 0) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  const char* name_;
+  bool enabled_;
+  int last_ = -1;
+};
+
+std::string Seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f s", s);
+  return buf;
+}
+
 struct RecordArgs {
   std::string path, source = "sim", rig = "stereo", frames = "lossless", config_path;
   double duration_s = 10.0, speed = 0.0;
@@ -76,27 +104,18 @@ int RunRecord(const RecordArgs& a) {
   RegisterSimulatedSources(&registry, AssetsDir());
   RegisterReplaySource(&registry);
   std::signal(SIGINT, OnSigint);
-  int last_pct = -1;
+  ProgressBar bar("record", !a.commit_log);
   try {
     const RecordResult r = RecordSession(
-        a.path, registry, *config, o,
-        [&](double t) {
-          const int pct = static_cast<int>(100 * t / a.duration_s);
-          if (pct != last_pct && pct % 5 == 0 && !a.commit_log) {
-            std::fprintf(stderr, "\rrecord [%-20s] %3d%%", std::string(static_cast<std::size_t>(pct / 5), '#').c_str(), pct);
-            std::fflush(stderr);
-            last_pct = pct;
-          }
-        },
-        &g_interrupted);
-    if (!a.commit_log) std::fprintf(stderr, "\n");
+        a.path, registry, *config, o, [&](double t) { bar.Show(t / a.duration_s); }, &g_interrupted);
+    bar.Done();
     const auto& w = r.recorder.writer;
     if (!w.error.empty()) return Fail("record", w.error);
     const double minutes = r.frames > 1 ? r.frames / (config->simulation.camera_rate_hz * 60.0) : 0.0;
     std::cout << a.path << ": " << r.frames << " frames from " << r.source_name << " (" << w.frames_written
               << " with images, " << w.frames_dropped << " dropped), " << Mb(static_cast<double>(w.file_bytes))
               << (minutes > 0 ? " (" + Mb(static_cast<double>(w.file_bytes) / minutes) + " a minute)" : "") << ", "
-              << ShortestDecimal(r.wall_s) << " s wall" << (g_interrupted ? ", interrupted" : "") << "\n";
+              << Seconds(r.wall_s) << " wall" << (g_interrupted ? ", interrupted" : "") << "\n";
   } catch (const SessionError& e) {
     return Fail("record", e.what());
   } catch (const std::invalid_argument& e) {
@@ -131,29 +150,27 @@ int RunReplay(const ReplayArgs& a) {
   ro.to_s = a.to_s;
   std::signal(SIGINT, OnSigint);
   try {
-    int last_pct = -1;
+    ProgressBar bar("replay");
     PipelineOptions po;
     po.dense_disparity = false;  // display only
     po.poc_surface = false;
     const ReplayComparison c = ReplaySession(
         a.path, *config, po, ro,
-        [&](double t, double total) {
-          const int pct = total > 0 ? static_cast<int>(100 * t / total) : 100;
-          if (pct != last_pct && pct % 5 == 0) {
-            std::fprintf(stderr, "\rreplay [%-20s] %3d%%", std::string(static_cast<std::size_t>(pct / 5), '#').c_str(), pct);
-            std::fflush(stderr);
-            last_pct = pct;
-          }
-        },
-        a.speed, &g_interrupted);
-    std::fprintf(stderr, "\n");
+        [&](double t, double total) { bar.Show(total > 0 ? t / total : 1.0); }, a.speed, &g_interrupted);
+    bar.Done();
     if (c.frames == 0) return Fail("replay", a.path + ": no frame with images in the range");
     if (!a.out_dir.empty()) WriteReplayComparison(c, a.path, a.config_path.empty() ? "recorded" : a.config_path, a.out_dir);
-    std::cout << a.path << ": " << c.frames << " frames re-run in " << ShortestDecimal(c.wall_s) << " s ("
-              << ShortestDecimal(c.session_s / std::max(c.wall_s, 1e-9)) << "x real time)"
+    char speed[64];
+    std::snprintf(speed, sizeof speed, "%.2f s (x%.1f real time)", c.wall_s, c.session_s / std::max(c.wall_s, 1e-9));
+    std::cout << a.path << ": " << c.frames << " frames re-run in " << speed
               << (c.state_restored ? ", from the recorded state" : ", from a fresh state (the config differs)") << "\n";
     for (const EstimatorComparison& s : c.estimators) {
-      auto mm = [](const std::optional<double>& v) { return v ? ShortestDecimal(*v * 1e3) + " mm" : std::string("n/a"); };
+      auto mm = [](const std::optional<double>& v) {
+        if (!v) return std::string("n/a");
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.3g mm", *v * 1e3);
+        return std::string(buf);
+      };
       std::cout << "  " << s.source << ": valid " << s.valid_rerun << "/" << s.frames << " (recorded "
                 << s.valid_recorded << "), RMSE vs truth " << mm(s.rmse_rerun_vs_truth_m) << " (recorded "
                 << mm(s.rmse_recorded_vs_truth_m) << "), vs recorded " << mm(s.rmse_rerun_vs_recorded_m) << "\n";

@@ -48,6 +48,21 @@ class AtomicFile {
   std::ofstream out_;
 };
 
+// Every intact message of a channel, parsed; a message that does not parse is left out (the
+// reader has counted a damaged one already).
+template <class Parse>
+auto ParseAll(const SessionReader& session, const char* channel_name, Parse parse) {
+  using T = decltype(parse(std::string()));
+  std::vector<std::pair<std::int64_t, T>> out;
+  for (const auto& [t, text] : session.ReadRange(channel_name, INT64_MIN, INT64_MAX)) {
+    try {
+      out.emplace_back(t, parse(text));
+    } catch (const std::exception&) {
+    }
+  }
+  return out;
+}
+
 void MakeDir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -284,16 +299,11 @@ void ExportCsv(const SessionReader& session, const std::string& dir) {
   const std::optional<std::int64_t> first = session.first_frame_t_ns();
   const std::int64_t t0 = first.value_or(0);
   auto ts = [&](std::int64_t t) { return Num(1e-9 * static_cast<double>(t - t0)); };
+  const auto estimates = ParseAll(session, channel::kEstimates, EstimatesFromJson);
   {
     AtomicFile f(d / "estimates.csv");
     f.out() << "frame,t_s,source,valid,h_m,sigma_m,reason\n";
-    for (const auto& [t, text] : session.ReadRange(channel::kEstimates, INT64_MIN, INT64_MAX)) {
-      RecordedEstimates e;
-      try {
-        e = EstimatesFromJson(text);
-      } catch (const std::exception&) {
-        continue;
-      }
+    for (const auto& [t, e] : estimates) {
       for (const HeightEstimate& h : e.estimates) {
         std::string reason = h.reason;
         for (char& ch : reason)
@@ -307,21 +317,9 @@ void ExportCsv(const SessionReader& session, const std::string& dir) {
   {
     AtomicFile f(d / "trajectory.csv");
     f.out() << "t_s,true_x_m,true_y_m,true_z_m,est_x_m,est_y_m,est_z_m,h_true_m\n";
-    const auto truths = session.ReadRange(channel::kTruth, INT64_MIN, INT64_MAX);
     std::map<std::int64_t, FramePairTruth> truth_at;
-    for (const auto& [t, text] : truths) {
-      try {
-        truth_at[t] = TruthFromJson(text);
-      } catch (const std::exception&) {
-      }
-    }
-    for (const auto& [t, text] : session.ReadRange(channel::kEstimates, INT64_MIN, INT64_MAX)) {
-      RecordedEstimates e;
-      try {
-        e = EstimatesFromJson(text);
-      } catch (const std::exception&) {
-        continue;
-      }
+    for (auto& [t, truth] : ParseAll(session, channel::kTruth, TruthFromJson)) truth_at[t] = truth;
+    for (const auto& [t, e] : estimates) {
       const auto it = truth_at.find(t);
       f.out() << ts(t);
       if (it != truth_at.end()) {
@@ -342,13 +340,7 @@ void ExportCsv(const SessionReader& session, const std::string& dir) {
   {
     AtomicFile f(d / "tracks.csv");
     f.out() << "frame,t_s,camera,found,state,cx_px,cy_px,radius_px,area_px2,roi_x,roi_y,roi_w,roi_h,full_frame\n";
-    for (const auto& [t, text] : session.ReadRange(channel::kTracks, INT64_MIN, INT64_MAX)) {
-      RecordedTracks tr;
-      try {
-        tr = TracksFromJson(text);
-      } catch (const std::exception&) {
-        continue;
-      }
+    for (const auto& [t, tr] : ParseAll(session, channel::kTracks, TracksFromJson)) {
       for (const auto& [name, c] : {std::pair<const char*, const RecordedTrack*>{"left", &tr.left}, {"right", &tr.right}}) {
         f.out() << tr.index << "," << ts(t) << "," << name << "," << (c->found ? 1 : 0) << "," << TrackStateName(c->state)
                 << "," << (c->found ? Num(c->centroid_px.x()) : "") << "," << (c->found ? Num(c->centroid_px.y()) : "")
@@ -375,22 +367,12 @@ void ExportCsv(const SessionReader& session, const std::string& dir) {
 SessionOverview ReadOverview(const SessionReader& session) {
   SessionOverview o;
   std::map<std::int64_t, FramePairTruth> truth_at;
-  for (const auto& [t, text] : session.ReadRange(channel::kTruth, INT64_MIN, INT64_MAX)) {
-    try {
-      truth_at[t] = TruthFromJson(text);
-    } catch (const std::exception&) {
-    }
-  }
-  for (const auto& [t, text] : session.ReadRange(channel::kEstimates, INT64_MIN, INT64_MAX)) {
+  for (auto& [t, truth] : ParseAll(session, channel::kTruth, TruthFromJson)) truth_at[t] = truth;
+  for (const auto& [t, e] : ParseAll(session, channel::kEstimates, EstimatesFromJson)) {
     SessionOverview::Point p;
     p.t_ns = t;
-    try {
-      const RecordedEstimates e = EstimatesFromJson(text);
-      p.estimates = e.estimates;
-      p.p_WS_estimated = e.p_WS_estimated;
-    } catch (const std::exception&) {
-      continue;
-    }
+    p.estimates = e.estimates;
+    p.p_WS_estimated = e.p_WS_estimated;
     const auto it = truth_at.find(t);
     if (it != truth_at.end()) {
       p.has_truth = true;
@@ -405,14 +387,10 @@ SessionOverview ReadOverview(const SessionReader& session) {
   const auto configs = session.Configs();
   for (std::size_t i = 1; i < configs.size(); ++i) o.markers.push_back({configs[i].first, "config", "config changed"});
   bool was_found = true;
-  for (const auto& [t, text] : session.ReadRange(channel::kTracks, INT64_MIN, INT64_MAX)) {
-    try {
-      const RecordedTracks tr = TracksFromJson(text);
-      const bool found = tr.left.found && tr.right.found;
-      if (was_found && !found) o.markers.push_back({t, "lost", "the tracker lost the landmark"});
-      was_found = found;
-    } catch (const std::exception&) {
-    }
+  for (const auto& [t, tr] : ParseAll(session, channel::kTracks, TracksFromJson)) {
+    const bool found = tr.left.found && tr.right.found;
+    if (was_found && !found) o.markers.push_back({t, "lost", "the tracker lost the landmark"});
+    was_found = found;
   }
   std::sort(o.markers.begin(), o.markers.end(), [](const PlaybackMarker& a, const PlaybackMarker& b) { return a.t_ns < b.t_ns; });
   return o;
