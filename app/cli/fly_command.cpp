@@ -100,7 +100,7 @@ int RunFly(const FlyOptions& o) {
     try {
       record_options.frames = FrameEncoding::Parse(o.record_frames);
     } catch (const std::invalid_argument& e) {
-      return Fail(e.what());
+      return Fail(std::string("--frames: ") + e.what());
     }
     wo.keep_images = record_options.frames.kind != FrameEncoding::Kind::kNone;
   }

@@ -86,9 +86,13 @@ int RunRecord(const RecordArgs& a) {
   if (!ParseRigName(a.rig, &rig)) return Fail("record", "--rig: expected stereo or vergence, got '" + a.rig + "'");
   try {
     o.source = SourceSpec::Parse(a.source, rig);
+  } catch (const std::invalid_argument& e) {
+    return Fail("record", std::string("--source: ") + e.what());
+  }
+  try {
     o.writer.frames = FrameEncoding::Parse(a.frames);
   } catch (const std::invalid_argument& e) {
-    return Fail("record", e.what());
+    return Fail("record", std::string("--frames: ") + e.what());
   }
   if (!(a.duration_s > 0.0 && a.duration_s <= 86400.0)) return Fail("record", "--duration: expected seconds in (0, 86400]");
   if (!(a.speed >= 0.0 && a.speed <= 100.0)) return Fail("record", "--speed: expected 0 (as fast as possible) to 100");
