@@ -46,19 +46,19 @@ SessionReader::SessionReader(const std::string& path) : path_(path) {
   // SQLite folds in on opening); read-only otherwise.
   int rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
-    sqlite3_close(db_);
+    sqlite3_close_v2(db_);
     db_ = nullptr;
     rc = sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
   }
   if (rc != SQLITE_OK) {
     const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
-    sqlite3_close(db_);
+    sqlite3_close_v2(db_);
     db_ = nullptr;
     throw SessionError(path + ": cannot open (" + why + ")");
   }
   sqlite3_busy_timeout(db_, 2000);
   auto fail = [&](const std::string& what) {
-    sqlite3_close(db_);
+    sqlite3_close_v2(db_);
     db_ = nullptr;
     throw SessionError(path + ": " + what);
   };
@@ -126,7 +126,7 @@ SessionReader::SessionReader(const std::string& path) : path_(path) {
   if (Channel(channel::kFrames) == 0) fail("not a quadsight session (no /frames channel)");
 }
 
-SessionReader::~SessionReader() { sqlite3_close(db_); }
+SessionReader::~SessionReader() { sqlite3_close_v2(db_); }
 
 int SessionReader::Channel(const char* name) const {
   for (std::size_t i = 0; i < channels_.size(); ++i)

@@ -56,7 +56,7 @@ SessionWriter::SessionWriter(const std::string& path, const SessionInfo& info, c
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr) !=
       SQLITE_OK) {
     const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
-    sqlite3_close(db_);
+    sqlite3_close_v2(db_);
     db_ = nullptr;
     throw SessionError(path + ": cannot create the session file (" + why + ")");
   }
@@ -65,7 +65,7 @@ SessionWriter::SessionWriter(const std::string& path, const SessionInfo& info, c
     if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
       const std::string why = err ? err : sqlite3_errmsg(db_);
       sqlite3_free(err);
-      sqlite3_close(db_);
+      sqlite3_close_v2(db_);
       db_ = nullptr;
       throw SessionError(path + ": cannot create the session file (" + why + ")");
     }
@@ -110,7 +110,7 @@ SessionWriter::SessionWriter(const std::string& path, const SessionInfo& info, c
   if (sqlite3_prepare_v2(db_, "INSERT INTO messages(channel, t_ns, crc32, data) VALUES(?, ?, ?, ?)", -1,
                          &insert_->stmt, nullptr) != SQLITE_OK) {
     const std::string why = sqlite3_errmsg(db_);
-    sqlite3_close(db_);
+    sqlite3_close_v2(db_);
     db_ = nullptr;
     throw SessionError(path + ": " + why);
   }
@@ -336,7 +336,7 @@ bool SessionWriter::Close() {
       sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
       sqlite3_exec(db_, "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
     }
-    sqlite3_close(db_);
+    sqlite3_close_v2(db_);
     db_ = nullptr;
     std::lock_guard<std::mutex> lock(mutex_);
     stats_.file_bytes = FileBytes(path_);
