@@ -70,6 +70,10 @@ SessionWriter::SessionWriter(const std::string& path, const SessionInfo& info, c
       throw SessionError(path + ": cannot create the session file (" + why + ")");
     }
   };
+  // 16 KiB pages: a lossless frame (about 1 MB) is a chain of 64 overflow pages instead of 250 at
+  // SQLite's 4 KiB, and reads several times faster; 64 KiB pages read no faster and waste 10 % of a
+  // JPEG session in half-filled last pages (session_bench). Set before WAL, which fixes it.
+  exec("PRAGMA page_size=16384");
   exec("PRAGMA journal_mode=WAL");
   exec("PRAGMA synchronous=NORMAL");
   exec("BEGIN");

@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/frame_allocator.h"
 #include "core/pipeline/station_runner.h"
 #include "core/record/recorder.h"
 #include "core/record/replay_source.h"
@@ -104,6 +105,7 @@ int main(int argc, char** argv) {
     if (a == "--dir") dir = argv[i + 1];
   }
   fs::create_directories(dir);
+  qs::app::KeepFrameBuffersInHeap();  // as the programs do (app/frame_allocator.h)
   cv::setNumThreads(1);
   std::printf("preparing frames...\n");
   const Frames f = MakeFrames(90);
