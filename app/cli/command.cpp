@@ -1,6 +1,7 @@
 #include "app/cli/command.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -15,6 +16,11 @@ std::optional<Config> LoadConfigOrReport(const std::string& path) {
     std::cerr << e.what() << "\n";
     return std::nullopt;
   }
+}
+
+std::string AssetsDir() {
+  if (const char* env = std::getenv("QUADSIGHT_ASSETS")) return env;
+  return QS_ASSETS_DIR;
 }
 
 bool ParseHsv(const std::string& text, HsvThresholds* t, std::string* error) {

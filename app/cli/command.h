@@ -22,6 +22,9 @@ using Action = std::function<int()>;
 // is reported on stderr in one line (file, line, field) and gives nullopt: exit 2.
 std::optional<Config> LoadConfigOrReport(const std::string& path);
 
+// assets/: $QUADSIGHT_ASSETS, else the source tree's (where the build found it).
+std::string AssetsDir();
+
 // --hsv H0,H1,S0,S1,V0,V1 -> thresholds; false with *error naming the option when malformed.
 bool ParseHsv(const std::string& text, HsvThresholds* t, std::string* error);
 // A comma-separated list of finite numbers ("0.1,-0.2,3"); false when any item is not one.

@@ -43,11 +43,6 @@ int Fail(const std::string& message) {
   return 2;
 }
 
-// assets/: $QUADSIGHT_ASSETS, else the source tree's (where the build found it).
-std::string AssetsDir() {
-  if (const char* env = std::getenv("QUADSIGHT_ASSETS")) return env;
-  return QS_ASSETS_DIR;
-}
 
 struct ErrorStats {
   int n = 0, valid = 0;

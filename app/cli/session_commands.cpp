@@ -34,10 +34,6 @@ int Fail(const char* command, const std::string& message) {
   return 2;
 }
 
-std::string AssetsDir() {
-  if (const char* env = std::getenv("QUADSIGHT_ASSETS")) return env;
-  return QS_ASSETS_DIR;
-}
 
 std::string Mb(double bytes) {
   char buf[32];

@@ -236,6 +236,7 @@ double StationRunner::Pump() {
       sh.status.error.clear();
       sh.status.running = true;
       sh.status.source_name = l.source->name();
+      sh.status.rig = l.source->rig();
       sh.status.frames = 0;
       sh.status.source_time_s = 0.0;
       sh.history.clear();

@@ -55,6 +55,7 @@ struct RunnerStatus {
   bool paused = false;
   double speed = 1.0;
   std::string source_name;        // the source's own name ("" when none runs)
+  RigKind rig = RigKind::kStereo; // the running source's rig
   double source_time_s = 0.0;
   double frames_per_s = 0.0;      // frames the loop processed per wall second (recent)
   bool behind_real_time = false;  // the loop cannot keep up with speed x real time

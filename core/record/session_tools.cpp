@@ -75,20 +75,20 @@ RecordResult RecordSession(const std::string& path, const SourceRegistry& regist
                            const RecordOptions& o, const std::function<void(double)>& progress,
                            const volatile bool* stop) {
   if (!(o.duration_s > 0.0) || !std::isfinite(o.duration_s)) throw SessionError("--duration: expected a number of seconds > 0");
-  // Build the source once up front, so that a bad spec is reported before a file is created.
-  std::string source_name;
-  RigKind rig;
-  {
-    std::unique_ptr<FrameSource> probe = registry.Make(o.source, config);
-    source_name = probe->name();
-    rig = probe->rig();
-  }
+  // The source first (a paused turn builds it and processes nothing), so that a bad spec is
+  // reported before a file is created, and the session rows name the source.
+  StationRunner runner(registry, config, o.source, o.pipeline, /*threaded=*/false);
+  runner.SetPaused(true);
+  runner.Pump();
+  const RunnerStatus first = runner.status();
+  if (!first.running) throw SessionError(first.error);
+  const std::string source_name = first.source_name;
   SessionInfo info;
   info.source = source_name;
-  info.rig = rig;
+  info.rig = first.rig;
   auto recorder = std::make_shared<Recorder>(path, info, config, o.writer);
-  StationRunner runner(registry, config, o.source, o.pipeline, /*threaded=*/false);
   runner.SetTap(recorder);
+  runner.SetPaused(false);
   RecordResult r;
   r.source_name = source_name;
   const auto t0 = Clock::now();
