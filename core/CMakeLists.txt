@@ -83,20 +83,6 @@ qs_layer(control DEPS dynamics estimation vision geometry SOURCES
   control/cascade_controller.cpp
   control/visual_hover.cpp
   control/pantilt_tracking.cpp)
-qs_layer(sim DEPS pipeline control dynamics config frames estimation vision geometry base
-  PRIVATE_LIBS ZLIB::ZLIB SOURCES
-  sim/scene.cpp
-  sim/renderer.cpp
-  sim/pair_simulator.cpp
-  sim/rig_loop.cpp
-  sim/servo.cpp
-  sim/servo_heads.cpp
-  sim/scenario.cpp
-  sim/ahrs.cpp
-  sim/simulated_source.cpp
-  sim/hover_sweep.cpp
-  sim/world.cpp
-  sim/sim_sources.cpp)
 qs_layer(io DEPS pipeline config frames estimation vision geometry base
   PRIVATE_LIBS yaml-cpp nlohmann_json::nlohmann_json SOURCES
   io/calibration.cpp
@@ -111,6 +97,25 @@ qs_layer(io DEPS pipeline config frames estimation vision geometry base
   io/image_height.cpp
   io/height_report.cpp
   io/plot.cpp)
+# Live devices (issue 17): the pan-tilt HID protocol (a pure codec), camera-pair and heads
+# sources. The hidapi and V4L2 transports are targets of their own outside core (hw/).
+qs_layer(hw DEPS pipeline io control config frames estimation vision geometry base SOURCES
+  hw/device_info.cpp
+  hw/spec_options.cpp)
+qs_layer(sim DEPS hw pipeline control dynamics config frames estimation vision geometry base
+  PRIVATE_LIBS ZLIB::ZLIB SOURCES
+  sim/scene.cpp
+  sim/renderer.cpp
+  sim/pair_simulator.cpp
+  sim/rig_loop.cpp
+  sim/servo.cpp
+  sim/servo_heads.cpp
+  sim/scenario.cpp
+  sim/ahrs.cpp
+  sim/simulated_source.cpp
+  sim/hover_sweep.cpp
+  sim/world.cpp
+  sim/sim_sources.cpp)
 # Recording, replay and exports (issue 16): the session file, the replay source, MCAP and CSV.
 qs_layer(record DEPS pipeline io config frames estimation vision geometry base
   PRIVATE_LIBS SQLite::SQLite3 ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4 JPEG::JPEG nlohmann_json::nlohmann_json SOURCES

@@ -9,15 +9,24 @@
 // Threads: a source is used by one thread at a time (the pipeline's).
 // Errors: Next() throws std::runtime_error (or a subclass) for a fault the source cannot
 // recover from (the runner reports it and stops); it returns nullopt at the end of a finite
-// stream.
+// stream. A live source whose device is away (unplugged, reconnecting) or late throws
+// FrameTimeout from Next() after its read timeout instead: no frame this turn, the stream goes on
+// (the runner shows the message and calls Next() again; the CLI waits within its own limit).
 #pragma once
 
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "core/frames/frame_pair.h"
 
 namespace qs {
+
+// No pair within the source's read timeout; the source is still usable (see above).
+class FrameTimeout : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 class FrameSource {
  public:

@@ -42,13 +42,18 @@ struct StationRunner::Shared {
   std::optional<bool> loop;
   bool tap_changed = false;
   std::shared_ptr<StationTap> new_tap;
+  struct Control {
+    std::string device, control;
+    double value = 0.0;
+  };
+  std::vector<Control> controls;
   // Results (under mutex).
   std::shared_ptr<const PipelineSnapshot> latest;
   std::vector<HistorySample> history;
   RunnerStatus status;
 
   bool HasCommand() const {
-    return new_config || new_source || new_options || restart || seek_ns || step_frames != 0 || loop || tap_changed;
+    return new_config || new_source || new_options || restart || seek_ns || step_frames != 0 || loop || tap_changed || !controls.empty();
   }
 };
 
@@ -128,6 +133,9 @@ void StationRunner::Seek(double t_s) {
 }
 void StationRunner::StepFrames(std::int64_t n) { QS_RUNNER_COMMAND(shared_->step_frames += n) }
 void StationRunner::SetLoop(bool loop) { QS_RUNNER_COMMAND(shared_->loop = loop) }
+void StationRunner::SetDeviceControl(const std::string& device, const std::string& control, double value) {
+  QS_RUNNER_COMMAND(shared_->controls.push_back({device, control, value}))
+}
 void StationRunner::SetTap(std::shared_ptr<StationTap> tap) {
   QS_RUNNER_COMMAND(shared_->new_tap = std::move(tap); shared_->tap_changed = true)
 }
@@ -143,6 +151,7 @@ double StationRunner::Pump() {
   std::int64_t step_frames = 0;
   std::optional<Config> old_config;
   bool attach = false;
+  std::vector<Shared::Control> controls;
   {
     std::lock_guard<std::mutex> lock(sh.mutex);
     if (sh.stop) return 0.0;
@@ -160,6 +169,7 @@ double StationRunner::Pump() {
     }
     seek_ns = sh.seek_ns;
     sh.seek_ns.reset();
+    controls.swap(sh.controls);
     step_frames = sh.step_frames;
     sh.step_frames = 0;
     if (sh.new_config) {
@@ -249,6 +259,8 @@ double StationRunner::Pump() {
       } else {
         sh.status.playback.reset();
       }
+      sh.status.devices.clear();
+      sh.status.waiting.clear();
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(sh.mutex);
       sh.status.error = e.what();
@@ -258,6 +270,12 @@ double StationRunner::Pump() {
     }
   }
   if (!l.source || !l.pipeline) return 0.0;
+  auto* reporter = dynamic_cast<DeviceReporter*>(l.source.get());
+  for (const Shared::Control& c : controls) {
+    const std::string answer = reporter ? reporter->SetControl(c.device, c.control, c.value) : "this source has no controls";
+    std::lock_guard<std::mutex> lock(sh.mutex);
+    sh.status.control_result = answer;
+  }
   if (attach && l.tap) l.tap->OnAttach(l.last_t_ns, l.config, l.state);
   Playback* playback = dynamic_cast<Playback*>(l.source.get());
   if (playback && (seek_ns || step_frames != 0)) {
@@ -285,6 +303,12 @@ double StationRunner::Pump() {
   std::string error;
   try {
     pair = l.source->Next();
+  } catch (const FrameTimeout& e) {
+    // A live device is away or late: no frame this turn, the source goes on.
+    std::lock_guard<std::mutex> lock(sh.mutex);
+    sh.status.waiting = e.what();
+    if (reporter) sh.status.devices = reporter->device_status();
+    return 0.0;
   } catch (const std::exception& e) {
     error = e.what();
   }
@@ -309,6 +333,9 @@ double StationRunner::Pump() {
   if (recorded) snap.recorded_estimates = recorded->estimates;
   l.last_t_ns = snap.t_ns;
   if (l.tap) l.tap->OnFrame(*pair, snap, l.state);
+  if (auto* feedback = dynamic_cast<RigFeedback*>(l.source.get())) feedback->OnSnapshot(snap);
+  std::vector<DeviceStatus> devices;
+  if (reporter) devices = reporter->device_status();
 
   HistorySample h;
   h.frame_index = snap.frame_index;
@@ -336,6 +363,8 @@ double StationRunner::Pump() {
     sh.status.frames_per_s = l.recent.size() > 1 && span_s > 0 ? static_cast<double>(l.recent.size() - 1) / span_s : 0.0;
     if (playback) sh.status.playback = playback->position();
     sh.status.tapped = l.tap != nullptr;
+    sh.status.waiting.clear();
+    if (reporter) sh.status.devices = std::move(devices);
   }
   return l.source->pacing_period_s() / speed;
 }

@@ -30,6 +30,7 @@
 #include "core/config/config.h"
 #include "core/estimation/height_estimate.h"
 #include "core/pipeline/pipeline.h"
+#include "core/pipeline/devices.h"
 #include "core/pipeline/playback.h"
 #include "core/pipeline/source_registry.h"
 
@@ -68,6 +69,10 @@ struct RunnerStatus {
   // the history drops what it has when this changes.
   std::int64_t history_epoch = 0;
   bool tapped = false;            // a tap (the recorder) is attached
+  // A live source (DeviceReporter): its devices, after the last turn. Empty for other sources.
+  std::vector<DeviceStatus> devices;
+  std::string waiting;            // a live source had no frame last turn (FrameTimeout): why
+  std::string control_result;     // the answer to the last SetDeviceControl ("" applied)
 };
 
 class StationRunner {
@@ -100,6 +105,9 @@ class StationRunner {
   // seek, n > 0 is n Step()s and n < 0 does nothing.
   void StepFrames(std::int64_t n);
   void SetLoop(bool loop);
+  // A live source's device control (DeviceReporter::SetControl), applied between frames; the
+  // answer lands in status().control_result.
+  void SetDeviceControl(const std::string& device, const std::string& control, double value);
   // Every processed frame goes to the tap (nullptr: none). The tap is dropped, after
   // OnSourceEnd, when the source restarts, changes or ends.
   void SetTap(std::shared_ptr<StationTap> tap);
