@@ -12,6 +12,7 @@ add_executable(quadsight-cli
   cli/sweep_command.cpp
   cli/fly_command.cpp
   cli/session_commands.cpp
+  cli/source_loop.cpp
 )
 target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 nlohmann_json::nlohmann_json quadsight_warnings)
 # --vtp writes with VTK's own XML writer, in a target of its own outside core (export/), when this

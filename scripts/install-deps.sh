@@ -9,9 +9,11 @@ build_tools=(cmake g++ make ninja-build pkg-config)
 core_libs=(libeigen3-dev libopencv-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
            nlohmann-json3-dev libsqlite3-dev libhidapi-dev zlib1g-dev libzstd-dev liblz4-dev libjpeg-dev)
 test_libs=(libgtest-dev libgmock-dev libbenchmark-dev)
+# The libFuzzer targets (tests/fuzz, option QS_FUZZ): clang only recommends its runtime, so both by name.
+fuzz_tools=(clang-14 libclang-rt-14-dev)
 ui_libs=(libvtk9-dev libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri xvfb xauth)
 
-want=("${build_tools[@]}" "${core_libs[@]}" "${test_libs[@]}")
+want=("${build_tools[@]}" "${core_libs[@]}" "${test_libs[@]}" "${fuzz_tools[@]}")
 if [[ "${1:-}" != "--headless" ]]; then
   want+=("${ui_libs[@]}")
 fi

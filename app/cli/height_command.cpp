@@ -5,6 +5,9 @@
 // calibration file that cannot be read; 0 otherwise, also when no landmark is found or the
 // calibration does not fit the images (then valid = false and the reason). With --list every row
 // is written; the exit code is 2 if any row had an unreadable pair (named on stderr).
+// `height --source SPEC` runs the ground station's pipeline over a frame source (a live pair,
+// the heads, two videos, a recording, the simulator) instead: one CSV row per estimate and frame
+// (frame,t_s,estimator,valid,h_m,sigma_m,reason), or one JSON object per line with --json.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +21,8 @@
 #include <vector>
 
 #include "app/cli/command.h"
+#include "app/cli/source_loop.h"
+#include "core/pipeline/pipeline.h"
 #include "core/io/image_height.h"
 #include "core/geometry/rotation.h"
 #include "core/io/calibration_opencv.h"
@@ -37,6 +42,10 @@ struct HeightOptions {
   std::string hsv, attitude, angles, method = "refined";
   std::string config_path, list_path, out_path;
   bool json = false;
+  // --source: the pipeline over a frame source.
+  std::string source, cameras, hid;
+  std::int64_t frames = 0;
+  double duration_s = 0.0;
 };
 
 int Fail(const std::string& message) {
@@ -219,7 +228,110 @@ int RunList(const HeightOptions& o, const Setup& s) {
   return first_error.empty() ? 0 : 2;
 }
 
+// A JSON string literal of s.
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+int RunSource(const HeightOptions& o) {
+  RigKind rig;
+  if (!ParseRigName(o.rig, &rig)) return Fail("--rig: expected stereo or vergence, got '" + o.rig + "'");
+  if (!o.left.empty() || !o.right.empty() || !o.list_path.empty()) return Fail("give LEFT RIGHT, --list or --source, not two");
+  if (o.fx_px > 0 || o.baseline_m > 0 || !o.angles.empty() || !o.attitude.empty())
+    return Fail("--fx, --baseline, --angles and --attitude are for LEFT RIGHT images; a source brings its own "
+                "(--calib, the encoders, attitude=R,P,Y in the source's options)");
+  if (o.frames < 0) return Fail("--frames: expected a count >= 0");
+  if (!(o.duration_s >= 0.0 && o.duration_s <= 86400.0)) return Fail("--duration: expected seconds in [0, 86400]");
+  std::optional<Config> config = LoadConfigOrReport(o.config_path);
+  if (!config) return 2;
+  std::string error;
+  if (!o.hsv.empty() && !ParseHsv(o.hsv, &config->hsv, &error)) return Fail(error);
+  SourceSpec spec;
+  try {
+    spec = SourceSpec::Parse(ComposeSourceSpec(o.source, o.cameras, o.calib, o.hid), rig);
+  } catch (const std::invalid_argument& e) {
+    return Fail(e.what());
+  }
+  std::unique_ptr<Pipeline> pipeline;
+  try {
+    PipelineOptions options;
+    options.dense_disparity = false;
+    pipeline = std::make_unique<Pipeline>(*config, options);
+  } catch (const std::exception& e) {
+    return Fail(e.what());
+  }
+  std::ofstream file;
+  if (!o.out_path.empty()) {
+    file.open(o.out_path);
+    if (!file) return Fail("--out: cannot write " + o.out_path);
+  }
+  std::ostream& out = o.out_path.empty() ? std::cout : file;
+  if (!o.json) out << "frame,t_s,estimator,valid,h_m,sigma_m,reason\n";
+  PipelineState state;
+  long long frames = 0, valid = 0;
+  SourceLoopLimits limits;
+  limits.frames = o.frames;
+  limits.duration_s = o.duration_s;
+  const int rc = ForEachPair("height", spec, *config, limits, [&](const FramePair& pair) {
+    const PipelineSnapshot snap = pipeline->Step(WithoutTruth(pair), &state);
+    const double t_s = static_cast<double>(pair.t_ns) * 1e-9;
+    for (const HeightEstimate& e : snap.estimates) {
+      char row[160];
+      if (o.json) {
+        std::snprintf(row, sizeof row, "{\"frame\": %lld, \"t_s\": %.6f, \"estimator\": \"%s\", \"valid\": %s, ", frames,
+                      t_s, HeightSourceName(e.source), e.valid ? "true" : "false");
+        out << row;
+        if (e.valid) {
+          std::snprintf(row, sizeof row, "\"h_m\": %.6f, \"sigma_m\": %.6f, ", e.h_m, e.sigma_m);
+          out << row;
+        } else {
+          out << "\"h_m\": null, \"sigma_m\": null, ";
+        }
+        out << "\"reason\": " << JsonString(e.reason) << "}\n";
+      } else {
+        std::snprintf(row, sizeof row, "%lld,%.6f,%s,%d,", frames, t_s, HeightSourceName(e.source), e.valid ? 1 : 0);
+        out << row;
+        if (e.valid) {
+          std::snprintf(row, sizeof row, "%.6f,%.6f,", e.h_m, e.sigma_m);
+          out << row;
+        } else {
+          out << ",,";
+        }
+        std::string reason = e.reason;
+        for (char& c : reason)
+          if (c == ',' || c == '\n') c = ';';
+        out << reason << "\n";
+      }
+      if (e.valid && e.source == HeightSource::kFused) ++valid;
+    }
+    ++frames;
+    return static_cast<bool>(out);
+  });
+  out.flush();
+  if (rc != 0) return rc;
+  if (!out) return Fail("cannot write the output");
+  std::cerr << "height: " << frames << " frames from " << spec.ToString() << ", " << valid << " with a fused height"
+            << (o.out_path.empty() ? "" : " -> " + o.out_path) << "\n";
+  return 0;
+}
+
 int RunHeight(const HeightOptions& o) {
+  if (!o.source.empty()) return RunSource(o);
+  if (!o.cameras.empty() || !o.hid.empty() || o.frames != 0 || o.duration_s != 0.0)
+    return Fail("--cameras, --hid, --frames and --duration are for --source");
   if (o.rig != "stereo" && o.rig != "vergence") return Fail("--rig: expected stereo or vergence, got '" + o.rig + "'");
   const bool list = !o.list_path.empty();
   if (list && (!o.left.empty() || !o.right.empty())) return Fail("give LEFT RIGHT or --list, not both");
@@ -301,7 +413,15 @@ void RegisterHeightCommand(CLI::App& app, Action& action) {
                   "CSV with a header: left,right (and a1,a2,a3[,a4] for vergence); relative paths are relative to "
                   "the list's folder. Writes one CSV row per pair");
   cmd->add_option("--out", o->out_path, "with --list: the CSV to write (default stdout)");
-  cmd->add_flag("--json", o->json, "print the result as JSON");
+  cmd->add_flag("--json", o->json, "print the result as JSON (--source: one object per line)");
+  cmd->add_option("--source", o->source,
+                  "run the ground station's pipeline over a frame source instead of LEFT RIGHT: cameras (with "
+                  "--cameras A,B --calib F), heads (with --hid and --cameras), videos:L,R, video:SIDE_BY_SIDE, "
+                  "images:DIR, replay:F.qsdb, sim; one row per estimate and frame");
+  cmd->add_option("--cameras", o->cameras, "--source cameras or heads: the two cameras, indices or /dev/video paths");
+  cmd->add_option("--hid", o->hid, "--source heads: the pan-tilt controller (hidraw path, serial=S, or sim)");
+  cmd->add_option("--frames", o->frames, "--source: stop after N frames (default: the source's end or Ctrl-C)");
+  cmd->add_option("--duration", o->duration_s, "--source: stop after S seconds of source time");
   cmd->callback([&action, o] { action = [o] { return RunHeight(*o); }; });
 }
 

@@ -18,6 +18,7 @@
 #include <opencv2/core.hpp>
 
 #include "app/cli/command.h"
+#include "app/cli/source_loop.h"
 #include "app/cli/session_export.h"
 #include "core/base/number_format.h"
 #include "core/record/session_tools.h"
@@ -70,6 +71,7 @@ std::string Seconds(double s) {
 
 struct RecordArgs {
   std::string path, source = "sim", rig = "stereo", frames = "lossless", config_path;
+  std::string cameras, calib, hid;  // the live-source flags (source_loop.h ComposeSourceSpec)
   double duration_s = 10.0, speed = 0.0;
   bool overwrite = false, commit_log = false;
 };
@@ -81,7 +83,7 @@ int RunRecord(const RecordArgs& a) {
   RigKind rig;
   if (!ParseRigName(a.rig, &rig)) return Fail("record", "--rig: expected stereo or vergence, got '" + a.rig + "'");
   try {
-    o.source = SourceSpec::Parse(a.source, rig);
+    o.source = SourceSpec::Parse(ComposeSourceSpec(a.source, a.cameras, a.calib, a.hid), rig);
   } catch (const std::invalid_argument& e) {
     return Fail("record", std::string("--source: ") + e.what());
   }
@@ -101,8 +103,7 @@ int RunRecord(const RecordArgs& a) {
       std::fflush(stdout);
     };
   SourceRegistry registry;
-  RegisterSimulatedSources(&registry, AssetsDir());
-  RegisterReplaySource(&registry);
+  RegisterCliSources(&registry);
   std::signal(SIGINT, OnSigint);
   ProgressBar bar("record", !a.commit_log);
   try {
@@ -273,7 +274,12 @@ void RegisterSessionCommands(CLI::App& app, Action& action) {
     auto a = std::make_shared<RecordArgs>();
     CLI::App* cmd = app.add_subcommand("record", "record a session from a source into a session file (.qsdb)");
     cmd->add_option("file", a->path, "the session file to create")->required();
-    cmd->add_option("--source", a->source, "sim (default), replay:F.qsdb, ...");
+    cmd->add_option("--source", a->source,
+                    "sim (default), replay:F.qsdb, cameras (with --cameras A,B --calib F), heads (with --hid), "
+                    "videos:L,R, video:SIDE_BY_SIDE, images:DIR");
+    cmd->add_option("--cameras", a->cameras, "--source cameras or heads: the two cameras, indices or /dev/video paths");
+    cmd->add_option("--calib", a->calib, "a live source: the stereo calibration (OpenCV or ROS files)");
+    cmd->add_option("--hid", a->hid, "--source heads: the pan-tilt controller (hidraw path, serial=S, or sim)");
     cmd->add_option("--rig", a->rig, "stereo (default) or vergence");
     cmd->add_option("--duration", a->duration_s, "seconds of source time (default 10)");
     cmd->add_option("--frames", a->frames, "lossless (default), jpeg[:Q] (Q 1-100, default 90) or none");

@@ -1,5 +1,7 @@
 // `quadsight-cli track INPUT... [--hsv H0,H1,S0,S1,V0,V1] [--csv F]`: the landmark tracker over
-// images, folders of images or video files; one CSV row per frame.
+// images, folders of images or video files; one CSV row per frame. `track --source SPEC` tracks
+// both cameras of a frame source instead (a live pair, two videos, a recording, the simulator):
+// one row per camera and frame, with the pair's time.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -14,6 +16,7 @@
 #include <sstream>
 
 #include "app/cli/command.h"
+#include "app/cli/source_loop.h"
 #include "core/config/config.h"
 #include "core/vision/tracker.h"
 
@@ -26,6 +29,10 @@ struct TrackOptions {
   std::string config_path;
   std::string csv_path;
   double fps = 30.0;
+  // --source: a frame source instead of INPUT files.
+  std::string source, cameras, calib, hid, rig = "stereo";
+  std::int64_t frames = 0;
+  double duration_s = 0.0;
 };
 
 int Fail(const std::string& message) {
@@ -42,6 +49,63 @@ bool IsImageName(const std::filesystem::path& p) {
   return false;
 }
 
+int RunTrackSource(const TrackOptions& o, const Config& config, const HsvThresholds& thresholds) {
+  RigKind rig;
+  if (!ParseRigName(o.rig, &rig)) return Fail("--rig: expected stereo or vergence, got '" + o.rig + "'");
+  if (o.frames < 0) return Fail("--frames: expected a count >= 0");
+  if (!(o.duration_s >= 0.0 && o.duration_s <= 86400.0)) return Fail("--duration: expected seconds in [0, 86400]");
+  SourceSpec spec;
+  try {
+    spec = SourceSpec::Parse(ComposeSourceSpec(o.source, o.cameras, o.calib, o.hid), rig);
+  } catch (const std::invalid_argument& e) {
+    return Fail(e.what());
+  }
+  std::ofstream file;
+  if (!o.csv_path.empty()) {
+    file.open(o.csv_path);
+    if (!file) return Fail("--csv: cannot write " + o.csv_path);
+  }
+  std::ostream& out = o.csv_path.empty() ? std::cout : file;
+  out << "frame,t_s,camera,found,cx_px,cy_px,radius_px,area_px,state\n";
+  const LandmarkTracker tracker(thresholds);
+  TrackerState states[2];
+  long long frame = 0, found[2] = {0, 0};
+  SourceLoopLimits limits;
+  limits.frames = o.frames;
+  limits.duration_s = o.duration_s;
+  const int rc = ForEachPair("track", spec, config, limits, [&](const FramePair& pair) {
+    const cv::Mat* images[2] = {&pair.left, &pair.right};
+    const std::int64_t times[2] = {pair.t_left_ns, pair.t_right_ns};
+    for (int c = 0; c < 2; ++c) {
+      const char* camera = c == 0 ? "left" : "right";
+      if (images[c]->empty() || images[c]->type() != CV_8UC3) {
+        out << frame << "," << static_cast<double>(pair.t_ns) * 1e-9 << "," << camera << ",0,,,,,no image\n";
+        continue;
+      }
+      const TrackResult r = tracker.Step(*images[c], times[c], &states[c]);
+      char row[200];
+      if (r.found) {
+        std::snprintf(row, sizeof row, "%lld,%.6f,%s,1,%.4f,%.4f,%.4f,%.2f,%s\n", frame,
+                      static_cast<double>(pair.t_ns) * 1e-9, camera, r.landmark.centroid_px.x(), r.landmark.centroid_px.y(),
+                      r.landmark.radius_px, r.landmark.area_px2, TrackStateName(r.state));
+        ++found[c];
+      } else {
+        std::snprintf(row, sizeof row, "%lld,%.6f,%s,0,,,,,%s\n", frame, static_cast<double>(pair.t_ns) * 1e-9, camera,
+                      TrackStateName(r.state));
+      }
+      out << row;
+    }
+    ++frame;
+    return static_cast<bool>(out);
+  });
+  out.flush();
+  if (rc != 0) return rc;
+  if (!out) return Fail("cannot write the CSV output");
+  std::cerr << "track: " << frame << " frames from " << spec.ToString() << ", landmark found in " << found[0]
+            << " left and " << found[1] << " right\n";
+  return 0;
+}
+
 int RunTrack(const TrackOptions& o) {
   const std::optional<Config> loaded = LoadConfigOrReport(o.config_path);
   if (!loaded) return 2;
@@ -50,6 +114,13 @@ int RunTrack(const TrackOptions& o) {
   std::string error;
   if (!o.hsv.empty() && !ParseHsv(o.hsv, &thresholds, &error)) return Fail(error);
   if (!(o.fps > 0)) return Fail("--fps: expected a frame rate > 0");
+  if (!o.source.empty()) {
+    if (!o.inputs.empty()) return Fail("give INPUT files or --source, not both");
+    return RunTrackSource(o, config, thresholds);
+  }
+  if (o.inputs.empty()) return Fail("expected INPUT images, folders or videos (or --source SPEC)");
+  if (!o.cameras.empty() || !o.calib.empty() || !o.hid.empty() || o.frames != 0 || o.duration_s != 0.0)
+    return Fail("--cameras, --calib, --hid, --frames and --duration are for --source");
 
   // Expand folders into their images (sorted); anything else is an image or a video file.
   std::vector<std::string> sources;
@@ -128,11 +199,21 @@ void RegisterTrackCommand(CLI::App& app, Action& action) {
   auto o = std::make_shared<TrackOptions>();
   CLI::App* cmd = app.add_subcommand(
       "track", "Track the landmark in images, folders of images or videos; CSV: frame,found,cx_px,cy_px,radius_px,area_px,state");
-  cmd->add_option("INPUT", o->inputs, "image files, folders of images (sorted by name) or video files")->required();
+  cmd->add_option("INPUT", o->inputs, "image files, folders of images (sorted by name) or video files");
   cmd->add_option("--hsv", o->hsv, "thresholds H0,H1,S0,S1,V0,V1 on OpenCV's 8-bit scale (H0 > H1 wraps through 0); default: the config's");
   cmd->add_option("--config", o->config_path, "YAML configuration (default: the built-in defaults)");
   cmd->add_option("--csv", o->csv_path, "write the CSV here instead of standard output");
   cmd->add_option("--fps", o->fps, "frame rate of image sequences, for the tracker's motion prediction (default 30)");
+  cmd->add_option("--source", o->source,
+                  "track both cameras of a frame source instead of INPUT: cameras (with --cameras A,B), heads (with "
+                  "--hid), videos:L,R, video:SIDE_BY_SIDE, images:DIR, replay:F.qsdb, sim; CSV: "
+                  "frame,t_s,camera,found,...");
+  cmd->add_option("--cameras", o->cameras, "--source cameras or heads: the two cameras, indices or /dev/video paths");
+  cmd->add_option("--calib", o->calib, "--source cameras, videos, ...: the stereo calibration (OpenCV or ROS files)");
+  cmd->add_option("--hid", o->hid, "--source heads: the pan-tilt controller (hidraw path, serial=S, or sim)");
+  cmd->add_option("--rig", o->rig, "--source sim: stereo (default) or vergence");
+  cmd->add_option("--frames", o->frames, "--source: stop after N frames (default: the source's end or Ctrl-C)");
+  cmd->add_option("--duration", o->duration_s, "--source: stop after S seconds of source time");
   cmd->callback([&action, o] { action = [o] { return RunTrack(*o); }; });
 }
 

@@ -1,0 +1,137 @@
+#include "app/cli/source_loop.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+
+#include "app/cli/command.h"
+#include "core/hw/spec_options.h"
+#include "core/record/replay_source.h"
+#include "core/sim/sim_sources.h"
+
+namespace qs::cli {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void OnLoopSigint(int) { g_stop = 1; }
+
+}  // namespace
+
+void RegisterCliSources(SourceRegistry* registry) {
+  RegisterSimulatedSources(registry, AssetsDir());
+  RegisterReplaySource(registry);
+}
+
+std::string ComposeSourceSpec(const std::string& source, const std::string& cameras, const std::string& calib,
+                              const std::string& hid) {
+  const SourceSpec parsed = SourceSpec::Parse(source);
+  const bool live = parsed.kind == "cameras" || parsed.kind == "heads" || parsed.kind == "videos" ||
+                    parsed.kind == "video" || parsed.kind == "images";
+  if (!live) {
+    if (!cameras.empty()) throw std::invalid_argument("--cameras: only for --source cameras or heads");
+    if (!calib.empty()) throw std::invalid_argument("--calib: only for a live source (cameras, heads, videos, video, images)");
+    if (!hid.empty()) throw std::invalid_argument("--hid: only for --source heads");
+    return source;
+  }
+  SpecOptions o = SpecOptions::Parse(parsed.kind, parsed.argument);
+  if (!hid.empty()) {
+    if (parsed.kind != "heads") throw std::invalid_argument("--hid: only for --source heads");
+    if (o.has("hid")) throw std::invalid_argument("--hid: the source already names its device ('" + source + "')");
+    o.set("hid", hid);
+  }
+  if (!cameras.empty()) {
+    if (parsed.kind == "cameras") {
+      if (!o.items().empty()) throw std::invalid_argument("--cameras: the source already names its cameras ('" + source + "')");
+      std::vector<std::string> items;
+      std::string item;
+      for (char c : cameras + ",") {
+        if (c == ',') {
+          if (item.empty()) throw std::invalid_argument("--cameras: expected A,B (indices or /dev/video paths), got '" + cameras + "'");
+          items.push_back(item);
+          item.clear();
+        } else {
+          item += c;
+        }
+      }
+      o.set_items(items);
+    } else if (parsed.kind == "heads") {
+      if (o.has("cameras")) throw std::invalid_argument("--cameras: the source already names its cameras ('" + source + "')");
+      o.set("cameras", cameras);
+    } else {
+      throw std::invalid_argument("--cameras: only for --source cameras or heads");
+    }
+  }
+  if (!calib.empty()) {
+    if (o.has("calib")) throw std::invalid_argument("--calib: the source already names its calibration ('" + source + "')");
+    o.set("calib", calib);
+  }
+  const std::string arg = o.ToString();
+  return arg.empty() ? parsed.kind : parsed.kind + ":" + arg;
+}
+
+int ForEachPair(const std::string& command, const SourceSpec& spec, const Config& config,
+                const SourceLoopLimits& limits, const std::function<bool(const FramePair&)>& on_pair,
+                bool* interrupted) {
+  auto fail = [&](const std::string& message) {
+    std::cerr << "quadsight-cli " << command << ": " << message << "\n";
+    return 2;
+  };
+  SourceRegistry registry;
+  RegisterCliSources(&registry);
+  std::unique_ptr<FrameSource> source;
+  try {
+    source = registry.Make(spec, config);
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (what.rfind("source: ", 0) == 0) what = what.substr(8);  // the registry's own prefix
+    return fail("--source: " + what);
+  }
+  g_stop = 0;
+  auto* previous = std::signal(SIGINT, OnLoopSigint);
+  const bool progress = isatty(STDERR_FILENO) != 0;
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point last_pair = Clock::now();
+  std::int64_t n = 0, t0 = 0;
+  std::string waiting;
+  int rc = 0;
+  while (!g_stop) {
+    std::optional<FramePair> pair;
+    try {
+      pair = source->Next();
+    } catch (const FrameTimeout& e) {
+      if (e.what() != waiting) {
+        waiting = e.what();
+        std::cerr << command << ": waiting: " << waiting << "\n";
+      }
+      if (std::chrono::duration<double>(Clock::now() - last_pair).count() > limits.wait_s) {
+        rc = fail("no frame from " + source->name() + " for " + std::to_string(static_cast<int>(limits.wait_s)) +
+                  " s: " + waiting);
+        break;
+      }
+      continue;
+    } catch (const std::exception& e) {
+      rc = fail(source->name() + ": " + e.what());
+      break;
+    }
+    if (!pair) break;
+    last_pair = Clock::now();
+    waiting.clear();
+    if (n == 0) t0 = pair->t_ns;
+    if (limits.duration_s > 0 && static_cast<double>(pair->t_ns - t0) * 1e-9 > limits.duration_s) break;
+    if (!on_pair(*pair)) break;
+    ++n;
+    if (progress && n % 30 == 0) std::fprintf(stderr, "\r%s: frame %lld", command.c_str(), static_cast<long long>(n));
+    if (limits.frames > 0 && n >= limits.frames) break;
+  }
+  if (progress && n >= 30) std::fprintf(stderr, "\r");
+  if (interrupted) *interrupted = g_stop != 0;
+  std::signal(SIGINT, previous);
+  return rc;
+}
+
+}  // namespace qs::cli
