@@ -266,13 +266,13 @@ int RunSource(const HeightOptions& o) {
     return Fail(e.what());
   }
   std::unique_ptr<Pipeline> pipeline;
-  try {
+  // Built once the source is open: a calibrated pair brings its own rectified geometry.
+  auto open = [&](const FrameSource& source) {
     PipelineOptions options;
     options.dense_disparity = false;
+    options.stereo_rig = source.stereo_rig();
     pipeline = std::make_unique<Pipeline>(*config, options);
-  } catch (const std::exception& e) {
-    return Fail(e.what());
-  }
+  };
   std::ofstream file;
   if (!o.out_path.empty()) {
     file.open(o.out_path);
@@ -319,7 +319,7 @@ int RunSource(const HeightOptions& o) {
     }
     ++frames;
     return static_cast<bool>(out);
-  });
+  }, open);
   out.flush();
   if (rc != 0) return rc;
   if (!out) return Fail("cannot write the output");

@@ -76,7 +76,7 @@ std::string ComposeSourceSpec(const std::string& source, const std::string& came
 
 int ForEachPair(const std::string& command, const SourceSpec& spec, const Config& config,
                 const SourceLoopLimits& limits, const std::function<bool(const FramePair&)>& on_pair,
-                bool* interrupted) {
+                const std::function<void(const FrameSource&)>& on_open, bool* interrupted) {
   auto fail = [&](const std::string& message) {
     std::cerr << "quadsight-cli " << command << ": " << message << "\n";
     return 2;
@@ -90,6 +90,13 @@ int ForEachPair(const std::string& command, const SourceSpec& spec, const Config
     std::string what = e.what();
     if (what.rfind("source: ", 0) == 0) what = what.substr(8);  // the registry's own prefix
     return fail("--source: " + what);
+  }
+  if (on_open) {
+    try {
+      on_open(*source);
+    } catch (const std::exception& e) {
+      return fail(source->name() + ": " + e.what());
+    }
   }
   g_stop = 0;
   auto* previous = std::signal(SIGINT, OnLoopSigint);

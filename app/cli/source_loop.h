@@ -32,9 +32,11 @@ struct SourceLoopLimits {
 // Makes the source and calls on_pair for each pair until the source ends, a limit is reached,
 // Ctrl-C, or on_pair returns false. Returns 0, or 2 after one line on stderr ("quadsight-cli
 // COMMAND: ...") when the source cannot be made, fails, or gives no pair for wait_s.
+// on_open (optional) sees the source once it is made, before the first pair (to build a pipeline
+// with its stereo_rig()); a std::exception it throws fails the run with its text.
 // *interrupted (optional) says whether Ctrl-C ended it.
 int ForEachPair(const std::string& command, const SourceSpec& spec, const Config& config,
                 const SourceLoopLimits& limits, const std::function<bool(const FramePair&)>& on_pair,
-                bool* interrupted = nullptr);
+                const std::function<void(const FrameSource&)>& on_open = {}, bool* interrupted = nullptr);
 
 }  // namespace qs::cli

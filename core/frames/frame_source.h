@@ -39,6 +39,10 @@ class FrameSource {
   // Wall-clock time a consumer should leave between frames at speed 1 (s); 0: do not pace (the
   // source blocks on its own). Default: the frame period.
   virtual double pacing_period_s() const { return frame_period_s(); }
+  // The rectified stereo geometry of this source's images when it knows it (a calibrated camera
+  // pair): whoever runs the pipeline on it uses this instead of the config's camera and baseline
+  // (PipelineOptions::stereo_rig). nullopt: the config's.
+  virtual std::optional<StereoRig> stereo_rig() const { return std::nullopt; }
   // The next pair; nullopt at the end of a finite stream.
   virtual std::optional<FramePair> Next() = 0;
 };

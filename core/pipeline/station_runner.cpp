@@ -71,6 +71,13 @@ struct StationRunner::Loop {
   std::int64_t last_t_ns = 0;             // of the last frame processed
   bool loop_playback = false;
   std::int64_t playback_next = -1;        // the playback's frame number after the last Next()
+  std::optional<StereoRig> source_rig;     // the source's own stereo geometry (a calibrated pair)
+  // The options the pipeline is built with: the user's, with the source's geometry.
+  PipelineOptions EffectiveOptions() const {
+    PipelineOptions o = options;
+    if (source_rig && !o.stereo_rig) o.stereo_rig = source_rig;
+    return o;
+  }
   explicit Loop(const SourceRegistry& r) : registry(r) {}
 };
 
@@ -224,7 +231,7 @@ double StationRunner::Pump() {
 
   if (reconfigure || rebuild) {
     try {
-      l.pipeline = std::make_unique<Pipeline>(l.config, l.options);
+      l.pipeline = std::make_unique<Pipeline>(l.config, l.EffectiveOptions());
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(sh.mutex);
       sh.status.error = e.what();
@@ -242,6 +249,10 @@ double StationRunner::Pump() {
     l.playback_next = -1;
     try {
       l.source = l.registry.Make(l.spec, l.config);
+      const std::optional<StereoRig> rig = l.source->stereo_rig();
+      const bool had_rig = l.source_rig.has_value();
+      l.source_rig = rig;
+      if (rig || had_rig) l.pipeline = std::make_unique<Pipeline>(l.config, l.EffectiveOptions());
       std::lock_guard<std::mutex> lock(sh.mutex);
       sh.status.error.clear();
       sh.status.running = true;

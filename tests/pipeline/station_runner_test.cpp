@@ -443,5 +443,141 @@ TEST_F(StationRunnerTest, TheWorkerThreadRunsAndJoins) {
   // The destructor stops and joins the worker, paused or not.
 }
 
+
+// A live source (DeviceReporter, RigFeedback) over the suite's pairs: a script says, per Next()
+// call, whether a pair comes ('p') or the device is away ('t': FrameTimeout). It may bring its own
+// stereo geometry (a calibrated pair).
+class FakeLiveSource : public FrameSource, public DeviceReporter, public RigFeedback {
+ public:
+  FakeLiveSource(const std::vector<FramePair>* pairs, std::string script, std::optional<StereoRig> rig,
+                 std::vector<std::string>* log)
+      : pairs_(pairs), script_(std::move(script)), rig_(std::move(rig)), log_(log) {}
+  std::string name() const override { return "live"; }
+  RigKind rig() const override { return RigKind::kStereo; }
+  double frame_period_s() const override { return kPeriodS; }
+  double pacing_period_s() const override { return 0.0; }
+  std::optional<StereoRig> stereo_rig() const override { return rig_; }
+  std::optional<FramePair> Next() override {
+    const char c = calls_ < script_.size() ? script_[calls_] : 'p';
+    ++calls_;
+    if (c == 't') {
+      connected_ = false;
+      throw FrameTimeout("left camera lost, retrying");
+    }
+    connected_ = true;
+    FramePair pair = (*pairs_)[emitted_ % pairs_->size()];
+    pair.t_ns = pair.t_left_ns = pair.t_right_ns = static_cast<std::int64_t>(emitted_) * kPeriodNs;
+    ++emitted_;
+    return pair;
+  }
+  std::vector<DeviceStatus> device_status() const override {
+    DeviceStatus d;
+    d.name = "left";
+    d.kind = "camera";
+    d.connected = connected_;
+    d.frames = static_cast<std::int64_t>(emitted_);
+    d.details = {{"exposure", std::to_string(exposure_)}};
+    return {d};
+  }
+  std::string SetControl(const std::string& device, const std::string& control, double value) override {
+    if (device != "left" || control != "exposure") return "no control " + control + " on " + device;
+    exposure_ = value;
+    return "";
+  }
+  void OnSnapshot(const PipelineSnapshot& snapshot) override {
+    log_->push_back("feedback " + std::to_string(snapshot.frame_index) + " " +
+                    std::to_string(snapshot.track_left.result.found));
+  }
+
+ private:
+  const std::vector<FramePair>* pairs_;
+  std::string script_;
+  std::optional<StereoRig> rig_;
+  std::vector<std::string>* log_;
+  std::size_t calls_ = 0, emitted_ = 0;
+  bool connected_ = false;
+  double exposure_ = 0.0;
+};
+
+TEST_F(StationRunnerTest, ALiveSourceThatTimesOutKeepsRunningAndReportsItsDevices) {
+  std::vector<std::string> feedback;
+  registry_.Register("live", [&](const SourceSpec& spec, const Config&) {
+    return std::make_unique<FakeLiveSource>(pairs_, spec.argument, std::nullopt, &feedback);
+  });
+  auto runner = Make("live:pttp");
+  runner->Pump();
+  EXPECT_TRUE(Runs(*runner, "live"));
+  EXPECT_EQ(runner->status().frames, 1);
+  ASSERT_EQ(runner->status().devices.size(), 1u);
+  EXPECT_TRUE(runner->status().devices[0].connected);
+  EXPECT_TRUE(runner->status().waiting.empty());
+  runner->Pump();
+  runner->Pump();
+  // Away: no frame, no error, the source still runs and says why it waits.
+  EXPECT_TRUE(Runs(*runner, "live")) << "a FrameTimeout is not the end of the source";
+  RunnerStatus st = runner->status();
+  EXPECT_EQ(st.frames, 1);
+  EXPECT_NE(st.waiting.find("left camera lost"), std::string::npos) << st.waiting;
+  ASSERT_EQ(st.devices.size(), 1u);
+  EXPECT_FALSE(st.devices[0].connected);
+  runner->Pump();
+  st = runner->status();
+  EXPECT_EQ(st.frames, 2);
+  EXPECT_TRUE(st.waiting.empty());
+  EXPECT_TRUE(st.devices[0].connected);
+  // The feedback saw each processed frame once, in order, with the tracker's result.
+  ASSERT_EQ(feedback.size(), 2u);
+  EXPECT_EQ(feedback[0], "feedback 0 1");
+  EXPECT_EQ(feedback[1], "feedback 1 1");
+
+  // Controls reach the source between frames; the answer is published.
+  runner->SetDeviceControl("left", "exposure", 12.5);
+  runner->Pump();
+  st = runner->status();
+  EXPECT_EQ(st.control_result, "");
+  EXPECT_EQ(st.devices[0].details[0].second, std::to_string(12.5));
+  runner->SetDeviceControl("left", "zoom", 2.0);
+  runner->Pump();
+  EXPECT_EQ(runner->status().control_result, "no control zoom on left");
+  // A source without controls says so.
+  auto plain = Make("fake");
+  plain->SetDeviceControl("left", "exposure", 1.0);
+  plain->Pump();
+  EXPECT_EQ(plain->status().control_result, "this source has no controls");
+  EXPECT_TRUE(plain->status().devices.empty());
+}
+
+TEST_F(StationRunnerTest, ASourceWithItsOwnStereoGeometryIsEstimatedWithIt) {
+  // The same pairs, once with the config's geometry and once with a source that says its
+  // baseline is twice the config's: the stereo height follows Z = f b / d, so the depth doubles.
+  std::vector<std::string> feedback;
+  StereoRig doubled = Config{}.MakeStereoRig();
+  doubled.baseline_m *= 2.0;
+  registry_.Register("calibrated", [&](const SourceSpec&, const Config&) {
+    return std::make_unique<FakeLiveSource>(pairs_, "", doubled, &feedback);
+  });
+  registry_.Register("uncalibrated", [&](const SourceSpec&, const Config&) {
+    return std::make_unique<FakeLiveSource>(pairs_, "", std::nullopt, &feedback);
+  });
+  auto plain = Make("uncalibrated");
+  auto calibrated = Make("calibrated");
+  plain->Pump();
+  calibrated->Pump();
+  const HeightEstimate* a = Find(plain->Latest()->estimates, HeightSource::kStereo);
+  const HeightEstimate* b = Find(calibrated->Latest()->estimates, HeightSource::kStereo);
+  ASSERT_TRUE(a && b && a->valid && b->valid);
+  ASSERT_TRUE(plain->Latest()->stereo && calibrated->Latest()->stereo);
+  EXPECT_NEAR(calibrated->Latest()->stereo->depth_m, 2.0 * plain->Latest()->stereo->depth_m,
+              1e-4 * plain->Latest()->stereo->depth_m);  // the POC window follows the predicted disparity
+  // A new config keeps the source's geometry (the pipeline is rebuilt with it).
+  Config other;
+  other.hsv.s_lo += 1;
+  calibrated->ApplyConfig(other);
+  calibrated->Pump();
+  ASSERT_TRUE(calibrated->Latest()->stereo);
+  EXPECT_NEAR(calibrated->Latest()->stereo->depth_m, 2.0 * plain->Latest()->stereo->depth_m,
+              0.01 * plain->Latest()->stereo->depth_m);
+}
+
 }  // namespace
 }  // namespace qs
