@@ -60,6 +60,8 @@ if(QS_BUILD_TESTS)
     record/frame_codec_test.cpp
     record/mcap_writer_test.cpp
     record/session_test.cpp
+    # live devices (issue 17)
+    hw/spec_options_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES

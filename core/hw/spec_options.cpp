@@ -33,7 +33,10 @@ SpecOptions SpecOptions::Parse(const std::string& kind, const std::string& argum
   SpecOptions o;
   o.kind_ = kind;
   if (argument.empty()) return o;
-  const std::vector<std::string> parts = Split(argument, ';');
+  std::vector<std::string> parts = Split(argument, ';');
+  // An argument of options only ("hid=sim;cameras=0,2"): the first segment is an option too.
+  const auto eq0 = parts[0].find('=');
+  if (eq0 != std::string::npos && ValidKey(parts[0].substr(0, eq0))) parts.insert(parts.begin(), std::string());
   if (!parts[0].empty()) {
     for (const std::string& item : Split(parts[0], ',')) {
       if (item.empty()) throw std::invalid_argument("source '" + kind + "': an empty item in '" + parts[0] + "'");
@@ -127,7 +130,7 @@ void SpecOptions::RejectUnknown(const std::vector<std::string>& known) const {
 std::string SpecOptions::ToString() const {
   std::string s;
   for (std::size_t i = 0; i < items_.size(); ++i) s += (i ? "," : "") + items_[i];
-  for (const auto& [key, value] : options_) s += ";" + key + "=" + value;
+  for (const auto& [key, value] : options_) s += (s.empty() && items_.empty() ? "" : ";") + key + "=" + value;
   return s;
 }
 

@@ -7,7 +7,9 @@
 //
 // Before the first ';': the positional items, separated by ','. After it: key=value options
 // separated by ';' (a value may hold ',' but not ';'). Keys are lower case [a-z0-9_]; a key may
-// appear once. Paths with ';' cannot be given (none of ours need it).
+// appear once. An argument may be options only ("hid=sim;cameras=0,2", or ";hid=sim"): a first
+// segment that starts with key= is an option, so an item cannot look like one (a file named
+// "a=b.avi": write "./a=b.avi"). Paths with ';' cannot be given (none of ours need it).
 //
 // Throws std::invalid_argument with one line naming the kind and what was expected.
 #pragma once
