@@ -16,6 +16,17 @@ endif()
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel FiltersSources RenderingCore
              RenderingOpenGL2 RenderingAnnotation RenderingFreeType InteractionStyle)
 
+# The wizard's and the Devices panel's logic without a window (no ImGui, GL or VTK include path:
+# the tests build it on its own and link nothing with a window).
+find_package(Threads REQUIRED)
+add_library(quadsight_ui_logic STATIC
+  calibration_session.cpp
+  device_choices.cpp
+)
+target_link_libraries(quadsight_ui_logic PUBLIC quadsight_core Threads::Threads PRIVATE quadsight_warnings)
+# As core: the guard's GL/GLFW/imgui headers stop the build if one of these files includes them.
+target_include_directories(quadsight_ui_logic BEFORE PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
+
 add_library(quadsight_ui STATIC
   ground_station.cpp
   config_panel.cpp
@@ -29,10 +40,11 @@ add_library(quadsight_ui STATIC
   status_panel.cpp
   session_panel.cpp
   timeline.cpp
+  devices_panel.cpp
+  calibration_wizard.cpp
 )
-find_package(Threads REQUIRED)
 target_link_libraries(quadsight_ui
-  PUBLIC quadsight_core Threads::Threads
+  PUBLIC quadsight_core quadsight_ui_logic Threads::Threads
   PRIVATE PkgConfig::IMGUI glfw OpenGL::GL ${VTK_LIBRARIES} ${CMAKE_DL_LIBS} quadsight_warnings)
 # VTK's and ImGui's headers are third-party: no project warnings from them.
 target_include_directories(quadsight_ui SYSTEM PRIVATE ${IMGUI_INCLUDE_DIRS})

@@ -47,6 +47,24 @@ void BoardSpec::Validate() const {
                                 std::to_string(square_m * 1000.0) + " mm");
 }
 
+cv::Size ParseBoardCorners(const std::string& text) {
+  const std::string t = Lower(text);
+  const auto x = t.find('x');
+  auto count = [](const std::string& s) {
+    if (s.empty() || s.size() > 3) return -1;
+    for (char c : s)
+      if (c < '0' || c > '9') return -1;
+    return std::stoi(s);
+  };
+  const int cols = x == std::string::npos ? -1 : count(t.substr(0, x));
+  const int rows = x == std::string::npos ? -1 : count(t.substr(x + 1));
+  const cv::Size size(cols, rows);
+  if (cols < 0 || rows < 0)
+    throw std::invalid_argument("board: expected inner corners per row x per column such as 9x6, got '" + text + "'");
+  BoardSpec{size, 0.025}.Validate();
+  return size;
+}
+
 BoardView DetectBoardPreview(const cv::Mat& image, cv::Size inner, int max_width_px) {
   BoardView view;
   if (image.empty() || inner.width < 2 || inner.height < 2) return view;

@@ -43,6 +43,10 @@ struct BoardSpec {
   void Validate() const;
 };
 
+// "9x6" (or "9X6"): inner corners per row x per column. Throws std::invalid_argument("board: ...")
+// for anything else or a count outside 2..100.
+cv::Size ParseBoardCorners(const std::string& text);
+
 struct BoardView {
   bool found = false;
   std::vector<cv::Point2f> corners_px;  // full-image pixels, row by row, when found

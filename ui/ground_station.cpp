@@ -23,8 +23,10 @@
 #include "core/record/recorder.h"
 #include "core/record/replay_source.h"
 #include "core/sim/sim_sources.h"
+#include "ui/calibration_wizard.h"
 #include "ui/camera_panel.h"
 #include "ui/config_panel.h"
+#include "ui/devices_panel.h"
 #include "ui/disparity_panel.h"
 #include "ui/frame_stats.h"
 #include "ui/gl_util.h"
@@ -88,7 +90,9 @@ class TileLayout {
     set_size_ = ImVec2((x_[col + 1] - x_[col]) * d.x, (rows_[col][row + 1] - rows_[col][row]) * d.y);
     ImGui::SetNextWindowPos(set_pos_, ImGuiCond_Always);
     ImGui::SetNextWindowSize(set_size_, ImGuiCond_Always);
-    return ImGui::Begin(name, nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings | extra);
+    // The tiles stay behind the floating windows (Devices, Calibration wizard) when clicked.
+    return ImGui::Begin(name, nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
+                                           ImGuiWindowFlags_NoBringToFrontOnFocus | extra);
   }
 
   void End(int col, int row) {
@@ -182,6 +186,7 @@ int RunGroundStation(const GroundStationOptions& options) {
     SourceRegistry sources;
     RegisterSimulatedSources(&sources, asset_dir);
     RegisterReplaySource(&sources);
+    if (options.register_sources) options.register_sources(&sources);
     SourceSpec source = SourceSpec::Parse(options.source, options.rig);
     PipelineOptions pipeline_options;
     StationRunner runner(sources, applied, source, pipeline_options);
@@ -196,6 +201,11 @@ int RunGroundStation(const GroundStationOptions& options) {
     std::shared_ptr<const PipelineSnapshot> shown;
     SessionPanel session_panel;
     Timeline timeline;
+    DevicesPanel devices_panel(options.enumerate_devices);
+    bool show_devices = options.devices_panel;
+    CalibrationWizard wizard;
+    wizard.SetBoard(options.calibration_board);
+    if (!options.calibration_wizard_dir.empty()) wizard.OpenFolder(options.calibration_wizard_dir, options.calibration_auto);
     std::shared_ptr<Recorder> recorder;  // the current or last recording (the runner's tap while open)
     bool record_pending = !options.record_path.empty(), seek_pending = options.seek_s.has_value();
     bool showing_recorded = false;
@@ -267,7 +277,7 @@ int RunGroundStation(const GroundStationOptions& options) {
         seek_pending = false;
         runner.Seek(1e-9 * static_cast<double>(st.playback->begin_ns) + *options.seek_s);
       }
-      apply_playback(timeline.Keys(st));
+      if (!wizard.has_focus()) apply_playback(timeline.Keys(st));  // Space captures in the wizard
       const std::vector<HistorySample> history = runner.TakeHistory();
       height_plot.Add(history);
       scene_view.Add(history);
@@ -301,6 +311,19 @@ int RunGroundStation(const GroundStationOptions& options) {
       }
       layout.End(1, 1);
       if (layout.Begin("Status", 2, 0)) {
+        if (ImGui::Button(show_devices ? "Devices (open)" : "Devices")) show_devices = !show_devices;
+        ImGui::SameLine();
+        if (ImGui::Button("Calibration wizard")) wizard.Open();
+        if (!st.devices.empty()) {
+          int lost = 0;
+          for (const DeviceStatus& d : st.devices) lost += d.connected ? 0 : 1;
+          ImGui::SameLine();
+          if (lost > 0) {
+            ImGui::TextColored(ImVec4(1.0f, 0.38f, 0.3f, 1.0f), "%d lost", lost);
+          } else {
+            ImGui::TextColored(ImVec4(0.45f, 0.95f, 0.45f, 1.0f), "%zu connected", st.devices.size());
+          }
+        }
         if (ImGui::CollapsingHeader("Recording and sessions", ImGuiTreeNodeFlags_DefaultOpen)) {
           const std::optional<RecorderStatus> rec = recorder ? std::optional<RecorderStatus>(recorder->status()) : std::nullopt;
           const SessionCommand sc = session_panel.Draw(st, rec);
@@ -338,6 +361,29 @@ int RunGroundStation(const GroundStationOptions& options) {
       }
       layout.End(2, 1);
 
+      // The floating windows, over the tiles.
+      if (show_devices) {
+        const ImVec2 d = ImGui::GetIO().DisplaySize;
+        ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_Appearing);
+        ImGui::SetNextWindowSize(ImVec2(std::min(600.0f, d.x - 16), std::min(760.0f, d.y - 16)), ImGuiCond_Appearing);
+        ImGui::SetNextWindowBgAlpha(1.0f);  // the tiles' own background is transparent
+        if (ImGui::Begin("Devices", &show_devices, ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings)) {
+          const DevicesCommand dc = devices_panel.Draw(st);
+          if (dc.connect) {
+            source = *dc.connect;
+            runner.SetSource(source);
+          }
+          if (dc.disconnect) {
+            source = SourceSpec::Parse("sim", RigKind::kStereo);
+            runner.SetSource(source);
+          }
+          if (dc.control) runner.SetDeviceControl(dc.control->device, dc.control->control, dc.control->value);
+          if (dc.open_wizard) wizard.Open();
+        }
+        ImGui::End();
+      }
+      wizard.Draw(s);
+
       if (to_apply) {
         // Edited copies reach the pipeline only here, and it takes them between frames.
         applied = *to_apply;
@@ -354,7 +400,8 @@ int RunGroundStation(const GroundStationOptions& options) {
       glClear(GL_COLOR_BUFFER_BIT);
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 
-      const bool last_frame = options.frames > 0 && frame >= options.frames;
+      // An automatic calibration run (--calibration-wizard with --frames) finishes before the last frame.
+      const bool last_frame = options.frames > 0 && frame >= options.frames && !wizard.working();
       if (last_frame && !options.screenshot_path.empty()) {
         std::string error;
         if (!WriteScreenshot(window, options.screenshot_path, &error)) {

@@ -6,11 +6,15 @@
 // screenshot cannot be written. No GLFW, GL or ImGui type appears in this header.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
 #include "core/config/config.h"
 #include "core/frames/frame_pair.h"
+#include "core/pipeline/source_registry.h"
+#include "ui/calibration_session.h"
+#include "ui/devices_panel.h"
 
 namespace qs::ui {
 
@@ -29,6 +33,18 @@ struct GroundStationOptions {
   double max_fps = 90.0;
   int width_px = 1280;
   int height_px = 800;
+
+  // Live devices (issue 17). The app fills these two from hw/ (ListCameras, ListHidDevices;
+  // RegisterHardwareSources, the heads' connector): the ground station itself knows no device.
+  // enumerate_devices runs on the Devices panel's worker thread, once at start and on Scan.
+  EnumerateDevices enumerate_devices;                      // empty: nothing to list
+  std::function<void(SourceRegistry*)> register_sources;  // more source kinds; empty: sim and replay only
+  bool devices_panel = false;            // open the Devices panel at start
+  // Open the calibration wizard at start on this folder of leftNN/rightNN pairs ("" none);
+  // calibration_auto: capture every pair and calibrate (the last frame waits for the result).
+  std::string calibration_wizard_dir;
+  bool calibration_auto = false;
+  BoardSpec calibration_board;
 };
 
 int RunGroundStation(const GroundStationOptions& options);

@@ -2,10 +2,50 @@
 // Exit codes: 0 normal, 2 bad usage, bad config or no display (one line on stderr).
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "app/frame_allocator.h"
 #include "core/config/config.h"
+#include "ui/calibration_session.h"
+#include "ui/device_choices.h"
 #include "ui/ground_station.h"
+
+namespace {
+
+// --source cameras|heads with --cameras/--calib/--hid, composed into the spec the Devices panel
+// would compose (ui/device_choices.h). Without --cameras: the first two capture devices found.
+// Throws std::invalid_argument with the one line to print.
+std::string LiveSourceSpec(const std::string& kind, const std::string& cameras, const std::string& calib,
+                           const std::string& hid, const qs::ui::EnumerateDevices& enumerate) {
+  qs::ui::DeviceChoices c;
+  c.rig = kind == "heads" ? qs::ui::LiveRig::kHeads : qs::ui::LiveRig::kStereoPair;
+  c.calib_path = calib;
+  if (!hid.empty()) c.hid = hid;
+  if (!cameras.empty()) {
+    const auto comma = cameras.find(',');
+    if (comma == std::string::npos || cameras.find(',', comma + 1) != std::string::npos)
+      throw std::invalid_argument("--cameras: expected two cameras LEFT,RIGHT (a /dev/video path or an index), got '" + cameras + "'");
+    c.left = cameras.substr(0, comma);
+    c.right = cameras.substr(comma + 1);
+  } else if (kind == "cameras" || c.hid != "sim") {
+    std::vector<std::string> found;
+    if (enumerate) {
+      for (const qs::CameraInfo& info : enumerate().cameras) {
+        if (info.capture && info.error.empty()) found.push_back(info.path);
+      }
+    }
+    if (found.size() < 2)
+      throw std::invalid_argument("--source " + kind + ": name the two cameras with --cameras LEFT,RIGHT (" +
+                                  std::to_string(found.size()) + " capture devices found)");
+    c.left = found[0];
+    c.right = found[1];
+  }
+  return qs::ui::ComposeSourceSpec(c).ToString();
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   qs::app::KeepFrameBuffersInHeap();
@@ -17,7 +57,21 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario, "Flight the simulated source plays (default: simulation.scenario of the config)")
       ->check(CLI::IsMember(qs::ScenarioNames()));
   app.add_option("--source", options.source, "Frame source: sim (the default: the dynamics world), sim:kinematic, "
-                                             "sim:stereo|vergence|truth (what the world flies on), replay:F.qsdb (a recorded session)");
+                                             "sim:stereo|vergence|truth (what the world flies on), replay:F.qsdb (a recorded session), "
+                                             "cameras (a camera pair: --cameras, --calib), heads (pan-tilt heads: --hid, --cameras), "
+                                             "or a full live spec such as videos:a.avi,b.avi;calib=F");
+  std::string cameras, calib, hid;
+  app.add_option("--cameras", cameras, "--source cameras|heads: the two cameras LEFT,RIGHT (default: the first two found)");
+  app.add_option("--calib", calib, "--source cameras: the stereo calibration file (OpenCV or ROS)");
+  app.add_option("--hid", hid, "--source heads: the pan-tilt controller, sim (the default) or /dev/hidrawN");
+  app.add_flag("--devices-panel", options.devices_panel, "Open the Devices panel at start");
+  app.add_option("--calibration-wizard", options.calibration_wizard_dir,
+                 "Open the calibration wizard on a folder of leftNN/rightNN chessboard pairs; with --frames it "
+                 "captures every pair and calibrates before the last frame");
+  std::string board = "9x6";
+  double square_m = 0.025;
+  app.add_option("--board", board, "Calibration wizard: inner corners per row x per column (default 9x6)");
+  app.add_option("--square", square_m, "Calibration wizard: side of a chessboard square in m (default 0.025)");
   std::string rig = "stereo";
   app.add_option("--rig", rig, "Camera rig of the simulated source: stereo or vergence")
       ->check(CLI::IsMember({"stereo", "vergence"}));
@@ -44,6 +98,28 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (seek_s >= 0.0) options.seek_s = seek_s;
+  // The live devices. TODO(lead, issue 17 merge): fill from hw/ (ListCameras, ListHidDevices) and
+  // set options.register_sources to RegisterHardwareSources and the heads' HID connector.
+  options.enumerate_devices = [] { return qs::ui::DeviceLists{}; };
+  try {
+    options.calibration_board = {qs::ui::ParseBoardCorners(board), square_m};
+    options.calibration_board.Validate();
+    const std::string kind = options.source.substr(0, options.source.find(':'));
+    if (options.source == "cameras" || options.source == "heads") {
+      if (!calib.empty() && options.source == "heads")
+        throw std::invalid_argument("--calib: the heads take no stereo calibration (it is for --source cameras)");
+      if (!hid.empty() && options.source == "cameras") throw std::invalid_argument("--hid: only with --source heads");
+      options.source = LiveSourceSpec(options.source, cameras, calib, hid, options.enumerate_devices);
+    } else if (!cameras.empty() || !calib.empty() || !hid.empty()) {
+      throw std::invalid_argument(std::string(!cameras.empty() ? "--cameras" : !calib.empty() ? "--calib" : "--hid") +
+                                  ": only with --source cameras or heads (a full spec carries its own options)");
+    }
+    if (kind == "heads") rig = "vergence";
+    if (!options.calibration_wizard_dir.empty()) options.calibration_auto = options.frames > 0;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "quadsight: " << e.what() << "\n";
+    return 2;
+  }
   try {
     if (!options.config_path.empty()) options.config = qs::LoadConfig(options.config_path);
     if (!scenario.empty()) options.config.simulation.scenario = scenario;

@@ -160,6 +160,19 @@ TEST(CalibrationSession, PreviewOfNothingIsNotFound) {
   EXPECT_FALSE(DetectBoardPreview(Views()[0].left, cv::Size(7, 5)).found);
 }
 
+TEST(CalibrationSession, BoardSizeTextIsColumnsByRows) {
+  EXPECT_EQ(ParseBoardCorners("9x6"), cv::Size(9, 6));
+  EXPECT_EQ(ParseBoardCorners("12X8"), cv::Size(12, 8));
+  for (const char* bad : {"", "9", "9x", "x6", "9x6x", "-9x6", "9 x 6", "1x6", "101x6", "9x6.5"}) {
+    try {
+      ParseBoardCorners(bad);
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("board: expected", 0), 0u) << e.what();
+    }
+  }
+}
+
 TEST(CalibrationSession, CoverageCountsEveryCornerInItsCell) {
   CoverageMap map(8, 6);
   EXPECT_EQ(map.filled_cells(), 0);
