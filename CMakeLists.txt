@@ -49,9 +49,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_subdirectory(core)
-if(QS_BUILD_UI)
-  add_subdirectory(ui)
-endif()
+add_subdirectory(ui)  # without QS_BUILD_UI only its headless part (quadsight_ui_logic)
 add_subdirectory(app)
 
 if(QS_BUILD_TESTS OR QS_BUILD_BENCH)

@@ -117,17 +117,16 @@ if(QS_BUILD_TESTS)
                          PROPERTIES ENVIRONMENT "QS_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
   endif()
 
-  # The calibration wizard's and the Devices panel's logic (ui/, no window: quadsight_ui_logic).
-  if(QS_BUILD_UI)
-    set(QS_UI_TEST_SOURCES ui/device_choices_test.cpp)
-    if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
-      list(APPEND QS_UI_TEST_SOURCES ui/calibration_session_test.cpp)
-    endif()
-    add_executable(quadsight_ui_tests ${QS_UI_TEST_SOURCES})
-    target_link_libraries(quadsight_ui_tests PRIVATE quadsight_ui_logic GTest::gtest_main quadsight_warnings)
-    target_compile_definitions(quadsight_ui_tests PRIVATE QS_DATA_DIR="${QS_DATA_DIR}")
-    gtest_discover_tests(quadsight_ui_tests DISCOVERY_MODE PRE_TEST)
+  # The calibration wizard's and the Devices panel's logic (ui/, no window: quadsight_ui_logic,
+  # built headless too, so the sanitizer build runs these).
+  set(QS_UI_TEST_SOURCES ui/device_choices_test.cpp)
+  if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
+    list(APPEND QS_UI_TEST_SOURCES ui/calibration_session_test.cpp)
   endif()
+  add_executable(quadsight_ui_tests ${QS_UI_TEST_SOURCES})
+  target_link_libraries(quadsight_ui_tests PRIVATE quadsight_ui_logic GTest::gtest_main quadsight_warnings)
+  target_compile_definitions(quadsight_ui_tests PRIVATE QS_DATA_DIR="${QS_DATA_DIR}")
+  gtest_discover_tests(quadsight_ui_tests DISCOVERY_MODE PRE_TEST)
 
   # The headless boundary: core/ includes nothing with a window, and cannot (see core/CMakeLists.txt).
   add_test(NAME core_headless_boundary

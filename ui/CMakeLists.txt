@@ -2,6 +2,22 @@
 # static library with the GLFW and OpenGL3 backends, found through pkg-config), OpenGL (GLEW as
 # VTK ships it) and VTK for the 3D view. Public headers of this library include none of those:
 # they forward-declare what they need or hide it behind a pimpl.
+#
+# The wizard's and the Devices panel's logic without a window (no ImGui, GL or VTK include path),
+# built in every configuration: its tests run in the headless sanitizer build too.
+find_package(Threads REQUIRED)
+add_library(quadsight_ui_logic STATIC
+  calibration_session.cpp
+  device_choices.cpp
+)
+target_link_libraries(quadsight_ui_logic PUBLIC quadsight_core Threads::Threads PRIVATE quadsight_warnings)
+# As core: the guard's GL/GLFW/imgui headers stop the build if one of these files includes them.
+target_include_directories(quadsight_ui_logic BEFORE PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
+
+if(NOT QS_BUILD_UI)
+  return()
+endif()
+
 find_package(glfw3 3.3 REQUIRED)
 find_package(OpenGL REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -15,17 +31,6 @@ if(NOT TARGET MPI::MPI_C)
 endif()
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel FiltersSources RenderingCore
              RenderingOpenGL2 RenderingAnnotation RenderingFreeType InteractionStyle)
-
-# The wizard's and the Devices panel's logic without a window (no ImGui, GL or VTK include path:
-# the tests build it on its own and link nothing with a window).
-find_package(Threads REQUIRED)
-add_library(quadsight_ui_logic STATIC
-  calibration_session.cpp
-  device_choices.cpp
-)
-target_link_libraries(quadsight_ui_logic PUBLIC quadsight_core Threads::Threads PRIVATE quadsight_warnings)
-# As core: the guard's GL/GLFW/imgui headers stop the build if one of these files includes them.
-target_include_directories(quadsight_ui_logic BEFORE PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
 
 add_library(quadsight_ui STATIC
   ground_station.cpp

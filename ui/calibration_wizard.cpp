@@ -20,6 +20,7 @@ const ImVec4 kInfo(0.7f, 0.85f, 1.0f, 1.0f);
 // A live pair is detected at most this often: the detection shares the CPU with the pipeline.
 constexpr double kLiveDetectPeriodS = 0.2;
 constexpr int kLiveDetectWidthPx = 480;
+constexpr float kCoverageCellPx = 22.0f;
 
 }  // namespace
 
@@ -297,7 +298,7 @@ void CalibrationWizard::DrawPairImage(const PairView& view, bool left, const Tex
 }
 
 void CalibrationWizard::DrawCoverage(const CoverageMap& map, float width) {
-  const float cell = std::floor(std::min(width / static_cast<float>(map.cols()), 14.0f));
+  const float cell = std::floor(std::min(width / static_cast<float>(map.cols()), kCoverageCellPx));
   const ImVec2 p0 = ImGui::GetCursorScreenPos();
   ImDrawList* dl = ImGui::GetWindowDrawList();
   for (int r = 0; r < map.rows(); ++r) {
@@ -325,7 +326,7 @@ void CalibrationWizard::DrawCaptureTab(bool keys) {
   const float side_w = 300.0f;
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float image_w = std::max(100.0f, (avail.x - side_w - 2 * ImGui::GetStyle().ItemSpacing.x) / 2.0f);
-  const float coverage_h = 6 * 14.0f + 8.0f;
+  const float coverage_h = static_cast<float>(session_.coverage_left().rows()) * kCoverageCellPx + 8.0f;
   const float image_h = std::min(image_w * 0.75f, std::max(60.0f, avail.y - coverage_h - 30.0f));
 
   ImGui::BeginGroup();
@@ -425,43 +426,41 @@ void CalibrationWizard::DrawResultTab() {
   }
   const StereoCalibrationResult& r = *result;
   const StereoCalibration& c = r.calibration;
-  ImGui::BeginGroup();
-  if (ImGui::BeginTable("##numbers", 2, ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_RowBg)) {
-    auto row = [](const char* name, const char* fmt, double v) {
-      ImGui::TableNextRow();
-      ImGui::TableNextColumn();
-      ImGui::TextUnformatted(name);
-      ImGui::TableNextColumn();
-      ImGui::Text(fmt, v);
-    };
-    const auto ok = [](double px) { return px < 1.0 ? kGood : kBad; };
+  const auto ok = [](double px) { return px < 1.0 ? kGood : kBad; };
+  auto cell = [](const char* name) {
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
-    ImGui::TextUnformatted("RMS stereo");
+    ImGui::TextUnformatted(name);
     ImGui::TableNextColumn();
+  };
+  // The residuals, the rig, then saving; the rectified pair over the whole width below.
+  const ImGuiTableFlags flags = ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_RowBg;
+  if (ImGui::BeginTable("##residuals", 2, flags, ImVec2(330, 0))) {
+    cell("RMS stereo");
     ImGui::TextColored(ok(r.rms_reprojection_error_px), "%.3f px", r.rms_reprojection_error_px);
-    row("RMS left alone", "%.3f px", r.left_rms_px);
-    row("RMS right alone", "%.3f px", r.right_rms_px);
-    ImGui::TableNextRow();
-    ImGui::TableNextColumn();
-    ImGui::TextUnformatted("epipolar error");
-    ImGui::TableNextColumn();
+    cell("RMS left alone");
+    ImGui::TextColored(ok(r.left_rms_px), "%.3f px", r.left_rms_px);
+    cell("RMS right alone");
+    ImGui::TextColored(ok(r.right_rms_px), "%.3f px", r.right_rms_px);
+    cell("epipolar error");
     ImGui::TextColored(ok(r.epipolar_error_mean_px), "%.3f px mean, %.3f max", r.epipolar_error_mean_px, r.epipolar_error_max_px);
-    row("baseline", "%.4f m", c.baseline_m());
-    row("fx left", "%.1f px", c.left.fx_px);
-    row("fx right", "%.1f px", c.right.fx_px);
-    ImGui::TableNextRow();
-    ImGui::TableNextColumn();
-    ImGui::TextUnformatted("pairs used");
-    ImGui::TableNextColumn();
+    ImGui::EndTable();
+  }
+  ImGui::SameLine(0, 24);
+  if (ImGui::BeginTable("##rig", 2, flags, ImVec2(330, 0))) {
+    cell("baseline");
+    ImGui::Text("%.4f m", c.baseline_m());
+    cell("fx left, right");
+    ImGui::Text("%.1f, %.1f px", c.left.fx_px, c.right.fx_px);
+    cell("image size");
+    ImGui::Text("%dx%d px", c.left.width_px, c.left.height_px);
+    cell("pairs used");
     ImGui::Text("%d of %zu", r.pairs_used, r.pair_used.size());
     ImGui::EndTable();
   }
-  for (std::size_t i = 0; i < r.pair_used.size() && i < session_.result_labels().size(); ++i) {
-    if (!r.pair_used[i]) ImGui::TextColored(kBad, "not used: %s (board not found at full size)", session_.result_labels()[i].c_str());
-  }
-  ImGui::Spacing();
-  ImGui::SetNextItemWidth(220);
+  ImGui::SameLine(0, 24);
+  ImGui::BeginGroup();
+  ImGui::SetNextItemWidth(std::max(120.0f, ImGui::GetContentRegionAvail().x - 60.0f));
   ImGui::InputText("##save", &save_path_);
   ImGui::SameLine();
   if (ImGui::Button("Save")) {
@@ -476,16 +475,17 @@ void CalibrationWizard::DrawResultTab() {
   }
   const int n = static_cast<int>(session_.captures().size());
   if (n > 0) {
-    ImGui::SetNextItemWidth(220);
+    ImGui::SetNextItemWidth(std::max(120.0f, ImGui::GetContentRegionAvail().x - 100.0f));
     int shown = std::clamp(rectified_index_, 0, n - 1) + 1;
     if (ImGui::SliderInt("pair shown", &shown, 1, n)) {
       rectified_index_ = shown - 1;
       rectified_dirty_ = true;
     }
   }
+  for (std::size_t i = 0; i < r.pair_used.size() && i < session_.result_labels().size(); ++i) {
+    if (!r.pair_used[i]) ImGui::TextColored(kBad, "not used: %s (no board at full size)", session_.result_labels()[i].c_str());
+  }
   ImGui::EndGroup();
-  ImGui::SameLine();
-  ImGui::BeginGroup();
   ImGui::TextDisabled("rectified pair, a line every 32 px: a point and its match lie on one line");
   if (!rectified_texture_.empty()) {
     const ImVec2 avail = ImGui::GetContentRegionAvail();
@@ -495,7 +495,6 @@ void CalibrationWizard::DrawResultTab() {
       ImGui::Image(rectified_texture_.imgui_id(), ImVec2(static_cast<float>(rectified_texture_.width()) * scale,
                                                          static_cast<float>(rectified_texture_.height()) * scale));
   }
-  ImGui::EndGroup();
 }
 
 }  // namespace qs::ui

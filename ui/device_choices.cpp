@@ -65,16 +65,17 @@ SourceSpec ComposeSourceSpec(const DeviceChoices& c) {
   if (c.rig == LiveRig::kHeads) {
     spec.kind = "heads";
     spec.rig = RigKind::kVergence;
-    // The form core/hw/spec_options.h documents for the heads: "hid=..." first, then the cameras.
-    spec.argument = "hid=" + Checked("controller", c.hid, true);
+    SpecOptions o = SpecOptions::Parse("heads", "");
+    o.set("hid", Checked("controller", c.hid, true));
     // The simulated heads render their own cameras unless some are named.
     const bool own_cameras = c.input == PairInput::kCameras && c.left.empty() && c.right.empty();
     if (!own_cameras) {
       const PairPart p = PairOf(c);
       std::string cameras = p.kind == "cameras" ? "" : p.kind + ":";
       for (std::size_t i = 0; i < p.items.size(); ++i) cameras += (i ? "," : "") + p.items[i];
-      spec.argument += ";cameras=" + cameras;
+      o.set("cameras", cameras);
     }
+    spec.argument = o.ToString();
     return spec;
   }
 
@@ -85,20 +86,73 @@ SourceSpec ComposeSourceSpec(const DeviceChoices& c) {
   o.set_items(p.items);
   if (!c.calib_path.empty()) o.set("calib", Checked("calibration", c.calib_path, false));
   if (c.input == PairInput::kCameras) {
-    if (c.width_px < 1 || c.width_px > 16384 || c.height_px < 1 || c.height_px > 16384)
+    // 0 (or "") leaves a setting to the source's default.
+    if ((c.width_px != 0 || c.height_px != 0) &&
+        (c.width_px < 1 || c.width_px > 16384 || c.height_px < 1 || c.height_px > 16384))
       throw std::invalid_argument("size: expected width and height from 1 to 16384 px, got " + std::to_string(c.width_px) +
                                   "x" + std::to_string(c.height_px));
-    if (!(std::isfinite(c.fps) && c.fps > 0.0 && c.fps <= 1000.0))
-      throw std::invalid_argument("fps: expected a frame rate above 0 and up to 1000 Hz, got " + Number(c.fps));
-    if (c.fourcc.size() != 4) throw std::invalid_argument("fourcc: expected four characters such as MJPG, got '" + c.fourcc + "'");
-    o.set("size", std::to_string(c.width_px) + "x" + std::to_string(c.height_px));
-    o.set("fps", Number(c.fps));
-    o.set("fourcc", Checked("fourcc", c.fourcc, true));
+    if (!(std::isfinite(c.fps) && c.fps >= 0.0 && c.fps <= 1000.0))
+      throw std::invalid_argument("fps: expected a frame rate up to 1000 Hz (0: the camera's default), got " + Number(c.fps));
+    if (!c.fourcc.empty() && c.fourcc.size() != 4)
+      throw std::invalid_argument("fourcc: expected four characters such as MJPG, got '" + c.fourcc + "'");
+    if (c.width_px != 0) o.set("size", std::to_string(c.width_px) + "x" + std::to_string(c.height_px));
+    if (c.fps > 0.0) o.set("fps", Number(c.fps));
+    if (!c.fourcc.empty()) o.set("fourcc", Checked("fourcc", c.fourcc, true));
   }
   if (c.max_skew_ms > 0.0 && (c.input == PairInput::kCameras || c.input == PairInput::kVideos))
     o.set("max_skew_ms", Number(c.max_skew_ms));
   spec.argument = o.ToString();
   return spec;
+}
+
+std::optional<DeviceChoices> ChoicesFromSpec(const SourceSpec& spec) {
+  DeviceChoices c;
+  try {
+    SpecOptions o = SpecOptions::Parse(spec.kind, spec.argument);
+    std::vector<std::string> items = o.items();
+    if (spec.kind == "heads") {
+      c.rig = LiveRig::kHeads;
+      c.hid = o.Text("hid", "sim");
+      if (!o.has("cameras")) {
+        c.left.clear();
+        c.right.clear();
+        return c;
+      }
+      // cameras=A,B or cameras=KIND:ITEMS
+      const std::string cameras = o.Text("cameras");
+      const auto colon = cameras.find(':');
+      SourceSpec inner;
+      inner.kind = colon == std::string::npos ? "cameras" : cameras.substr(0, colon);
+      inner.argument = colon == std::string::npos ? cameras : cameras.substr(colon + 1);
+      std::optional<DeviceChoices> pair = ChoicesFromSpec(inner);
+      if (!pair) return std::nullopt;
+      pair->rig = LiveRig::kHeads;
+      pair->hid = c.hid;
+      return pair;
+    }
+    if (spec.kind == "cameras" || spec.kind == "videos") {
+      if (items.size() != 2) return std::nullopt;
+      c.input = spec.kind == "cameras" ? PairInput::kCameras : PairInput::kVideos;
+      c.left = items[0];
+      c.right = items[1];
+    } else if (spec.kind == "video" || spec.kind == "images") {
+      if (items.size() != 1) return std::nullopt;
+      c.input = spec.kind == "video" ? PairInput::kSideBySide : PairInput::kImages;
+      c.path = items[0];
+    } else {
+      return std::nullopt;
+    }
+    c.calib_path = o.Text("calib");
+    c.max_skew_ms = o.Number("max_skew_ms", 0.0, 0.0, 10000.0);
+    if (c.input == PairInput::kCameras) {
+      if (!o.Size("size", &c.width_px, &c.height_px)) c.width_px = c.height_px = 0;
+      c.fps = o.Number("fps", 0.0, 0.0, 1000.0);
+      c.fourcc = o.Text("fourcc");
+    }
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+  return c;
 }
 
 }  // namespace qs::ui

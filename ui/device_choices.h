@@ -5,10 +5,11 @@
 //
 //   stereo pair, cameras   cameras:/dev/video0,/dev/video2;calib=F;fourcc=MJPG;fps=30;size=640x480
 //   stereo pair, files     videos:L,R;calib=F     video:SBS;calib=F     images:DIR;calib=F
-//   heads                  heads:hid=/dev/hidraw3;cameras=/dev/video0,/dev/video2
-//                          heads:hid=sim;cameras=videos:L,R            heads:hid=sim
-// (the heads in the form spec_options.h documents them: "hid=" first; size, rate and the
-// calibration are the camera pair's and are not added to a heads spec)
+//   heads                  heads:;cameras=/dev/video0,/dev/video2;hid=/dev/hidraw3
+//                          heads:;cameras=videos:L,R;hid=sim            heads:;hid=sim
+// (options only, as SpecOptions::ToString writes them and `quadsight-cli record --source heads
+// --hid H` composes them; size, rate and the calibration are the camera pair's and are not added
+// to a heads spec)
 //
 // A stereo pair runs with RigKind::kStereo, the heads with RigKind::kVergence. Units: sizes in
 // pixels, the frame rate in Hz, the skew limit in ms. Plain data and a pure function: no UI, no
@@ -18,6 +19,7 @@
 // camera, a path holding ',' or ';' that the grammar cannot carry, a size or rate out of range).
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "core/pipeline/source_registry.h"
@@ -39,12 +41,18 @@ struct DeviceChoices {
   std::string hid = "sim";  // heads: "sim" (the simulated controller) or a hidraw path
   // Heads with input kCameras and an empty left and right: the simulated heads render their
   // own cameras ("heads:hid=sim").
-  int width_px = 640, height_px = 480;  // cameras only
-  double fps = 30.0;                    // cameras only, Hz
-  std::string fourcc = "MJPG";          // cameras only: two raw YUYV streams rarely fit one USB bus
+  // Cameras only; 0 (or ""): not written, the source's default.
+  int width_px = 640, height_px = 480;
+  double fps = 30.0;            // Hz
+  std::string fourcc = "MJPG";  // two raw YUYV streams rarely fit one USB bus
   double max_skew_ms = 0.0;             // the pairing limit; 0: the source's default
 };
 
 SourceSpec ComposeSourceSpec(const DeviceChoices& choices);
+
+// The inverse, for the panel to show the source the app started with: the choices that compose
+// `spec` (other options of the spec are not represented). nullopt for a kind that is no live
+// source (sim, replay) or an argument the grammar rejects.
+std::optional<DeviceChoices> ChoicesFromSpec(const SourceSpec& spec);
 
 }  // namespace qs::ui

@@ -22,9 +22,11 @@ struct SizeChoice {
   const char* label;
   int w, h;
 };
-constexpr SizeChoice kSizes[] = {{"320x240", 320, 240}, {"640x480", 640, 480},  {"800x600", 800, 600},
-                                 {"1280x720", 1280, 720}, {"1920x1080", 1920, 1080}};
-const char* const kFourccs[] = {"MJPG", "YUYV"};
+// 0x0, "": not written into the spec, the camera source's default.
+constexpr SizeChoice kSizes[] = {{"default size", 0, 0},   {"320x240", 320, 240},   {"640x480", 640, 480},
+                                 {"800x600", 800, 600},    {"1280x720", 1280, 720}, {"1920x1080", 1920, 1080}};
+const char* const kFourccs[] = {"MJPG", "YUYV", ""};
+const char* const kFourccLabels[] = {"MJPG", "YUYV", "default"};
 
 void Label(const char* text, float width) {
   ImGui::AlignTextToFramePadding();
@@ -82,7 +84,7 @@ DevicesCommand DevicesPanel::Draw(const RunnerStatus& runner) {
     ImGui::TextWrapped("running: %s", runner.source_name.empty() ? "none" : runner.source_name.c_str());
     if (!runner.error.empty()) {
       ImGui::PushStyleColor(ImGuiCol_Text, kBad);
-      ImGui::TextWrapped("source: %s", runner.error.c_str());
+      ImGui::TextWrapped("%s", runner.error.c_str());
       ImGui::PopStyleColor();
     }
     if (!runner.waiting.empty()) {
@@ -90,13 +92,13 @@ DevicesCommand DevicesPanel::Draw(const RunnerStatus& runner) {
       ImGui::TextWrapped("waiting: %s", runner.waiting.c_str());
       ImGui::PopStyleColor();
     }
-    if (runner.devices.empty()) ImGui::TextDisabled("no live devices: this source reports none (simulated or recorded)");
-    for (const DeviceStatus& d : runner.devices) DrawDevice(d, &cmd);
     if (!runner.control_result.empty()) {
       ImGui::PushStyleColor(ImGuiCol_Text, kWarn);
       ImGui::TextWrapped("control: %s", runner.control_result.c_str());
       ImGui::PopStyleColor();
     }
+    if (runner.devices.empty()) ImGui::TextDisabled("no live devices: this source reports none (simulated or recorded)");
+    for (const DeviceStatus& d : runner.devices) DrawDevice(d, &cmd);
   }
   return cmd;
 }
@@ -196,7 +198,7 @@ void DevicesPanel::DrawChoices(DevicesCommand* cmd, const RunnerStatus& runner) 
         for (int i = 0; i < static_cast<int>(std::size(kSizes)); ++i) {
           if (kSizes[i].w == c.width_px && kSizes[i].h == c.height_px) size_index = i;
         }
-        ImGui::SetNextItemWidth(110);
+        ImGui::SetNextItemWidth(120);
         if (ImGui::Combo("##size", &size_index, [](void*, int i, const char** out) { *out = kSizes[i].label; return true; },
                          nullptr, static_cast<int>(std::size(kSizes)))) {
           c.width_px = kSizes[size_index].w;
@@ -205,11 +207,11 @@ void DevicesPanel::DrawChoices(DevicesCommand* cmd, const RunnerStatus& runner) 
         ImGui::SameLine();
         float fps = static_cast<float>(c.fps);
         ImGui::SetNextItemWidth(70);
-        if (ImGui::InputFloat("fps", &fps, 0, 0, "%.0f")) c.fps = fps;
+        if (ImGui::InputFloat("fps", &fps, 0, 0, fps > 0.0f ? "%.0f" : "default")) c.fps = std::max(0.0f, fps);
         ImGui::SameLine();
-        int fourcc = c.fourcc == "YUYV" ? 1 : 0;
-        ImGui::SetNextItemWidth(80);
-        if (ImGui::Combo("##fourcc", &fourcc, kFourccs, 2)) c.fourcc = kFourccs[fourcc];
+        int fourcc = c.fourcc == "MJPG" ? 0 : c.fourcc == "YUYV" ? 1 : 2;
+        ImGui::SetNextItemWidth(90);
+        if (ImGui::Combo("##fourcc", &fourcc, kFourccLabels, 3)) c.fourcc = kFourccs[fourcc];
       }
       break;
     case PairInput::kVideos:

@@ -63,6 +63,8 @@ class DevicesPanel {
   bool scanning() const { return scan_.valid(); }
   const DeviceLists& lists() const { return lists_; }
   const DeviceChoices& choices() const { return choices_; }
+  // Shows these choices (the source the app started with: ChoicesFromSpec).
+  void SetChoices(const DeviceChoices& choices) { choices_ = choices; }
 
  private:
   void PollScan();

@@ -202,6 +202,7 @@ int RunGroundStation(const GroundStationOptions& options) {
     SessionPanel session_panel;
     Timeline timeline;
     DevicesPanel devices_panel(options.enumerate_devices);
+    if (std::optional<DeviceChoices> c = ChoicesFromSpec(source)) devices_panel.SetChoices(*c);
     bool show_devices = options.devices_panel;
     CalibrationWizard wizard;
     wizard.SetBoard(options.calibration_board);

@@ -21,6 +21,10 @@ std::string LiveSourceSpec(const std::string& kind, const std::string& cameras, 
                            const std::string& hid, const qs::ui::EnumerateDevices& enumerate) {
   qs::ui::DeviceChoices c;
   c.rig = kind == "heads" ? qs::ui::LiveRig::kHeads : qs::ui::LiveRig::kStereoPair;
+  // Size, rate and FOURCC: the source's defaults, as quadsight-cli composes the same flags.
+  c.width_px = c.height_px = 0;
+  c.fps = 0.0;
+  c.fourcc.clear();
   c.calib_path = calib;
   if (!hid.empty()) c.hid = hid;
   if (!cameras.empty()) {
@@ -102,8 +106,15 @@ int main(int argc, char** argv) {
   // set options.register_sources to RegisterHardwareSources and the heads' HID connector.
   options.enumerate_devices = [] { return qs::ui::DeviceLists{}; };
   try {
-    options.calibration_board = {qs::ui::ParseBoardCorners(board), square_m};
-    options.calibration_board.Validate();
+    try {
+      options.calibration_board.inner_corners = qs::ui::ParseBoardCorners(board);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--") + e.what());  // "--board: expected ..."
+    }
+    if (!(square_m > 0.0 && square_m <= 1.0))
+      throw std::invalid_argument("--square: expected the side of a chessboard square in metres, in (0, 1], got " +
+                                  std::to_string(square_m));
+    options.calibration_board.square_m = square_m;
     const std::string kind = options.source.substr(0, options.source.find(':'));
     if (options.source == "cameras" || options.source == "heads") {
       if (!calib.empty() && options.source == "heads")

@@ -66,26 +66,57 @@ TEST(DeviceChoices, SkewLimitOnlyWhereTwoStreamsArePaired) {
   EXPECT_EQ(ComposeSourceSpec(c).ToString(), "images:/data/pairs;calib=c.yml");
 }
 
-TEST(DeviceChoices, HeadsInTheDocumentedForm) {
+TEST(DeviceChoices, SettingsLeftAtZeroAreTheSourcesDefaults) {
+  // The command line's form, as `quadsight-cli record --source cameras --cameras A,B --calib F`.
+  DeviceChoices c;
+  c.left = "0";
+  c.right = "2";
+  c.calib_path = "stereo.yml";
+  c.width_px = c.height_px = 0;
+  c.fps = 0;
+  c.fourcc = "";
+  EXPECT_EQ(ComposeSourceSpec(c).ToString(), "cameras:0,2;calib=stereo.yml");
+  c.height_px = 480;  // half a size is no size
+  EXPECT_THROW(ComposeSourceSpec(c), std::invalid_argument);
+}
+
+TEST(DeviceChoices, HeadsAsOptionsOnly) {
   DeviceChoices c;
   c.rig = LiveRig::kHeads;
   c.calib_path = "ignored.yml";  // the heads take no stereo calibration
   SourceSpec spec = ComposeSourceSpec(c);
-  EXPECT_EQ(spec.ToString(), "heads:hid=sim");
+  EXPECT_EQ(spec.ToString(), "heads:;hid=sim");
   EXPECT_EQ(spec.rig, RigKind::kVergence);
   c.hid = "/dev/hidraw3";
   c.left = "/dev/video0";
   c.right = "/dev/video2";
   spec = ComposeSourceSpec(c);
-  EXPECT_EQ(spec.ToString(), "heads:hid=/dev/hidraw3;cameras=/dev/video0,/dev/video2");
-  const SpecOptions o = SpecOptions::Parse("heads", ";" + spec.argument);  // as options only
+  EXPECT_EQ(spec.ToString(), "heads:;cameras=/dev/video0,/dev/video2;hid=/dev/hidraw3");
+  const SpecOptions o = SpecOptions::Parse("heads", spec.argument);
+  EXPECT_TRUE(o.items().empty());
   EXPECT_EQ(o.Text("hid"), "/dev/hidraw3");
   EXPECT_EQ(o.Text("cameras"), "/dev/video0,/dev/video2");
   c.hid = "sim";
   c.input = PairInput::kVideos;
   c.left = "a.avi";
   c.right = "b.avi";
-  EXPECT_EQ(ComposeSourceSpec(c).ToString(), "heads:hid=sim;cameras=videos:a.avi,b.avi");
+  EXPECT_EQ(ComposeSourceSpec(c).ToString(), "heads:;cameras=videos:a.avi,b.avi;hid=sim");
+}
+
+TEST(DeviceChoices, ChoicesFromASpecComposeItAgain) {
+  for (const char* text : {"cameras:/dev/video0,/dev/video2;calib=stereo.yml;fourcc=MJPG;fps=15;size=1280x720",
+                           "cameras:0,2;calib=c.yml", "cameras:0,2;max_skew_ms=8", "videos:a.avi,b.avi;calib=c.yml",
+                           "video:sbs.mp4", "images:/data/pairs;calib=c.yml", "heads:;hid=sim",
+                           "heads:;cameras=/dev/video0,/dev/video2;hid=/dev/hidraw3",
+                           "heads:;cameras=videos:a.avi,b.avi;hid=sim"}) {
+    const SourceSpec spec = SourceSpec::Parse(text);
+    const std::optional<DeviceChoices> c = ChoicesFromSpec(spec);
+    ASSERT_TRUE(c.has_value()) << text;
+    EXPECT_EQ(ComposeSourceSpec(*c).ToString(), text);
+    EXPECT_EQ(ComposeSourceSpec(*c).rig, spec.kind == "heads" ? RigKind::kVergence : RigKind::kStereo);
+  }
+  for (const char* text : {"sim", "replay:f.qsdb", "cameras:0", "videos:a.avi", "cameras:0,2;size=big", "heads:;cameras=sim:x"})
+    EXPECT_FALSE(ChoicesFromSpec(SourceSpec::Parse(text)).has_value()) << text;
 }
 
 TEST(DeviceChoices, BadChoicesNameTheirField) {
@@ -101,12 +132,12 @@ TEST(DeviceChoices, BadChoicesNameTheirField) {
   c.right = "/dev/video2,3";
   EXPECT_NE(ErrorOf(c).find("right camera"), std::string::npos);
   c.right = "/dev/video2";
-  c.fps = 0;
+  c.fps = -1;
   EXPECT_NE(ErrorOf(c).find("fps:"), std::string::npos);
   c.fps = std::nan("");
   EXPECT_NE(ErrorOf(c).find("fps:"), std::string::npos);
   c.fps = 30;
-  c.width_px = 0;
+  c.width_px = 0;  // with a height
   EXPECT_NE(ErrorOf(c).find("size:"), std::string::npos);
   c.width_px = 640;
   c.fourcc = "MJP";
