@@ -10,7 +10,8 @@ add_library(quadsight_ui_logic STATIC
   calibration_session.cpp
   device_choices.cpp
 )
-target_link_libraries(quadsight_ui_logic PUBLIC quadsight_core Threads::Threads PRIVATE quadsight_warnings)
+# Only the layers it uses (io: calibration; hw: the source grammar), so the headless builds stay small.
+target_link_libraries(quadsight_ui_logic PUBLIC quadsight_io quadsight_hw Threads::Threads PRIVATE quadsight_warnings)
 # As core: the guard's GL/GLFW/imgui headers stop the build if one of these files includes them.
 target_include_directories(quadsight_ui_logic BEFORE PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
 

@@ -254,7 +254,16 @@ void CalibrationWizard::DrawHeader() {
     const bool enter = ImGui::InputTextWithHint("##folder", "folder of leftNN/rightNN images", &folder_field_,
                                                 ImGuiInputTextFlags_EnterReturnsTrue);
     ImGui::SameLine();
-    if (ImGui::Button("Load") || enter || !folder_mode_) OpenFolder(folder_field_, false);
+    if (ImGui::Button("Load") || enter || (!folder_mode_ && !folder_field_.empty())) {
+      OpenFolder(folder_field_, false);
+    } else if (!folder_mode_) {  // just switched, nothing to load yet
+      folder_mode_ = true;
+      folder_.clear();
+      current_.reset();
+      previous_.reset();
+      message_ = "enter a folder of leftNN/rightNN pairs and press Load";
+      message_is_error_ = false;
+    }
   }
   if (!message_.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, message_is_error_ ? kBad : kInfo);
