@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace qs::ui {
@@ -344,8 +345,18 @@ void DevicesPanel::DrawDevice(const DeviceStatus& d, DevicesCommand* cmd) {
   }
   // Controls: sent when a slider is let go, not on every frame of a drag.
   if (d.kind == "camera") {
-    float& exposure = exposure_.try_emplace(d.name, 100.0f).first->second;
-    float& gain = gain_.try_emplace(d.name, 0.0f).first->second;
+    // The sliders start at what the camera reports in its details, if it does.
+    auto reported = [&d](const char* key, float fallback) {
+      for (const auto& [k, v] : d.details) {
+        if (k != key) continue;
+        char* end = nullptr;
+        const float x = std::strtof(v.c_str(), &end);
+        if (end != v.c_str() && std::isfinite(x)) return x;
+      }
+      return fallback;
+    };
+    float& exposure = exposure_.try_emplace(d.name, reported("exposure", 100.0f)).first->second;
+    float& gain = gain_.try_emplace(d.name, reported("gain", 0.0f)).first->second;
     const float w = std::max(60.0f, (ImGui::GetContentRegionAvail().x - 130.0f) / 2.0f);
     ImGui::SetNextItemWidth(w);
     ImGui::SliderFloat("exposure", &exposure, 1.0f, 5000.0f, "%.0f", ImGuiSliderFlags_Logarithmic);
