@@ -2,6 +2,23 @@
 # static library with the GLFW and OpenGL3 backends, found through pkg-config), OpenGL (GLEW as
 # VTK ships it) and VTK for the 3D view. Public headers of this library include none of those:
 # they forward-declare what they need or hide it behind a pimpl.
+#
+# The wizard's and the Devices panel's logic without a window (no ImGui, GL or VTK include path),
+# built in every configuration: its tests run in the headless sanitizer build too.
+find_package(Threads REQUIRED)
+add_library(quadsight_ui_logic STATIC
+  calibration_session.cpp
+  device_choices.cpp
+)
+# Only the layers it uses (io: calibration; hw: the source grammar), so the headless builds stay small.
+target_link_libraries(quadsight_ui_logic PUBLIC quadsight_io quadsight_hw Threads::Threads PRIVATE quadsight_warnings)
+# As core: the guard's GL/GLFW/imgui headers stop the build if one of these files includes them.
+target_include_directories(quadsight_ui_logic BEFORE PRIVATE ${PROJECT_SOURCE_DIR}/cmake/headless_guard)
+
+if(NOT QS_BUILD_UI)
+  return()
+endif()
+
 find_package(glfw3 3.3 REQUIRED)
 find_package(OpenGL REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -29,10 +46,11 @@ add_library(quadsight_ui STATIC
   status_panel.cpp
   session_panel.cpp
   timeline.cpp
+  devices_panel.cpp
+  calibration_wizard.cpp
 )
-find_package(Threads REQUIRED)
 target_link_libraries(quadsight_ui
-  PUBLIC quadsight_core Threads::Threads
+  PUBLIC quadsight_core quadsight_ui_logic Threads::Threads
   PRIVATE PkgConfig::IMGUI glfw OpenGL::GL ${VTK_LIBRARIES} ${CMAKE_DL_LIBS} quadsight_warnings)
 # VTK's and ImGui's headers are third-party: no project warnings from them.
 target_include_directories(quadsight_ui SYSTEM PRIVATE ${IMGUI_INCLUDE_DIRS})
