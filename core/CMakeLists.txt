@@ -101,7 +101,10 @@ qs_layer(io DEPS pipeline config frames estimation vision geometry base
 # sources. The hidapi and V4L2 transports are targets of their own outside core (hw/).
 qs_layer(hw DEPS pipeline io control config frames estimation vision geometry base SOURCES
   hw/device_info.cpp
-  hw/spec_options.cpp)
+  hw/spec_options.cpp
+  hw/pantilt_protocol.cpp
+  hw/pantilt_device.cpp
+  hw/heads_source.cpp)
 qs_layer(sim DEPS hw pipeline control dynamics config frames estimation vision geometry base
   PRIVATE_LIBS ZLIB::ZLIB SOURCES
   sim/scene.cpp
@@ -115,7 +118,9 @@ qs_layer(sim DEPS hw pipeline control dynamics config frames estimation vision g
   sim/simulated_source.cpp
   sim/hover_sweep.cpp
   sim/world.cpp
-  sim/sim_sources.cpp)
+  sim/sim_sources.cpp
+  sim/simulated_pantilt.cpp
+  sim/simulated_heads.cpp)
 # Recording, replay and exports (issue 16): the session file, the replay source, MCAP and CSV.
 qs_layer(record DEPS pipeline io config frames estimation vision geometry base
   PRIVATE_LIBS SQLite::SQLite3 ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4 JPEG::JPEG nlohmann_json::nlohmann_json SOURCES

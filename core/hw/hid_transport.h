@@ -41,6 +41,8 @@ class HidConnector {
   virtual ~HidConnector() = default;
   virtual std::unique_ptr<HidTransport> Connect(std::string* error) = 0;
   virtual std::string describe() const = 0;  // what the user asked for: "/dev/hidraw3", "serial 1234", "sim"
+  // The simulated controller's connector (core/sim/simulated_pantilt.h): the GUI says so.
+  virtual bool simulated() const { return false; }
 };
 
 }  // namespace qs

@@ -3,6 +3,8 @@
 #include <stdexcept>
 
 #include "core/dynamics/quad_params.h"
+#include "core/hw/heads_source.h"
+#include "core/sim/simulated_heads.h"
 #include "core/sim/simulated_source.h"
 #include "core/sim/world.h"
 
@@ -43,6 +45,8 @@ void RegisterSimulatedSources(SourceRegistry* registry, const std::string& asset
     }
     return std::make_unique<WorldFrameSource>(config, params, spec.rig, vision);
   });
+  // heads:hid=sim (the app replaces the kind with hooks that add its hidapi connector).
+  RegisterHeadsSource(registry, SimulatedHeadsHooks());
 }
 
 }  // namespace qs
