@@ -60,6 +60,10 @@ if(QS_BUILD_TESTS)
     record/frame_codec_test.cpp
     record/mcap_writer_test.cpp
     record/session_test.cpp
+    # live devices: the pan-tilt HID controller and the heads source (issue 17)
+    hw/pantilt_protocol_test.cpp
+    hw/pantilt_device_test.cpp
+    sim/heads_loop_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES

@@ -103,7 +103,7 @@ void SimulatedPanTilt::StepToLocked(std::int64_t t_ns) {
   }
   while (t_ns_ < t_ns) {
     const std::int64_t dt_ns = std::min(step_ns, t_ns - t_ns_);
-    const double dt = static_cast<double>(dt_ns) * 1e-9;
+    const double dt = static_cast<double>(dt_ns) / 1e9;  // exactly the literal for whole ms
     const ServoHeadsState before = state_;
     state_ = StepServoHeads(state_, command_, dt, servos_, options_.step_s);
     for (std::size_t i = 0; i < 4; ++i) {

@@ -1,0 +1,214 @@
+// The whole vergence loop through the HID protocol: codec -> transport -> simulated controller
+// (servo model) -> status reports -> device client (clock mapping, interpolation) -> encoder
+// readings in the pair -> Pipeline vergence height, with the head cameras rendered at the
+// controller's true angles over the default scene (landmark on the floor, craft hovering at the
+// config's height). The visual servo runs in HeadsSource::OnSnapshot and its targets go back
+// through the device. Deterministic: a manual clock and a non-threaded client.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/hw/heads_source.h"
+#include "core/pipeline/pipeline.h"
+#include "core/pipeline/source_registry.h"
+#include "core/sim/sim_sources.h"
+#include "core/sim/simulated_heads.h"
+
+namespace qs {
+namespace {
+
+struct Loop {
+  Config config;
+  std::shared_ptr<SimulatedPanTilt> sim;
+  std::shared_ptr<PanTiltDevice> device;
+  std::unique_ptr<HeadsSource> source;
+  std::unique_ptr<Pipeline> pipeline;
+  PipelineState state;
+  SimulatedHeadCameras* cameras = nullptr;
+
+  explicit Loop(const std::string& profile) {
+    config.vergence.servo_profile = profile;
+    SimulatedPanTiltOptions so;
+    so.profile = profile;
+    auto probe = SimulatedPanTilt::Create();
+    // Powered up off the landmark: the servo has to find and fixate it.
+    HeadAngles q = SimulatedHeadCameras(config, probe).FixationAt(0.0);
+    q.head1.pan_rad += 0.04;
+    q.head1.tilt_rad -= 0.03;
+    q.head2.pan_rad -= 0.03;
+    q.head2.tilt_rad += 0.02;
+    so.initial = q;
+    sim = SimulatedPanTilt::Create(so);
+    PanTiltDeviceOptions o;
+    o.threaded = false;
+    auto s = sim;
+    o.clock_ns = [s] { return s->now_ns() + 3'000'000'000; };  // the host clock's own zero
+    device = std::make_shared<PanTiltDevice>(std::make_unique<SimulatedPanTiltConnector>(sim), o);
+    device->Pump();
+    auto cams = std::make_unique<SimulatedHeadCameras>(config, sim);
+    cameras = cams.get();
+    PipelineOptions po;
+    po.dense_disparity = false;
+    po.poc_surface = false;
+    po.encoder = device->encoder_spec();  // the identify reply's noise model
+    pipeline = std::make_unique<Pipeline>(config, po);
+    source = std::make_unique<HeadsSource>(std::move(cams), device, pipeline->vergence_rig(), true);
+  }
+
+  struct Frame {
+    PipelineSnapshot snapshot;
+    std::optional<HeightEstimate> vergence;
+    double h_true_m = 0.0;
+  };
+  Frame Step() {
+    Frame f;
+    std::optional<FramePair> pair = source->Next();
+    EXPECT_TRUE(pair);
+    f.h_true_m = pair->truth->height_m;
+    f.snapshot = pipeline->Step(*pair, &state);
+    source->OnSnapshot(f.snapshot);
+    for (const HeightEstimate& e : f.snapshot.estimates) {
+      if (e.source == HeightSource::kVergence) f.vergence = e;
+    }
+    return f;
+  }
+};
+
+bool HasWarning(const PipelineSnapshot& s, const std::string& text) {
+  for (const auto& w : s.warnings) {
+    if (w.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// Fixates, estimates the true height within a few sigma, survives garbage, goes invalid (with a
+// reason) while the controller is unplugged and comes back correct after the replug.
+TEST(HeadsLoop, TheServoThroughTheDeviceFixatesAndTheVergenceHeightIsRight) {
+  for (const std::string profile : {"14bit", "ax12"}) {
+    SCOPED_TRACE(profile);
+    Loop loop(profile);
+    ASSERT_TRUE(loop.device->connected());
+    int frame = 0;
+    auto check_correct = [&](int frames, double max_sigmas, const char* phase) {
+      double worst = 0.0;
+      for (int k = 0; k < frames; ++k, ++frame) {
+        const Loop::Frame f = loop.Step();
+        ASSERT_TRUE(f.vergence) << phase << " frame " << frame;
+        ASSERT_TRUE(f.vergence->valid) << phase << " frame " << frame << ": " << f.vergence->reason;
+        ASSERT_GT(f.vergence->sigma_m, 0.0);
+        worst = std::max(worst, std::abs(f.vergence->h_m - f.h_true_m) / f.vergence->sigma_m);
+        // Fixated: each landmark within a couple of pixels of its principal point.
+        const Eigen::Vector2d c(loop.config.camera.width_px / 2.0 - 0.5, loop.config.camera.height_px / 2.0 - 0.5);
+        EXPECT_LT((f.snapshot.track_left.result.landmark.centroid_px - c).norm(), 3.0) << phase << " frame " << frame;
+        EXPECT_LT((f.snapshot.track_right.result.landmark.centroid_px - c).norm(), 3.0) << phase << " frame " << frame;
+      }
+      EXPECT_LT(worst, max_sigmas) << phase;
+      std::printf("[ %s ] %s: worst |h - h_true| = %.2f sigma over %d frames\n", profile.c_str(), phase, worst, frames);
+    };
+
+    // Acquire: 1.5 s for the servo to centre both landmarks from the offset power-up pose.
+    for (; frame < 45; ++frame) loop.Step();
+    EXPECT_NE(loop.source->tracking(1).status, HeadTrackingStatus::kSearching);
+    check_correct(30, 4.0, "tracking");
+
+    // Garbage on the IN pipe: dropped, counted, no effect on the estimates.
+    const std::int64_t dropped_before = loop.device->counters().dropped_total();
+    for (int k = 0; k < 10; ++k) {
+      loop.sim->InjectGarbage(6);
+      check_correct(1, 4.0, "garbage");
+    }
+    EXPECT_EQ(loop.device->counters().dropped_total() - dropped_before, 60);
+
+    // Unplugged for a second: no head angles, no vergence estimate, the reason said; the device
+    // status says disconnected with the error.
+    loop.sim->Unplug();
+    for (int k = 0; k < 30; ++k, ++frame) {
+      const Loop::Frame f = loop.Step();
+      EXPECT_FALSE(f.snapshot.measured) << frame;
+      EXPECT_FALSE(f.vergence && f.vergence->valid) << frame;
+      EXPECT_TRUE(HasWarning(f.snapshot, "carries no head angles")) << frame;
+    }
+    const std::vector<DeviceStatus> away = loop.source->device_status();
+    ASSERT_EQ(away.size(), 1u);
+    EXPECT_FALSE(away[0].connected);
+    EXPECT_FALSE(away[0].last_error.empty());
+
+    // Replugged: reconnected within the reconnect period, torque on again, the servo re-acquires.
+    loop.sim->Replug();
+    for (int k = 0; k < 45; ++k, ++frame) loop.Step();
+    const DeviceStatus back = loop.source->device_status().back();
+    EXPECT_TRUE(back.connected) << back.last_error;
+    EXPECT_EQ(back.reconnects, 1);
+    check_correct(30, 4.0, "after the replug");
+  }
+}
+
+// The same loop made by the registry's "heads:hid=sim" kind, in real time with the threaded
+// client (what the GUI runs): pairs come with encoder readings and a vergence estimate.
+TEST(HeadsLoop, TheRegistryMakesTheSimulatedRigAndItDeliversMeasuredPairs) {
+  SourceRegistry registry;
+  RegisterSimulatedSources(&registry, "");
+  Config config;
+  const auto source = registry.Make(SourceSpec::Parse("heads:hid=sim"), config);
+  ASSERT_TRUE(source);
+  EXPECT_EQ(source->rig(), RigKind::kVergence);
+  auto* heads = dynamic_cast<HeadsSource*>(source.get());
+  ASSERT_NE(heads, nullptr);
+  PipelineOptions po;
+  po.dense_disparity = false;
+  po.poc_surface = false;
+  Pipeline pipeline(config, po);
+  PipelineState state;
+  int measured = 0, valid = 0;
+  for (int k = 0; k < 20; ++k) {
+    std::optional<FramePair> pair;
+    try {
+      pair = source->Next();
+    } catch (const FrameTimeout&) {
+      continue;
+    }
+    ASSERT_TRUE(pair);
+    if (pair->measured) ++measured;
+    const PipelineSnapshot s = pipeline.Step(*pair, &state);
+    heads->OnSnapshot(s);
+    for (const auto& e : s.estimates) {
+      if (e.source == HeightSource::kVergence && e.valid && std::abs(e.h_m - pair->truth->height_m) < 0.1) ++valid;
+    }
+  }
+  // The first pairs may come before the client has identified the controller.
+  EXPECT_GE(measured, 10);
+  EXPECT_GE(valid, 10);
+  const std::vector<DeviceStatus> st = heads->device_status();
+  ASSERT_EQ(st.size(), 1u);
+  EXPECT_TRUE(st[0].simulated);
+  EXPECT_TRUE(st[0].connected);
+  EXPECT_EQ(heads->SetControl(st[0].name, "torque", 0), "");
+  EXPECT_NE(heads->SetControl(st[0].name, "exposure", 1), "");
+  EXPECT_NE(heads->SetControl("nothing", "torque", 1), "");
+}
+
+TEST(HeadsLoop, BadHeadsSpecificationsSayWhatWasExpected) {
+  SourceRegistry registry;
+  RegisterSimulatedSources(&registry, "");
+  const Config config;
+  auto message = [&](const std::string& spec) -> std::string {
+    try {
+      registry.Make(SourceSpec::Parse(spec), config);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message("heads:").find("no controller"), std::string::npos);
+  EXPECT_NE(message("heads:hid=sim;colour=red").find("colour"), std::string::npos);
+  EXPECT_NE(message("heads:hid=/dev/hidraw3").find("needs cameras="), std::string::npos);
+  EXPECT_NE(message("heads:hid=/dev/hidraw3;cameras=/dev/video0,/dev/video2").find("no HID support"), std::string::npos);
+  EXPECT_NE(message("heads:hid=sim;serial=12").find("not both"), std::string::npos);
+  EXPECT_NE(message("heads:hid=sim;profile=servo9").find("profile=servo9"), std::string::npos);
+  // hid=sim with cameras from the registry: an unknown camera kind is the registry's error.
+  EXPECT_NE(message("heads:hid=sim;cameras=nosuch:a,b").find("nosuch"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace qs
