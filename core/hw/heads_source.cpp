@@ -86,11 +86,12 @@ const std::vector<std::string>& HeadsOptionKeys() {
 
 void RegisterHeadsSource(SourceRegistry* registry, HeadsHooks hooks) {
   registry->Register("heads", [registry, hooks](const SourceSpec& spec, const Config& config) -> std::unique_ptr<FrameSource> {
-    const SpecOptions o = SpecOptions::Parse("heads", spec.argument);
+    // The heads kind has options only (spec_options.h's examples: heads:hid=sim), so the whole
+    // argument is read as the part after the items.
+    const SpecOptions o = SpecOptions::Parse("heads", ";" + spec.argument);
     const std::string expected =
         "expected heads:hid=sim, heads:hid=sim;cameras=SPEC, heads:hid=/dev/hidrawN;cameras=SPEC or "
         "heads:serial=S;cameras=SPEC";
-    if (!o.items().empty()) throw std::invalid_argument("source heads:" + spec.argument + ": " + expected);
     const bool sim = o.Text("hid") == "sim";
     if (o.has("hid") && o.has("serial")) throw std::invalid_argument("source heads: give hid= or serial=, not both");
     if (!o.has("hid") && !o.has("serial")) throw std::invalid_argument("source heads: no controller; " + expected);

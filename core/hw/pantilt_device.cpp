@@ -16,6 +16,7 @@ std::int64_t Ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e
 }  // namespace
 
 std::int32_t AngleToUrad(double angle_rad) {
+  if (!std::isfinite(angle_rad)) return 0;  // callers refuse non-finite angles first
   const double u = std::round(angle_rad * 1e6);
   const double lim = pantilt::kMaxAngleUrad;
   return static_cast<std::int32_t>(std::clamp(u, -lim, lim));
@@ -406,6 +407,11 @@ void PanTiltDevice::SetTorque(bool on) {
 void PanTiltDevice::SetLimits(const std::array<double, 4>& min_rad, const std::array<double, 4>& max_rad) {
   pantilt::SetLimits m;
   for (std::size_t i = 0; i < 4; ++i) {
+    if (!std::isfinite(min_rad[i]) || !std::isfinite(max_rad[i]) || !(min_rad[i] < max_rad[i])) {
+      std::lock_guard<std::mutex> lk(mu_);
+      last_error_ = std::string("limits of ") + kJointNames[i] + " refused: expected finite min < max";
+      return;
+    }
     m.min_urad[i] = AngleToUrad(min_rad[i]);
     m.max_urad[i] = AngleToUrad(max_rad[i]);
   }
@@ -415,7 +421,15 @@ void PanTiltDevice::SetLimits(const std::array<double, 4>& min_rad, const std::a
 
 void PanTiltDevice::SetSpeed(const std::array<double, 4>& max_rate_rad_s) {
   pantilt::SetSpeed m;
-  for (std::size_t i = 0; i < 4; ++i) m.max_rate_rad_s[i] = static_cast<float>(max_rate_rad_s[i]);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double v = max_rate_rad_s[i];
+    if (!std::isfinite(v) || !(v > 0) || v > pantilt::kMaxRateRadS) {
+      std::lock_guard<std::mutex> lk(mu_);
+      last_error_ = std::string("speed of ") + kJointNames[i] + " refused: expected (0, 100] rad/s";
+      return;
+    }
+    m.max_rate_rad_s[i] = static_cast<float>(v);
+  }
   std::lock_guard<std::mutex> lk(mu_);
   if (transport_) QueueLocked(m);
 }

@@ -95,7 +95,8 @@ class PanTiltDevice {
   // The host time of the newest sample (nullopt: none since the connection).
   std::optional<std::int64_t> newest_sample_ns() const;
 
-  // Never block. Non-finite targets are ignored (and said in the status).
+  // Never block. Non-finite targets, limits with min >= max and rates outside (0, 100] rad/s are
+  // refused (and said in the status: last_error).
   void SetTargets(const HeadAngles& targets_rad);
   void SetTorque(bool on);
   void SetLimits(const std::array<double, 4>& min_rad, const std::array<double, 4>& max_rad);

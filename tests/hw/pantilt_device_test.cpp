@@ -252,7 +252,7 @@ TEST(PanTiltDevice, NoIdentifyReplyDisconnectsWithAReason) {
   o.threaded = false;
   o.clock_ns = [&now] { return now; };
   PanTiltDevice device(std::make_unique<SilentConnector>(&opens), o);
-  for (int k = 0; k < 150; ++k) {  // 1.5 s
+  for (int k = 0; k < 210; ++k) {  // 2.1 s
     device.Pump();
     now += 10'000'000;
   }
@@ -260,14 +260,14 @@ TEST(PanTiltDevice, NoIdentifyReplyDisconnectsWithAReason) {
   EXPECT_FALSE(s.connected);
   EXPECT_EQ(s.name, "pan-tilt /dev/hidraw9");
   EXPECT_NE(s.last_error.find("no identify reply from /dev/hidraw9"), std::string::npos) << s.last_error;
-  EXPECT_EQ(opens, 2);  // once at 0, again a second after giving up at 1 s
+  EXPECT_EQ(opens, 2);  // at 0, and again at 2 s: a second after giving up at 1 s
 }
 
 bool WaitFor(const std::function<bool()>& condition, double timeout_s = 20.0) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (!condition()) {
     if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::yield();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));  // polling a condition, not timing
   }
   return true;
 }

@@ -43,7 +43,9 @@ struct Loop {
     PanTiltDeviceOptions o;
     o.threaded = false;
     auto s = sim;
-    o.clock_ns = [s] { return s->now_ns() + 3'000'000'000; };  // the host clock's own zero
+    // The host clock is the cameras' clock (CLOCK_MONOTONIC for V4L2); the controller's own
+    // clock starts elsewhere (boot_offset_us), so the mapping has work to do.
+    o.clock_ns = [s] { return s->now_ns(); };
     device = std::make_shared<PanTiltDevice>(std::make_unique<SimulatedPanTiltConnector>(sim), o);
     device->Pump();
     auto cams = std::make_unique<SimulatedHeadCameras>(config, sim);
