@@ -22,7 +22,7 @@ TEST(SourceSpec, ParsesKindAndArgument) {
 TEST(SourceRegistry, MakesTheRegisteredKindsAndNamesThemForAnUnknownOne) {
   SourceRegistry registry;
   RegisterSimulatedSources(&registry, std::string(QS_SOURCE_DIR) + "/assets");
-  ASSERT_EQ(registry.kinds(), std::vector<std::string>{"sim"});
+  ASSERT_EQ(registry.kinds(), (std::vector<std::string>{"heads", "sim"}));  // heads:hid=sim (issue 17)
   Config config;
   config.simulation.camera_rate_hz = 5.0;
   const std::unique_ptr<FrameSource> world = registry.Make(SourceSpec::Parse("sim"), config);
@@ -35,7 +35,7 @@ TEST(SourceRegistry, MakesTheRegisteredKindsAndNamesThemForAnUnknownOne) {
     registry.Make(SourceSpec::Parse("replay:x.qsdb"), config);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown kind 'replay' (known: sim)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unknown kind 'replay' (known: heads, sim)"), std::string::npos) << e.what();
   }
   EXPECT_THROW(registry.Make(SourceSpec::Parse("sim:lidar"), config), std::invalid_argument);
   // Without the parameter files the kinematic source stands in, and says so.

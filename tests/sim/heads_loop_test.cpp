@@ -106,7 +106,9 @@ TEST(HeadsLoop, TheServoThroughTheDeviceFixatesAndTheVergenceHeightIsRight) {
         EXPECT_LT((f.snapshot.track_right.result.landmark.centroid_px - c).norm(), 3.0) << phase << " frame " << frame;
       }
       EXPECT_LT(worst, max_sigmas) << phase;
-      std::printf("[ %s ] %s: worst |h - h_true| = %.2f sigma over %d frames\n", profile.c_str(), phase, worst, frames);
+      if (frames > 1) {
+        std::printf("[ %s ] %s: worst |h - h_true| = %.2f sigma over %d frames\n", profile.c_str(), phase, worst, frames);
+      }
     };
 
     // Acquire: 1.5 s for the servo to centre both landmarks from the offset power-up pose.
@@ -185,6 +187,8 @@ TEST(HeadsLoop, TheRegistryMakesTheSimulatedRigAndItDeliversMeasuredPairs) {
   ASSERT_EQ(st.size(), 1u);
   EXPECT_TRUE(st[0].simulated);
   EXPECT_TRUE(st[0].connected);
+  std::printf("heads:hid=sim in real time: %.0f status reports/s, last encoder gap %.3f ms, %d of 20 pairs measured\n",
+              st[0].frames_per_s, st[0].encoder_gap_ms, measured);
   EXPECT_EQ(heads->SetControl(st[0].name, "torque", 0), "");
   EXPECT_NE(heads->SetControl(st[0].name, "exposure", 1), "");
   EXPECT_NE(heads->SetControl("nothing", "torque", 1), "");
