@@ -141,6 +141,36 @@ TEST(PanTiltDevice, EncoderAtInterpolatesAndRefusesFarTimes) {
   EXPECT_FALSE(r.device->EncoderAt(now - 60'000'000'000));
 }
 
+// The host reads in bursts (every 10 ms, 1 ms after a status report at best): the mapping of the
+// device clock takes the least delayed report, so a sample's host time is its device time plus
+// the host clock's offset plus that least delay (1 ms), not the burst's mean delay.
+TEST(PanTiltDevice, TheDeviceClockIsMappedByTheLeastDelayedReport) {
+  const std::int64_t host_offset_ns = 5'000'000'000;
+  Rig r = MakeRig("14bit", {}, host_offset_ns);
+  r.sim->Advance(0.001);  // from here every read is 1 ms after a status report (at even ms) or later
+  RunFor(&r, 0.01);
+  r.device->SetTargets(HeadAnglesFromArray({1.0, -1.0, 0.5, -0.5}));
+  r.device->Pump();
+  std::vector<std::pair<std::int64_t, HeadAngles>> truth;  // (sim time, encoders) every ms
+  for (int k = 0; k < 300; ++k) {
+    r.sim->Advance(0.001);
+    truth.emplace_back(r.sim->now_ns(), r.sim->MeasuredAngles());
+    if (r.sim->now_ns() % 10'000'000 == 1'000'000) r.device->Pump();  // at 11, 21, 31 ... ms
+  }
+  int checked = 0;
+  for (const auto& [t, q] : truth) {
+    if (t % 2'000'000 != 0 || t > truth.back().first - 20'000'000 || t < 100'000'000) continue;  // status times
+    const auto reading = r.device->EncoderAt(t + host_offset_ns + 1'000'000);
+    ASSERT_TRUE(reading) << t;
+    EXPECT_LT(reading->gap_ms, 1e-6) << t;
+    EXPECT_LT(MaxDiff(reading->angles, q), 1e-12) << t;
+    ++checked;
+  }
+  EXPECT_GT(checked, 80);
+  // The joints were moving: a mapping 4 ms off (the mean delay of a burst) would read other angles.
+  EXPECT_GT(MaxDiff(truth[150].second, truth[154].second), 0.01);
+}
+
 TEST(PanTiltDevice, ADisconnectIsReportedAndTheDeviceComesBack) {
   Rig r = MakeRig("14bit");
   RunFor(&r, 0.05);
