@@ -57,8 +57,8 @@ class HeadsSource : public FrameSource, public DeviceReporter, public RigFeedbac
  public:
   // rig: the vergence rig's geometry the servo steers (the pipeline's). The device may be
   // threaded or not; a non-threaded one is pumped by Next().
-  HeadsSource(std::unique_ptr<FrameSource> cameras, std::shared_ptr<PanTiltDevice> device, const VergenceRig& rig,
-              bool pump_device, const HeadsSourceOptions& options = {});
+  HeadsSource(std::unique_ptr<FrameSource> cameras, std::shared_ptr<PanTiltDevice> device,
+              const VergenceRig& rig, bool pump_device, const HeadsSourceOptions& options = {});
 
   std::string name() const override;
   RigKind rig() const override { return RigKind::kVergence; }
@@ -67,7 +67,8 @@ class HeadsSource : public FrameSource, public DeviceReporter, public RigFeedbac
   std::optional<FramePair> Next() override;
 
   std::vector<DeviceStatus> device_status() const override;
-  std::string SetControl(const std::string& device, const std::string& control, double value) override;
+  std::string SetControl(const std::string& device, const std::string& control,
+                         double value) override;
   void OnSnapshot(const PipelineSnapshot& snapshot) override;
 
   PanTiltDevice& device() { return *device_; }

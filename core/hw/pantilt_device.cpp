@@ -11,7 +11,9 @@ namespace {
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 const char* const kJointNames[4] = {"head 1 pan", "head 1 tilt", "head 2 pan", "head 2 tilt"};
 
-std::int64_t Ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+std::int64_t Ns(double s) {
+  return static_cast<std::int64_t>(std::llround(s * 1e9));
+}
 
 }  // namespace
 
@@ -81,7 +83,8 @@ PanTiltDevice::~PanTiltDevice() {
 
 std::int64_t PanTiltDevice::host_now_ns() const {
   if (options_.clock_ns) return options_.clock_ns();
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -155,7 +158,8 @@ std::vector<pantilt::Message> PanTiltDevice::TakeWritesLocked() {
   return out;
 }
 
-void PanTiltDevice::WriteAll(const std::shared_ptr<HidTransport>& t, const std::vector<pantilt::Message>& msgs) {
+void PanTiltDevice::WriteAll(const std::shared_ptr<HidTransport>& t,
+                             const std::vector<pantilt::Message>& msgs) {
   for (const pantilt::Message& m : msgs) {
     std::uint16_t seq;
     {
@@ -179,7 +183,8 @@ void PanTiltDevice::WriteAll(const std::shared_ptr<HidTransport>& t, const std::
 }
 
 void PanTiltDevice::HandleLocked(const std::uint8_t* data, int size, std::int64_t now_ns) {
-  const pantilt::Decoded d = pantilt::Decode(data, static_cast<std::size_t>(size), pantilt::Direction::kToHost);
+  const pantilt::Decoded d =
+      pantilt::Decode(data, static_cast<std::size_t>(size), pantilt::Direction::kToHost);
   counters_.Count(d);
   if (!d.ok()) return;  // dropped and counted; never acted on
   if (const auto* id = std::get_if<pantilt::Identify>(&d.message)) {
@@ -211,7 +216,8 @@ void PanTiltDevice::HandleLocked(const std::uint8_t* data, int size, std::int64_
   const std::int64_t offset = now_ns - device_ns;
   while (!offsets_.empty() && offsets_.back().second >= offset) offsets_.pop_back();
   offsets_.emplace_back(now_ns, offset);
-  while (offsets_.size() > 1 && offsets_.front().first < now_ns - Ns(options_.clock_window_s)) offsets_.pop_front();
+  while (offsets_.size() > 1 && offsets_.front().first < now_ns - Ns(options_.clock_window_s))
+    offsets_.pop_front();
   Sample s;
   s.device_ns = device_ns;
   s.received_ns = now_ns;
@@ -225,7 +231,9 @@ void PanTiltDevice::HandleLocked(const std::uint8_t* data, int size, std::int64_
   sample_cv_.notify_all();
 }
 
-std::int64_t PanTiltDevice::OffsetLocked() const { return offsets_.empty() ? 0 : offsets_.front().second; }
+std::int64_t PanTiltDevice::OffsetLocked() const {
+  return offsets_.empty() ? 0 : offsets_.front().second;
+}
 
 void PanTiltDevice::ReaderLoop() {
   std::unique_lock<std::mutex> lk(mu_);
@@ -237,7 +245,8 @@ void PanTiltDevice::ReaderLoop() {
       if (now >= next_connect_ns_) {
         TryConnectLocked(now);
       } else {
-        const auto wait = std::chrono::nanoseconds(std::min<std::int64_t>(next_connect_ns_ - now, 100'000'000));
+        const auto wait =
+            std::chrono::nanoseconds(std::min<std::int64_t>(next_connect_ns_ - now, 100'000'000));
         cv_.wait_for(lk, wait, [this] { return stop_; });
       }
       continue;
@@ -263,7 +272,8 @@ void PanTiltDevice::WriterLoop() {
   std::unique_lock<std::mutex> lk(mu_);
   while (true) {
     cv_.wait(lk, [this] {
-      return stop_ || (transport_ && !write_failed_ && (!queue_.empty() || (link_ == Link::kReady && targets_slot_)));
+      return stop_ || (transport_ && !write_failed_ &&
+                       (!queue_.empty() || (link_ == Link::kReady && targets_slot_)));
     });
     if (stop_) return;
     const std::shared_ptr<HidTransport> t = transport_;
@@ -335,8 +345,9 @@ std::optional<EncoderReading> PanTiltDevice::EncoderAt(std::int64_t t_ns) const 
   const std::int64_t offset = OffsetLocked();
   const std::int64_t max_gap = Ns(options_.max_sample_gap_s);
   const std::int64_t target = t_ns - offset;  // in device time
-  const auto after = std::lower_bound(ring_.begin(), ring_.end(), target,
-                                      [](const Sample& s, std::int64_t t) { return s.device_ns < t; });
+  const auto after =
+      std::lower_bound(ring_.begin(), ring_.end(), target,
+                       [](const Sample& s, std::int64_t t) { return s.device_ns < t; });
   EncoderReading r;
   r.t_ns = t_ns;
   auto hold = [&](const Sample& s) -> std::optional<EncoderReading> {
@@ -354,7 +365,8 @@ std::optional<EncoderReading> PanTiltDevice::EncoderAt(std::int64_t t_ns) const 
   if (b.device_ns - a.device_ns > max_gap) {
     return hold(target - a.device_ns <= b.device_ns - target ? a : b);
   }
-  const double w = static_cast<double>(target - a.device_ns) / static_cast<double>(b.device_ns - a.device_ns);
+  const double w =
+      static_cast<double>(target - a.device_ns) / static_cast<double>(b.device_ns - a.device_ns);
   const auto qa = JointArray(a.angles), qb = JointArray(b.angles);
   std::array<double, 4> q;
   for (std::size_t i = 0; i < 4; ++i) q[i] = qa[i] + w * (qb[i] - qa[i]);
@@ -404,12 +416,14 @@ void PanTiltDevice::SetTorque(bool on) {
   if (transport_) QueueLocked(pantilt::Torque{0x0F, static_cast<std::uint8_t>(on ? 1 : 0)});
 }
 
-void PanTiltDevice::SetLimits(const std::array<double, 4>& min_rad, const std::array<double, 4>& max_rad) {
+void PanTiltDevice::SetLimits(const std::array<double, 4>& min_rad,
+                              const std::array<double, 4>& max_rad) {
   pantilt::SetLimits m;
   for (std::size_t i = 0; i < 4; ++i) {
     if (!std::isfinite(min_rad[i]) || !std::isfinite(max_rad[i]) || !(min_rad[i] < max_rad[i])) {
       std::lock_guard<std::mutex> lk(mu_);
-      last_error_ = std::string("limits of ") + kJointNames[i] + " refused: expected finite min < max";
+      last_error_ =
+          std::string("limits of ") + kJointNames[i] + " refused: expected finite min < max";
       return;
     }
     m.min_urad[i] = AngleToUrad(min_rad[i]);
@@ -456,28 +470,38 @@ DeviceStatus PanTiltDevice::status() const {
     const Sample& newest = ring_.back();
     s.angles = newest.angles;
     std::int64_t n = 0;
-    for (auto it = ring_.rbegin(); it != ring_.rend() && it->received_ns > now - 1'000'000'000; ++it) ++n;
+    for (auto it = ring_.rbegin(); it != ring_.rend() && it->received_ns > now - 1'000'000'000;
+         ++it)
+      ++n;
     const double span_s = std::clamp(static_cast<double>(now - connected_ns_) * 1e-9, 1e-3, 1.0);
     s.frames_per_s = static_cast<double>(n) / span_s;
     s.encoder_gap_ms = static_cast<double>(now - (newest.device_ns + OffsetLocked())) * 1e-6;
     bool torque_off = false;
     for (std::size_t i = 0; i < 4; ++i) {
-      if (newest.flags[i] & pantilt::kFlagAtLimit) s.faults.push_back(std::string(kJointNames[i]) + " at limit");
-      if (newest.flags[i] & pantilt::kFlagFault) s.faults.push_back(std::string(kJointNames[i]) + " fault");
+      if (newest.flags[i] & pantilt::kFlagAtLimit)
+        s.faults.push_back(std::string(kJointNames[i]) + " at limit");
+      if (newest.flags[i] & pantilt::kFlagFault)
+        s.faults.push_back(std::string(kJointNames[i]) + " fault");
       if (!(newest.flags[i] & pantilt::kFlagTorqueOn)) torque_off = true;
     }
     if (torque_off) s.faults.push_back("torque off");
   }
   if (identify_) {
     const auto& id = *identify_;
-    s.details.emplace_back("firmware", id.name_text() + " " + std::to_string(id.firmware_major) + "." +
-                                           std::to_string(id.firmware_minor) + "." + std::to_string(id.firmware_patch));
-    s.details.emplace_back("encoder", std::to_string(static_cast<double>(id.counts_per_turn)).substr(0, 7) +
-                                          " counts/turn");
+    s.details.emplace_back("firmware", id.name_text() + " " + std::to_string(id.firmware_major) +
+                                           "." + std::to_string(id.firmware_minor) + "." +
+                                           std::to_string(id.firmware_patch));
+    s.details.emplace_back(
+        "encoder",
+        std::to_string(static_cast<double>(id.counts_per_turn)).substr(0, 7) + " counts/turn");
   }
-  const char* names[] = {"", "wrong length", "wrong version", "bad CRC", "unknown type", "wrong direction", "bad value"};
+  const char* names[] = {"",         "wrong length", "wrong version",
+                         "bad CRC",  "unknown type", "wrong direction",
+                         "bad value"};
   for (std::size_t i = 1; i < counters_.dropped.size(); ++i) {
-    if (counters_.dropped[i] > 0) s.details.emplace_back(std::string("dropped: ") + names[i], std::to_string(counters_.dropped[i]));
+    if (counters_.dropped[i] > 0)
+      s.details.emplace_back(std::string("dropped: ") + names[i],
+                             std::to_string(counters_.dropped[i]));
   }
   if (counters_.lost > 0) s.details.emplace_back("reports lost", std::to_string(counters_.lost));
   return s;

@@ -50,16 +50,16 @@ namespace qs {
 
 struct PanTiltDeviceOptions {
   bool threaded = true;
-  int read_timeout_ms = 100;          // of each Read in the reader thread
-  double reconnect_period_s = 1.0;    // between connection attempts while away
-  double identify_retry_s = 0.2;      // identify request sent again after this without a reply
-  double identify_timeout_s = 1.0;    // no reply within: not our firmware; disconnect, retry later
-  int ring_samples = 4096;            // encoder samples kept (about 8 s at 500 Hz)
+  int read_timeout_ms = 100;        // of each Read in the reader thread
+  double reconnect_period_s = 1.0;  // between connection attempts while away
+  double identify_retry_s = 0.2;    // identify request sent again after this without a reply
+  double identify_timeout_s = 1.0;  // no reply within: not our firmware; disconnect, retry later
+  int ring_samples = 4096;          // encoder samples kept (about 8 s at 500 Hz)
   // EncoderAt interpolates between samples at most this far apart and holds the nearest one at
   // most this far from the asked time; beyond it: no reading (s).
   double max_sample_gap_s = 0.02;
-  double clock_window_s = 2.0;        // of the clock offset's minimum (s)
-  std::string name;                   // DeviceStatus::name; "": "pan-tilt <connector>"
+  double clock_window_s = 2.0;             // of the clock offset's minimum (s)
+  std::string name;                        // DeviceStatus::name; "": "pan-tilt <connector>"
   std::function<std::int64_t()> clock_ns;  // host monotonic clock; empty: steady_clock
 
   void Validate() const;  // throws std::invalid_argument naming the field
@@ -134,7 +134,7 @@ class PanTiltDevice {
   std::string name_;
 
   mutable std::mutex mu_;
-  mutable std::condition_variable cv_;        // the reader's and writer's wake-up
+  mutable std::condition_variable cv_;         // the reader's and writer's wake-up
   mutable std::condition_variable sample_cv_;  // a new sample arrived
   bool stop_ = false;
   std::shared_ptr<HidTransport> transport_;
@@ -148,7 +148,8 @@ class PanTiltDevice {
   std::optional<pantilt::Identify> identify_;
   pantilt::Counters counters_;
   std::deque<Sample> ring_;
-  std::deque<std::pair<std::int64_t, std::int64_t>> offsets_;  // (received_ns, offset), increasing offsets
+  std::deque<std::pair<std::int64_t, std::int64_t>>
+      offsets_;  // (received_ns, offset), increasing offsets
   std::uint16_t out_sequence_ = 0;
   std::deque<pantilt::Message> queue_;
   std::optional<pantilt::SetTargets> targets_slot_;

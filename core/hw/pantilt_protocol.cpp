@@ -11,10 +11,12 @@ void PutU16(Report* r, std::size_t at, std::uint16_t v) {
   (*r)[at + 1] = static_cast<std::uint8_t>(v >> 8);
 }
 void PutU32(Report* r, std::size_t at, std::uint32_t v) {
-  for (std::size_t i = 0; i < 4; ++i) (*r)[at + i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFF);
+  for (std::size_t i = 0; i < 4; ++i)
+    (*r)[at + i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFF);
 }
 void PutU64(Report* r, std::size_t at, std::uint64_t v) {
-  for (std::size_t i = 0; i < 8; ++i) (*r)[at + i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFF);
+  for (std::size_t i = 0; i < 8; ++i)
+    (*r)[at + i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFF);
 }
 void PutI32(Report* r, std::size_t at, std::int32_t v) {
   std::uint32_t u;
@@ -56,13 +58,20 @@ float GetF32(const std::uint8_t* d, std::size_t at) {
 // Bytes of payload each type uses (the rest up to the CRC must be zero).
 std::size_t PayloadLength(MessageType t) {
   switch (t) {
-    case MessageType::kSetTargets: return 16;
-    case MessageType::kTorque: return 2;
-    case MessageType::kSetLimits: return 32;
-    case MessageType::kSetSpeed: return 16;
-    case MessageType::kIdentifyRequest: return 0;
-    case MessageType::kStatus: return 32;
-    case MessageType::kIdentify: return 56;
+    case MessageType::kSetTargets:
+      return 16;
+    case MessageType::kTorque:
+      return 2;
+    case MessageType::kSetLimits:
+      return 32;
+    case MessageType::kSetSpeed:
+      return 16;
+    case MessageType::kIdentifyRequest:
+      return 0;
+    case MessageType::kStatus:
+      return 32;
+    case MessageType::kIdentify:
+      return 56;
   }
   return 0;
 }
@@ -81,9 +90,13 @@ bool KnownType(std::uint8_t t) {
   return false;
 }
 
-bool ToDevice(MessageType t) { return (static_cast<std::uint8_t>(t) & 0x80) == 0; }
+bool ToDevice(MessageType t) {
+  return (static_cast<std::uint8_t>(t) & 0x80) == 0;
+}
 
-bool AngleOk(std::int32_t a) { return a >= -kMaxAngleUrad && a <= kMaxAngleUrad; }
+bool AngleOk(std::int32_t a) {
+  return a >= -kMaxAngleUrad && a <= kMaxAngleUrad;
+}
 
 const char* kJointNames[4] = {"head 1 pan", "head 1 tilt", "head 2 pan", "head 2 tilt"};
 
@@ -141,8 +154,9 @@ void ReadPayload(const std::uint8_t* d, MessageType type, Decoded* out) {
       SetTargets m;
       for (std::size_t i = 0; i < 4; ++i) {
         m.target_urad[i] = GetI32(d, 4 + 4 * i);
-        if (!AngleOk(m.target_urad[i])) return bad(std::string("set targets: ") + kJointNames[i] + " target " +
-                                                   std::to_string(m.target_urad[i]) + " urad outside +-3141593");
+        if (!AngleOk(m.target_urad[i]))
+          return bad(std::string("set targets: ") + kJointNames[i] + " target " +
+                     std::to_string(m.target_urad[i]) + " urad outside +-3141593");
       }
       out->message = m;
       return;
@@ -151,8 +165,10 @@ void ReadPayload(const std::uint8_t* d, MessageType type, Decoded* out) {
       Torque m;
       m.mask = d[4];
       m.enable = d[5];
-      if (m.mask == 0 || (m.mask & ~0x0F) != 0) return bad("torque: joint mask " + std::to_string(m.mask) + ", expected 1..15");
-      if (m.enable > 1) return bad("torque: enable " + std::to_string(m.enable) + ", expected 0 or 1");
+      if (m.mask == 0 || (m.mask & ~0x0F) != 0)
+        return bad("torque: joint mask " + std::to_string(m.mask) + ", expected 1..15");
+      if (m.enable > 1)
+        return bad("torque: enable " + std::to_string(m.enable) + ", expected 0 or 1");
       out->message = m;
       return;
     }
@@ -162,8 +178,9 @@ void ReadPayload(const std::uint8_t* d, MessageType type, Decoded* out) {
         m.min_urad[i] = GetI32(d, 4 + 4 * i);
         m.max_urad[i] = GetI32(d, 20 + 4 * i);
         if (!AngleOk(m.min_urad[i]) || !AngleOk(m.max_urad[i]) || m.min_urad[i] >= m.max_urad[i]) {
-          return bad(std::string("set limits: ") + kJointNames[i] + " [" + std::to_string(m.min_urad[i]) + ", " +
-                     std::to_string(m.max_urad[i]) + "] urad, expected min < max within +-3141593");
+          return bad(std::string("set limits: ") + kJointNames[i] + " [" +
+                     std::to_string(m.min_urad[i]) + ", " + std::to_string(m.max_urad[i]) +
+                     "] urad, expected min < max within +-3141593");
         }
       }
       out->message = m;
@@ -191,8 +208,8 @@ void ReadPayload(const std::uint8_t* d, MessageType type, Decoded* out) {
         m.position_counts[i] = GetI32(d, 12 + 4 * i);
         m.flags[i] = d[28 + i];
         if ((m.flags[i] & ~kFlagsKnown) != 0) {
-          return bad(std::string("status: ") + kJointNames[i] + " flags " + std::to_string(m.flags[i]) +
-                     " set reserved bits");
+          return bad(std::string("status: ") + kJointNames[i] + " flags " +
+                     std::to_string(m.flags[i]) + " set reserved bits");
         }
       }
       m.last_command_sequence = GetU16(d, 32);
@@ -207,16 +224,19 @@ void ReadPayload(const std::uint8_t* d, MessageType type, Decoded* out) {
       m.firmware_patch = d[6];
       if (d[7] != 0) return bad("identify: reserved byte 7 not zero");
       m.counts_per_turn = GetF32(d, 8);
-      if (!std::isfinite(m.counts_per_turn) || !(m.counts_per_turn >= 16.0f) || m.counts_per_turn > 16777216.0f) {
+      if (!std::isfinite(m.counts_per_turn) || !(m.counts_per_turn >= 16.0f) ||
+          m.counts_per_turn > 16777216.0f) {
         return bad("identify: counts per turn not a finite number in [16, 2^24]");
       }
       m.backlash_urad = GetU32(d, 12);
-      if (m.backlash_urad > 100000) return bad("identify: backlash " + std::to_string(m.backlash_urad) + " urad > 100000");
+      if (m.backlash_urad > 100000)
+        return bad("identify: backlash " + std::to_string(m.backlash_urad) + " urad > 100000");
       for (std::size_t i = 0; i < 4; ++i) {
         m.min_urad[i] = GetI32(d, 16 + 4 * i);
         m.max_urad[i] = GetI32(d, 32 + 4 * i);
         if (!AngleOk(m.min_urad[i]) || !AngleOk(m.max_urad[i]) || m.min_urad[i] >= m.max_urad[i]) {
-          return bad(std::string("identify: ") + kJointNames[i] + " limits, expected min < max within +-3141593");
+          return bad(std::string("identify: ") + kJointNames[i] +
+                     " limits, expected min < max within +-3141593");
         }
       }
       bool ended = false;
@@ -247,21 +267,29 @@ std::string Identify::name_text() const {
 }
 
 MessageType TypeOf(const Message& m) {
-  static constexpr MessageType kTypes[] = {MessageType::kSetTargets,      MessageType::kTorque, MessageType::kSetLimits,
-                                           MessageType::kSetSpeed,        MessageType::kIdentifyRequest,
-                                           MessageType::kStatus,          MessageType::kIdentify};
+  static constexpr MessageType kTypes[] = {MessageType::kSetTargets,      MessageType::kTorque,
+                                           MessageType::kSetLimits,       MessageType::kSetSpeed,
+                                           MessageType::kIdentifyRequest, MessageType::kStatus,
+                                           MessageType::kIdentify};
   return kTypes[m.index()];
 }
 
 const char* DecodeErrorName(DecodeError e) {
   switch (e) {
-    case DecodeError::kNone: return "ok";
-    case DecodeError::kWrongLength: return "wrong length";
-    case DecodeError::kWrongVersion: return "wrong version";
-    case DecodeError::kBadCrc: return "bad CRC";
-    case DecodeError::kUnknownType: return "unknown type";
-    case DecodeError::kWrongDirection: return "wrong direction";
-    case DecodeError::kBadValue: return "bad value";
+    case DecodeError::kNone:
+      return "ok";
+    case DecodeError::kWrongLength:
+      return "wrong length";
+    case DecodeError::kWrongVersion:
+      return "wrong version";
+    case DecodeError::kBadCrc:
+      return "bad CRC";
+    case DecodeError::kUnknownType:
+      return "unknown type";
+    case DecodeError::kWrongDirection:
+      return "wrong direction";
+    case DecodeError::kBadValue:
+      return "bad value";
   }
   return "?";
 }
@@ -271,7 +299,8 @@ std::uint16_t Crc16(const std::uint8_t* data, std::size_t size) {
   for (std::size_t i = 0; i < size; ++i) {
     crc = static_cast<std::uint16_t>(crc ^ (static_cast<std::uint16_t>(data[i]) << 8));
     for (int b = 0; b < 8; ++b) {
-      crc = (crc & 0x8000) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021) : static_cast<std::uint16_t>(crc << 1);
+      crc = (crc & 0x8000) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021)
+                           : static_cast<std::uint16_t>(crc << 1);
     }
   }
   return crc;
@@ -313,7 +342,8 @@ Decoded Decode(const std::uint8_t* data, std::size_t size, Direction direction) 
   const auto type = static_cast<MessageType>(data[1]);
   if (ToDevice(type) != (direction == Direction::kToDevice)) {
     out.error = DecodeError::kWrongDirection;
-    out.detail = "type " + std::to_string(data[1]) + (direction == Direction::kToDevice ? " is a device report" : " is a host command");
+    out.detail = "type " + std::to_string(data[1]) +
+                 (direction == Direction::kToDevice ? " is a device report" : " is a host command");
     return out;
   }
   for (std::size_t i = kPayloadOffset + PayloadLength(type); i < kCrcOffset; ++i) {

@@ -46,7 +46,8 @@ enum class MessageType : std::uint8_t {
 };
 
 // Per-joint status flags of a status report (other bits must be zero).
-inline constexpr std::uint8_t kFlagMoving = 0x01, kFlagAtLimit = 0x02, kFlagFault = 0x04, kFlagTorqueOn = 0x08;
+inline constexpr std::uint8_t kFlagMoving = 0x01, kFlagAtLimit = 0x02, kFlagFault = 0x04,
+                              kFlagTorqueOn = 0x08;
 inline constexpr std::uint8_t kFlagsKnown = 0x0F;
 
 struct SetTargets {  // move the four joints to these angles (clamped to the limits by the device)
@@ -60,7 +61,9 @@ struct Torque {  // torque on (enable = 1) or off (0) for the joints in mask (bi
 };
 struct SetLimits {  // travel limits per joint; min < max, both within +-kMaxAngleUrad
   std::array<std::int32_t, 4> min_urad{}, max_urad{};
-  bool operator==(const SetLimits& o) const { return min_urad == o.min_urad && max_urad == o.max_urad; }
+  bool operator==(const SetLimits& o) const {
+    return min_urad == o.min_urad && max_urad == o.max_urad;
+  }
 };
 struct SetSpeed {  // rate limit per joint (rad/s), finite, in (0, kMaxRateRadS]
   std::array<float, 4> max_rate_rad_s{};
@@ -70,31 +73,34 @@ struct IdentifyRequest {
   bool operator==(const IdentifyRequest&) const { return true; }
 };
 struct Status {  // the device's state, sent unrequested at its status rate (500 Hz-1 kHz)
-  std::uint64_t device_time_us = 0;           // the device's clock at the encoder read
+  std::uint64_t device_time_us = 0;               // the device's clock at the encoder read
   std::array<std::int32_t, 4> position_counts{};  // encoder readings
-  std::array<std::uint8_t, 4> flags{};        // kFlag* bits
-  std::uint16_t last_command_sequence = 0;    // sequence of the last OUT report acted on
-  std::uint16_t rejected_commands = 0;        // OUT reports the device dropped (malformed), wrapping
+  std::array<std::uint8_t, 4> flags{};            // kFlag* bits
+  std::uint16_t last_command_sequence = 0;        // sequence of the last OUT report acted on
+  std::uint16_t rejected_commands = 0;  // OUT reports the device dropped (malformed), wrapping
   bool operator==(const Status& o) const {
-    return device_time_us == o.device_time_us && position_counts == o.position_counts && flags == o.flags &&
-           last_command_sequence == o.last_command_sequence && rejected_commands == o.rejected_commands;
+    return device_time_us == o.device_time_us && position_counts == o.position_counts &&
+           flags == o.flags && last_command_sequence == o.last_command_sequence &&
+           rejected_commands == o.rejected_commands;
   }
 };
 struct Identify {  // the answer to IdentifyRequest
   std::uint8_t firmware_major = 0, firmware_minor = 0, firmware_patch = 0;
-  float counts_per_turn = 0.0f;                   // encoder resolution, finite, in [16, 2^24]
-  std::uint32_t backlash_urad = 0;                // total dead band width, <= 100000 (0.1 rad)
+  float counts_per_turn = 0.0f;                        // encoder resolution, finite, in [16, 2^24]
+  std::uint32_t backlash_urad = 0;                     // total dead band width, <= 100000 (0.1 rad)
   std::array<std::int32_t, 4> min_urad{}, max_urad{};  // the joint limits in force
-  std::array<char, 12> name{};                    // printable ASCII, zero padded ("sim 14bit")
+  std::array<char, 12> name{};                         // printable ASCII, zero padded ("sim 14bit")
   bool operator==(const Identify& o) const {
     return firmware_major == o.firmware_major && firmware_minor == o.firmware_minor &&
            firmware_patch == o.firmware_patch && counts_per_turn == o.counts_per_turn &&
-           backlash_urad == o.backlash_urad && min_urad == o.min_urad && max_urad == o.max_urad && name == o.name;
+           backlash_urad == o.backlash_urad && min_urad == o.min_urad && max_urad == o.max_urad &&
+           name == o.name;
   }
   std::string name_text() const;  // name up to its first zero
 };
 
-using Message = std::variant<SetTargets, Torque, SetLimits, SetSpeed, IdentifyRequest, Status, Identify>;
+using Message =
+    std::variant<SetTargets, Torque, SetLimits, SetSpeed, IdentifyRequest, Status, Identify>;
 MessageType TypeOf(const Message& m);
 
 // Which way a report travels: a host accepts only device messages and a device only host ones.
@@ -102,21 +108,22 @@ enum class Direction { kToDevice, kToHost };
 
 enum class DecodeError {
   kNone = 0,
-  kWrongLength,    // not kReportSize bytes
-  kWrongVersion,   // byte 0 is not kPanTiltProtocolVersion
-  kBadCrc,         // bytes 62-63 do not match
-  kUnknownType,    // a type byte this version does not define
-  kWrongDirection, // a valid message that travels the other way
-  kBadValue,       // a field out of range, non-finite, a reserved bit or byte not zero
+  kWrongLength,     // not kReportSize bytes
+  kWrongVersion,    // byte 0 is not kPanTiltProtocolVersion
+  kBadCrc,          // bytes 62-63 do not match
+  kUnknownType,     // a type byte this version does not define
+  kWrongDirection,  // a valid message that travels the other way
+  kBadValue,        // a field out of range, non-finite, a reserved bit or byte not zero
 };
 inline constexpr int kDecodeErrorCount = 7;
 const char* DecodeErrorName(DecodeError e);  // "ok", "wrong length", ...
 
 struct Decoded {
   DecodeError error = DecodeError::kNone;
-  std::string detail;         // the field and what was expected, when error != kNone
-  std::uint16_t sequence = 0;  // valid when error is kNone, kUnknownType, kWrongDirection or kBadValue
-  Message message;            // valid when error == kNone
+  std::string detail;  // the field and what was expected, when error != kNone
+  std::uint16_t sequence =
+      0;            // valid when error is kNone, kUnknownType, kWrongDirection or kBadValue
+  Message message;  // valid when error == kNone
   bool ok() const { return error == DecodeError::kNone; }
 };
 

@@ -4,7 +4,8 @@
 
 namespace qs {
 
-SimulatedHeadCameras::SimulatedHeadCameras(const Config& config, std::shared_ptr<SimulatedPanTilt> controller)
+SimulatedHeadCameras::SimulatedHeadCameras(const Config& config,
+                                           std::shared_ptr<SimulatedPanTilt> controller)
     : config_(config),
       controller_(std::move(controller)),
       scene_(Scene::FromConfig(config)),
@@ -29,8 +30,9 @@ std::optional<FramePair> SimulatedHeadCameras::Next() {
   if (!t0_ns_) t0_ns_ = t_ns;
   const double t_s = static_cast<double>(t_ns - *t0_ns_) * 1e-9;
   const HeadAngles q = controller_->TrueAngles();
-  FramePair pair = sim_.Render(scene_, BodyPose(t_s), q, q, t_ns, static_cast<std::uint64_t>(config_.simulation.seed) * 7919u +
-                                                                   static_cast<std::uint64_t>(index_));
+  FramePair pair = sim_.Render(scene_, BodyPose(t_s), q, q, t_ns,
+                               static_cast<std::uint64_t>(config_.simulation.seed) * 7919u +
+                                   static_cast<std::uint64_t>(index_));
   ++index_;
   pair.measured.reset();  // the device's encoders fill it (HeadsSource), not the truth
   return pair;
@@ -38,7 +40,8 @@ std::optional<FramePair> SimulatedHeadCameras::Next() {
 
 namespace {
 
-std::shared_ptr<SimulatedPanTilt> RealTimeController(const Config& config, const std::string& profile,
+std::shared_ptr<SimulatedPanTilt> RealTimeController(const Config& config,
+                                                     const std::string& profile,
                                                      const HeadAngles& initial) {
   SimulatedPanTiltOptions o;
   o.profile = profile.empty() ? config.vergence.servo_profile : profile;
@@ -58,7 +61,8 @@ std::string ProfileOption(const SpecOptions& o) {
 
 }  // namespace
 
-std::unique_ptr<HeadsSource> MakeSimulatedHeadsRig(const Config& config, const std::string& profile) {
+std::unique_ptr<HeadsSource> MakeSimulatedHeadsRig(const Config& config,
+                                                   const std::string& profile) {
   // The heads were tracking before the start: power up fixating the landmark. A manual
   // controller stands in to compute the pose (the cameras' script is pure).
   auto probe = SimulatedPanTilt::Create();
@@ -67,14 +71,18 @@ std::unique_ptr<HeadsSource> MakeSimulatedHeadsRig(const Config& config, const s
   auto cameras = std::make_unique<SimulatedHeadCameras>(config, controller);
   PanTiltDeviceOptions device_options;
   device_options.threaded = true;
-  auto device = std::make_shared<PanTiltDevice>(std::make_unique<SimulatedPanTiltConnector>(controller), device_options);
-  return std::make_unique<HeadsSource>(std::move(cameras), std::move(device), config.MakeVergenceRig(), false);
+  auto device = std::make_shared<PanTiltDevice>(
+      std::make_unique<SimulatedPanTiltConnector>(controller), device_options);
+  return std::make_unique<HeadsSource>(std::move(cameras), std::move(device),
+                                       config.MakeVergenceRig(), false);
 }
 
 HeadsHooks SimulatedHeadsHooks() {
   HeadsHooks h;
-  h.sim_connector = [](const SpecOptions& o, const Config& config) -> std::unique_ptr<HidConnector> {
-    return std::make_unique<SimulatedPanTiltConnector>(RealTimeController(config, ProfileOption(o), HeadAngles{}));
+  h.sim_connector = [](const SpecOptions& o,
+                       const Config& config) -> std::unique_ptr<HidConnector> {
+    return std::make_unique<SimulatedPanTiltConnector>(
+        RealTimeController(config, ProfileOption(o), HeadAngles{}));
   };
   h.sim_rig = [](const SpecOptions& o, const Config& config) -> std::unique_ptr<FrameSource> {
     return MakeSimulatedHeadsRig(config, ProfileOption(o));

@@ -60,6 +60,7 @@ HeadsHooks SimulatedHeadsHooks();
 
 // The whole simulated rig: a real-time controller powered up fixating the landmark, a threaded
 // device client, the head cameras. profile "": the config's.
-std::unique_ptr<HeadsSource> MakeSimulatedHeadsRig(const Config& config, const std::string& profile = "");
+std::unique_ptr<HeadsSource> MakeSimulatedHeadsRig(const Config& config,
+                                                   const std::string& profile = "");
 
 }  // namespace qs

@@ -11,7 +11,9 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 
-std::int64_t Ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+std::int64_t Ns(double s) {
+  return static_cast<std::int64_t>(std::llround(s * 1e9));
+}
 
 std::uint64_t SplitMix(std::uint64_t* x) {
   std::uint64_t z = (*x += 0x9E3779B97F4A7C15ull);
@@ -34,14 +36,17 @@ void SimulatedPanTiltOptions::Validate() const {
   ServoParams::Profile(profile);  // throws naming the profiles
   need(std::isfinite(status_period_s) && status_period_s >= 1e-4 && status_period_s <= 1,
        "status_period_s: expected [0.0001, 1] s");
-  need(std::isfinite(step_s) && step_s >= 1e-5 && step_s <= 0.01, "step_s: expected [0.00001, 0.01] s");
-  need(boot_offset_us >= 0 && boot_offset_us < (std::int64_t{1} << 50), "boot_offset_us: expected >= 0");
+  need(std::isfinite(step_s) && step_s >= 1e-5 && step_s <= 0.01,
+       "step_s: expected [0.00001, 0.01] s");
+  need(boot_offset_us >= 0 && boot_offset_us < (std::int64_t{1} << 50),
+       "boot_offset_us: expected >= 0");
   need(in_queue_reports >= 1 && in_queue_reports <= 100000, "in_queue_reports: expected 1..100000");
 }
 
 class SimulatedPanTilt::Transport : public HidTransport {
  public:
-  Transport(std::shared_ptr<SimulatedPanTilt> device, std::uint64_t epoch) : device_(std::move(device)), epoch_(epoch) {}
+  Transport(std::shared_ptr<SimulatedPanTilt> device, std::uint64_t epoch)
+      : device_(std::move(device)), epoch_(epoch) {}
   int Read(std::uint8_t* buffer, std::size_t size, int timeout_ms) override {
     const int n = device_->ReadFrom(epoch_, buffer, size, timeout_ms);
     if (n < 0) SetError();
@@ -74,7 +79,8 @@ std::shared_ptr<SimulatedPanTilt> SimulatedPanTilt::Create(const SimulatedPanTil
   return std::shared_ptr<SimulatedPanTilt>(new SimulatedPanTilt(options));
 }
 
-SimulatedPanTilt::SimulatedPanTilt(const SimulatedPanTiltOptions& options) : options_(options), rng_(options.seed) {
+SimulatedPanTilt::SimulatedPanTilt(const SimulatedPanTiltOptions& options)
+    : options_(options), rng_(options.seed) {
   options_.Validate();
   servos_ = HeadServos::FromProfile(options_.profile);
   state_ = ServoHeadsAt(options_.initial);
@@ -84,7 +90,8 @@ SimulatedPanTilt::SimulatedPanTilt(const SimulatedPanTiltOptions& options) : opt
 }
 
 std::int64_t SimulatedPanTilt::SteadyNs() const {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -160,7 +167,8 @@ void SimulatedPanTilt::EmitStatusLocked() {
     const ServoState& j = state_.joint[i];
     std::uint8_t f = 0;
     if (std::abs(j.motor_rate_rad_s) > 1e-9) f |= pantilt::kFlagMoving;
-    if (j.motor_rad <= p.min_angle_rad + 1e-9 || j.motor_rad >= p.max_angle_rad - 1e-9) f |= pantilt::kFlagAtLimit;
+    if (j.motor_rad <= p.min_angle_rad + 1e-9 || j.motor_rad >= p.max_angle_rad - 1e-9)
+      f |= pantilt::kFlagAtLimit;
     if (stuck_[i]) f |= pantilt::kFlagFault;
     if (torque_[i]) f |= pantilt::kFlagTorqueOn;
     s.flags[i] = f;
@@ -180,10 +188,10 @@ pantilt::Identify SimulatedPanTilt::IdentityLocked() const {
   id.counts_per_turn = static_cast<float>(CountsPerTurn(servos_.joint[0]));
   id.backlash_urad = static_cast<std::uint32_t>(std::llround(servos_.joint[0].backlash_rad * 1e6));
   for (std::size_t i = 0; i < 4; ++i) {
-    id.min_urad[i] = static_cast<std::int32_t>(std::max<long long>(std::llround(servos_.joint[i].min_angle_rad * 1e6),
-                                                                  -pantilt::kMaxAngleUrad));
-    id.max_urad[i] = static_cast<std::int32_t>(std::min<long long>(std::llround(servos_.joint[i].max_angle_rad * 1e6),
-                                                                  pantilt::kMaxAngleUrad));
+    id.min_urad[i] = static_cast<std::int32_t>(std::max<long long>(
+        std::llround(servos_.joint[i].min_angle_rad * 1e6), -pantilt::kMaxAngleUrad));
+    id.max_urad[i] = static_cast<std::int32_t>(std::min<long long>(
+        std::llround(servos_.joint[i].max_angle_rad * 1e6), pantilt::kMaxAngleUrad));
   }
   const std::string name = ("sim " + options_.profile).substr(0, 12);
   std::copy(name.begin(), name.end(), id.name.begin());
@@ -206,14 +214,16 @@ void SimulatedPanTilt::ActLocked(const pantilt::Message& m) {
       servos_.joint[i].max_angle_rad = static_cast<double>(l->max_urad[i]) * 1e-6;
     }
   } else if (const auto* v = std::get_if<pantilt::SetSpeed>(&m)) {
-    for (std::size_t i = 0; i < 4; ++i) servos_.joint[i].max_rate_rad_s = static_cast<double>(v->max_rate_rad_s[i]);
+    for (std::size_t i = 0; i < 4; ++i)
+      servos_.joint[i].max_rate_rad_s = static_cast<double>(v->max_rate_rad_s[i]);
   } else if (std::holds_alternative<pantilt::IdentifyRequest>(m)) {
     const pantilt::Report r = pantilt::Encode(IdentityLocked(), in_sequence_++);
     EmitLocked(std::vector<std::uint8_t>(r.begin(), r.end()));
   }
 }
 
-int SimulatedPanTilt::ReadFrom(std::uint64_t epoch, std::uint8_t* buffer, std::size_t size, int timeout_ms) {
+int SimulatedPanTilt::ReadFrom(std::uint64_t epoch, std::uint8_t* buffer, std::size_t size,
+                               int timeout_ms) {
   std::unique_lock<std::mutex> lk(mu_);
   auto dead = [&] { return !plugged_ || epoch != epoch_; };
   if (dead()) return -1;
@@ -320,7 +330,8 @@ void SimulatedPanTilt::InjectGarbage(int count) {
         case 1: {  // a plausible status whose positions were corrupted in transit (the CRC says so)
           pantilt::Status s;
           s.device_time_us = static_cast<std::uint64_t>(options_.boot_offset_us + t_ns_ / 1000);
-          for (auto& c : s.position_counts) c = static_cast<std::int32_t>(SplitMix(&rng_) % 4000) - 2000;
+          for (auto& c : s.position_counts)
+            c = static_cast<std::int32_t>(SplitMix(&rng_) % 4000) - 2000;
           const pantilt::Report good = pantilt::Encode(s, in_sequence_);
           std::copy(good.begin(), good.end(), r.begin());
           r[12 + SplitMix(&rng_) % 16] ^= 0x5A;

@@ -44,14 +44,14 @@
 namespace qs {
 
 struct SimulatedPanTiltOptions {
-  std::string profile = "14bit";      // ServoParams::Profile: "14bit", "ax12", "ideal"
-  double status_period_s = 0.002;     // 500 Hz
-  double step_s = 0.001;              // servo sub-step
+  std::string profile = "14bit";   // ServoParams::Profile: "14bit", "ax12", "ideal"
+  double status_period_s = 0.002;  // 500 Hz
+  double step_s = 0.001;           // servo sub-step
   bool real_time = false;
   std::int64_t boot_offset_us = 7'000'000;  // the device clock at the simulation's zero
-  HeadAngles initial;                  // joints at rest here at power-up
+  HeadAngles initial;                       // joints at rest here at power-up
   int in_queue_reports = 64;
-  std::uint64_t seed = 1;              // of the garbage reports
+  std::uint64_t seed = 1;  // of the garbage reports
 
   void Validate() const;  // throws std::invalid_argument naming the field
 };
@@ -64,11 +64,12 @@ class SimulatedPanTilt : public std::enable_shared_from_this<SimulatedPanTilt> {
   void Advance(double dt_s);
   std::int64_t now_ns() const;  // manual: simulation time; real time: steady_clock ns
 
-  // The physical state (in real time: now), for a renderer and for scoring (never for an estimator).
-  HeadAngles TrueAngles();      // the cameras (after the backlash)
-  HeadAngles MeasuredAngles();  // what the encoders read
-  HeadAngles command() const;         // the targets the firmware steers to
-  bool torque_on(int joint) const;    // joint 0..3
+  // The physical state (in real time: now), for a renderer and for scoring (never for an
+  // estimator).
+  HeadAngles TrueAngles();          // the cameras (after the backlash)
+  HeadAngles MeasuredAngles();      // what the encoders read
+  HeadAngles command() const;       // the targets the firmware steers to
+  bool torque_on(int joint) const;  // joint 0..3
   const HeadServos& servos() const { return servos_; }
 
   void Unplug();
@@ -126,8 +127,11 @@ class SimulatedPanTilt : public std::enable_shared_from_this<SimulatedPanTilt> {
 // The connector for the simulated controller: describe() "sim", simulated() true.
 class SimulatedPanTiltConnector : public HidConnector {
  public:
-  explicit SimulatedPanTiltConnector(std::shared_ptr<SimulatedPanTilt> device) : device_(std::move(device)) {}
-  std::unique_ptr<HidTransport> Connect(std::string* error) override { return device_->Open(error); }
+  explicit SimulatedPanTiltConnector(std::shared_ptr<SimulatedPanTilt> device)
+      : device_(std::move(device)) {}
+  std::unique_ptr<HidTransport> Connect(std::string* error) override {
+    return device_->Open(error);
+  }
   std::string describe() const override { return "sim"; }
   bool simulated() const override { return true; }
 

@@ -21,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const Report again = Encode(first.message, first.sequence);
     if (size != again.size() || std::memcmp(again.data(), data, size) != 0) std::abort();
     const Decoded second = Decode(again.data(), again.size(), d);
-    if (!second.ok() || second.sequence != first.sequence || !(second.message == first.message)) std::abort();
+    if (!second.ok() || second.sequence != first.sequence || !(second.message == first.message))
+      std::abort();
   }
   return 0;
 }

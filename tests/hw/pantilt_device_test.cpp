@@ -21,7 +21,8 @@ struct Rig {
 
 // A manual-clock controller and a non-threaded client whose host clock is the simulation's,
 // shifted by host_offset_ns (the host's monotonic clock has another zero than the device's).
-Rig MakeRig(const std::string& profile, const HeadAngles& initial = {}, std::int64_t host_offset_ns = 5'000'000'000) {
+Rig MakeRig(const std::string& profile, const HeadAngles& initial = {},
+            std::int64_t host_offset_ns = 5'000'000'000) {
   SimulatedPanTiltOptions so;
   so.profile = profile;
   so.initial = initial;
@@ -43,7 +44,9 @@ void RunFor(Rig* r, double seconds, double pump_every_s = 0.002) {
   }
 }
 
-std::int64_t HostNow(const Rig& r) { return r.device->host_now_ns(); }
+std::int64_t HostNow(const Rig& r) {
+  return r.device->host_now_ns();
+}
 
 double MaxDiff(const HeadAngles& a, const HeadAngles& b) {
   const auto x = JointArray(a), y = JointArray(b);
@@ -102,14 +105,17 @@ TEST(PanTiltDevice, TargetsMoveTheEncodersAsTheServoModelSays) {
       ASSERT_TRUE(reading) << k;
       EXPECT_LT(reading->gap_ms, 1e-6);
       const auto got = JointArray(reading->angles);
-      for (std::size_t i = 0; i < 4; ++i) worst = std::max(worst, std::abs(got[i] - MeasuredAngle(ref[i], p)));
+      for (std::size_t i = 0; i < 4; ++i)
+        worst = std::max(worst, std::abs(got[i] - MeasuredAngle(ref[i], p)));
       if (k == 100) mid_angle = got[2];
     }
     EXPECT_LT(worst, 1e-6) << profile;
-    // It moved as a rate-limited servo does: not there after 0.1 s, there (within a step) at the end.
+    // It moved as a rate-limited servo does: not there after 0.1 s, there (within a step) at the
+    // end.
     EXPECT_GT(std::abs(mid_angle - target[2]), 0.05) << profile;
     const auto end = JointArray(r.device->EncoderAt(HostNow(r))->angles);
-    for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(end[i], target[i], p.encoder_step_rad) << profile << i;
+    for (std::size_t i = 0; i < 4; ++i)
+      EXPECT_NEAR(end[i], target[i], p.encoder_step_rad) << profile << i;
     EXPECT_EQ(r.sim->stats().commands_rejected, 0);
   }
 }
@@ -133,7 +139,8 @@ TEST(PanTiltDevice, EncoderAtInterpolatesAndRefusesFarTimes) {
   const auto mid = r.device->EncoderAt(now - 1'000'000);
   ASSERT_TRUE(at && before && mid);
   EXPECT_NEAR(at->angles.head1.pan_rad - before->angles.head1.pan_rad, 0.01, 1e-6);
-  EXPECT_NEAR(mid->angles.head1.pan_rad, 0.5 * (at->angles.head1.pan_rad + before->angles.head1.pan_rad), 1e-6);
+  EXPECT_NEAR(mid->angles.head1.pan_rad,
+              0.5 * (at->angles.head1.pan_rad + before->angles.head1.pan_rad), 1e-6);
   EXPECT_NEAR(mid->gap_ms, 1.0, 1e-6);
   EXPECT_FALSE(r.device->EncoderAt(now + 21'000'000));  // beyond max_sample_gap_s of the newest
   EXPECT_TRUE(r.device->EncoderAt(now + 19'000'000));   // held, with its gap
@@ -147,7 +154,8 @@ TEST(PanTiltDevice, EncoderAtInterpolatesAndRefusesFarTimes) {
 TEST(PanTiltDevice, TheDeviceClockIsMappedByTheLeastDelayedReport) {
   const std::int64_t host_offset_ns = 5'000'000'000;
   Rig r = MakeRig("14bit", {}, host_offset_ns);
-  r.sim->Advance(0.001);  // from here every read is 1 ms after a status report (at even ms) or later
+  r.sim->Advance(
+      0.001);  // from here every read is 1 ms after a status report (at even ms) or later
   RunFor(&r, 0.01);
   r.device->SetTargets(HeadAnglesFromArray({1.0, -1.0, 0.5, -0.5}));
   r.device->Pump();
@@ -159,7 +167,8 @@ TEST(PanTiltDevice, TheDeviceClockIsMappedByTheLeastDelayedReport) {
   }
   int checked = 0;
   for (const auto& [t, q] : truth) {
-    if (t % 2'000'000 != 0 || t > truth.back().first - 20'000'000 || t < 100'000'000) continue;  // status times
+    if (t % 2'000'000 != 0 || t > truth.back().first - 20'000'000 || t < 100'000'000)
+      continue;  // status times
     const auto reading = r.device->EncoderAt(t + host_offset_ns + 1'000'000);
     ASSERT_TRUE(reading) << t;
     EXPECT_LT(reading->gap_ms, 1e-6) << t;
@@ -188,7 +197,7 @@ TEST(PanTiltDevice, ADisconnectIsReportedAndTheDeviceComesBack) {
   EXPECT_FALSE(r.device->EncoderAt(HostNow(r)));  // never the last angles while away
   EXPECT_FALSE(s.angles);
   r.device->SetTargets(HeadAnglesFromArray({-0.1, 0, 0.1, 0}));  // taken, sent after the reconnect
-  RunFor(&r, 2.5);  // attempts once a second fail
+  RunFor(&r, 2.5);                                               // attempts once a second fail
   s = r.device->status();
   EXPECT_FALSE(s.connected);
   EXPECT_NE(s.last_error.find("unplugged"), std::string::npos) << s.last_error;
@@ -224,7 +233,8 @@ TEST(PanTiltDevice, GarbageInReportsAreCountedAndNeverActedOn) {
   EXPECT_EQ(after.dropped[static_cast<std::size_t>(DecodeError::kWrongLength)] -
                 before.dropped[static_cast<std::size_t>(DecodeError::kWrongLength)],
             10);
-  EXPECT_GE(after.dropped[static_cast<std::size_t>(DecodeError::kBadCrc)], 10);  // and some random ones
+  EXPECT_GE(after.dropped[static_cast<std::size_t>(DecodeError::kBadCrc)],
+            10);                       // and some random ones
   EXPECT_EQ(after.lost, before.lost);  // garbage is not a gap in the controller's sequence
   EXPECT_EQ(r.device->status().dropped, after.dropped_total());
   EXPECT_TRUE(r.device->connected());
@@ -239,7 +249,8 @@ TEST(PanTiltDevice, GarbageOutReportsDoNotMoveTheJoints) {
   ASSERT_TRUE(raw) << error;
   const HeadAngles start = r.sim->TrueAngles();
   auto send = [&](pantilt::Report rep) { EXPECT_EQ(raw->Write(rep.data(), rep.size()), 64); };
-  pantilt::Report flipped = pantilt::Encode(pantilt::SetTargets{{500000, 500000, 500000, 500000}}, 100);
+  pantilt::Report flipped =
+      pantilt::Encode(pantilt::SetTargets{{500000, 500000, 500000, 500000}}, 100);
   flipped[5] ^= 0x01;  // the CRC no longer matches
   send(flipped);
   send(pantilt::Encode(pantilt::SetTargets{{3141594, 0, 0, 0}}, 101));  // out of range
@@ -289,7 +300,8 @@ TEST(PanTiltDevice, NoIdentifyReplyDisconnectsWithAReason) {
   const DeviceStatus s = device.status();
   EXPECT_FALSE(s.connected);
   EXPECT_EQ(s.name, "pan-tilt /dev/hidraw9");
-  EXPECT_NE(s.last_error.find("no identify reply from /dev/hidraw9"), std::string::npos) << s.last_error;
+  EXPECT_NE(s.last_error.find("no identify reply from /dev/hidraw9"), std::string::npos)
+      << s.last_error;
   EXPECT_EQ(opens, 2);  // at 0, and again at 2 s: a second after giving up at 1 s
 }
 
@@ -310,7 +322,8 @@ TEST(PanTiltDevice, ThreadedClientFollowsARealTimeControllerThroughAnUnplug) {
   auto sim = SimulatedPanTilt::Create(so);
   PanTiltDeviceOptions o;
   o.reconnect_period_s = 0.05;
-  auto device = std::make_unique<PanTiltDevice>(std::make_unique<SimulatedPanTiltConnector>(sim), o);
+  auto device =
+      std::make_unique<PanTiltDevice>(std::make_unique<SimulatedPanTiltConnector>(sim), o);
   ASSERT_TRUE(WaitFor([&] { return device->connected(); })) << device->status().last_error;
   const HeadAngles target = HeadAnglesFromArray({0.05, -0.05, 0.05, -0.05});
   device->SetTargets(target);
@@ -328,7 +341,8 @@ TEST(PanTiltDevice, ThreadedClientFollowsARealTimeControllerThroughAnUnplug) {
   ASSERT_TRUE(WaitFor([&] { return !device->connected(); }));
   EXPECT_FALSE(device->EncoderAt(device->host_now_ns()));
   sim->Replug();
-  ASSERT_TRUE(WaitFor([&] { return device->connected() && device->newest_sample_ns().has_value(); }));
+  ASSERT_TRUE(
+      WaitFor([&] { return device->connected() && device->newest_sample_ns().has_value(); }));
   EXPECT_EQ(device->status().reconnects, 1);
   EXPECT_GT(device->status().frames, 0);
   device.reset();  // joins

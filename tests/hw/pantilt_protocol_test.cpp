@@ -56,7 +56,9 @@ Report Resealed(Report r) {
   return r;
 }
 
-DecodeError ErrorOf(const Report& r, Direction d) { return Decode(r.data(), r.size(), d).error; }
+DecodeError ErrorOf(const Report& r, Direction d) {
+  return Decode(r.data(), r.size(), d).error;
+}
 
 TEST(PanTiltProtocol, Crc16IsCcittFalse) {
   // The catalogued check value of CRC-16/CCITT-FALSE (init 0xFFFF, poly 0x1021) for "123456789".
@@ -72,18 +74,20 @@ TEST(PanTiltProtocol, EveryMessageRoundTrips) {
     EXPECT_EQ(r[0], kPanTiltProtocolVersion);
     EXPECT_EQ(r[1], static_cast<std::uint8_t>(TypeOf(m)));
     const Decoded d = Decode(r.data(), r.size(), DirectionOf(m));
-    ASSERT_TRUE(d.ok()) << static_cast<int>(TypeOf(m)) << ": " << DecodeErrorName(d.error) << " " << d.detail;
+    ASSERT_TRUE(d.ok()) << static_cast<int>(TypeOf(m)) << ": " << DecodeErrorName(d.error) << " "
+                        << d.detail;
     EXPECT_EQ(d.sequence, seq);
     EXPECT_TRUE(d.message == m) << static_cast<int>(TypeOf(m));
     EXPECT_EQ(Encode(d.message, d.sequence), r);  // byte for byte
-    ++seq;  // wraps through 0
+    ++seq;                                        // wraps through 0
   }
 }
 
 // The byte layout of docs/pantilt_hid.md, written out by hand for two reports.
 TEST(PanTiltProtocol, LayoutIsTheDocumentedOne) {
   const Report t = Encode(SetTargets{{0x01020304, -2, 0, 0}}, 0xABCD);
-  const std::vector<std::uint8_t> head{1, 0x01, 0xCD, 0xAB, 0x04, 0x03, 0x02, 0x01, 0xFE, 0xFF, 0xFF, 0xFF};
+  const std::vector<std::uint8_t> head{1,    0x01, 0xCD, 0xAB, 0x04, 0x03,
+                                       0x02, 0x01, 0xFE, 0xFF, 0xFF, 0xFF};
   EXPECT_EQ(std::vector<std::uint8_t>(t.begin(), t.begin() + 12), head);
   for (std::size_t i = 20; i < 62; ++i) EXPECT_EQ(t[i], 0) << i;
   const std::uint16_t crc = Crc16(t.data(), 62);
@@ -149,7 +153,8 @@ TEST(PanTiltProtocol, EverySingleBitErrorIsABadCrc) {
       for (int bit = 0; bit < 8; ++bit) {
         Report r = good;
         r[byte] ^= static_cast<std::uint8_t>(1 << bit);
-        ASSERT_EQ(ErrorOf(r, DirectionOf(m)), DecodeError::kBadCrc) << "byte " << byte << " bit " << bit;
+        ASSERT_EQ(ErrorOf(r, DirectionOf(m)), DecodeError::kBadCrc)
+            << "byte " << byte << " bit " << bit;
       }
     }
   }
@@ -162,8 +167,8 @@ TEST(PanTiltProtocol, UnknownTypesAndWrongDirectionsAreDropped) {
     r[1] = static_cast<std::uint8_t>(type);
     const Decoded to_device = Decode(Resealed(r).data(), 64, Direction::kToDevice);
     const Decoded to_host = Decode(Resealed(r).data(), 64, Direction::kToHost);
-    const bool known = type == 0x01 || type == 0x02 || type == 0x03 || type == 0x04 || type == 0x05 ||
-                       type == 0x81 || type == 0x82;
+    const bool known = type == 0x01 || type == 0x02 || type == 0x03 || type == 0x04 ||
+                       type == 0x05 || type == 0x81 || type == 0x82;
     if (!known) {
       ++unknown;
       EXPECT_EQ(to_device.error, DecodeError::kUnknownType) << type;
@@ -173,8 +178,10 @@ TEST(PanTiltProtocol, UnknownTypesAndWrongDirectionsAreDropped) {
   }
   EXPECT_EQ(unknown, 249);
   for (const Message& m : EveryMessage()) {
-    const Direction other = DirectionOf(m) == Direction::kToHost ? Direction::kToDevice : Direction::kToHost;
-    EXPECT_EQ(ErrorOf(Encode(m, 1), other), DecodeError::kWrongDirection) << static_cast<int>(TypeOf(m));
+    const Direction other =
+        DirectionOf(m) == Direction::kToHost ? Direction::kToDevice : Direction::kToHost;
+    EXPECT_EQ(ErrorOf(Encode(m, 1), other), DecodeError::kWrongDirection)
+        << static_cast<int>(TypeOf(m));
   }
 }
 
@@ -183,7 +190,8 @@ TEST(PanTiltProtocol, BadFieldValuesAreDroppedWithTheField) {
     Message m;
     std::string field;
   };
-  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
   Identify bad_cpt = SampleIdentify(), tiny_cpt = SampleIdentify(), bad_backlash = SampleIdentify(),
            bad_name = SampleIdentify(), gap_name = SampleIdentify(), bad_limits = SampleIdentify();
   bad_cpt.counts_per_turn = nan;
@@ -222,19 +230,23 @@ TEST(PanTiltProtocol, BadFieldValuesAreDroppedWithTheField) {
     EXPECT_EQ(d.error, DecodeError::kBadValue) << k.field;
     EXPECT_NE(d.detail.find(k.field), std::string::npos) << d.detail << " / " << k.field;
   }
-  EXPECT_EQ(c.dropped[static_cast<std::size_t>(DecodeError::kBadValue)], static_cast<std::int64_t>(cases.size()));
+  EXPECT_EQ(c.dropped[static_cast<std::size_t>(DecodeError::kBadValue)],
+            static_cast<std::int64_t>(cases.size()));
   EXPECT_EQ(c.accepted, 0);
   // An unused byte that is not zero (other firmware, or a later version's field).
   for (const Message& m : EveryMessage()) {
     Report r = Encode(m, 1);
     r[61] = 1;
-    EXPECT_EQ(ErrorOf(Resealed(r), DirectionOf(m)), DecodeError::kBadValue) << static_cast<int>(TypeOf(m));
+    EXPECT_EQ(ErrorOf(Resealed(r), DirectionOf(m)), DecodeError::kBadValue)
+        << static_cast<int>(TypeOf(m));
   }
 }
 
 TEST(PanTiltProtocol, SequenceGapsDuplicatesAndResetsAreCounted) {
   Counters c;
-  auto feed = [&c](std::uint16_t seq) { c.Count(Decode(Encode(IdentifyRequest{}, seq).data(), 64, Direction::kToDevice)); };
+  auto feed = [&c](std::uint16_t seq) {
+    c.Count(Decode(Encode(IdentifyRequest{}, seq).data(), 64, Direction::kToDevice));
+  };
   for (std::uint16_t s : {10, 11, 12}) feed(s);
   EXPECT_EQ(c.gaps, 0);
   feed(15);  // 13 and 14 missing
@@ -254,7 +266,8 @@ TEST(PanTiltProtocol, SequenceGapsDuplicatesAndResetsAreCounted) {
   EXPECT_EQ(c.gaps, 2);
   EXPECT_EQ(c.resets, 1);
   EXPECT_EQ(c.accepted, 10);
-  // A dropped report does not move the sequence: the next good one counts its gap from the last good.
+  // A dropped report does not move the sequence: the next good one counts its gap from the last
+  // good.
   Report bad = Encode(IdentifyRequest{}, 40001);
   bad[10] ^= 1;
   c.Count(Decode(bad.data(), 64, Direction::kToDevice));
@@ -307,7 +320,8 @@ TEST(PanTiltProtocol, SeedCorpusHoldsOneValidReportOfEveryType) {
     }
     std::ifstream in(dir + name, std::ios::binary);
     ASSERT_TRUE(in) << dir + name << " missing (run with QS_WRITE_PANTILT_CORPUS=1)";
-    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                    std::istreambuf_iterator<char>());
     EXPECT_EQ(bytes, std::vector<std::uint8_t>(r.begin(), r.end())) << name;
     EXPECT_TRUE(Decode(bytes.data(), bytes.size(), DirectionOf(m)).ok()) << name;
   }

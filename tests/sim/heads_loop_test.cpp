@@ -101,13 +101,17 @@ TEST(HeadsLoop, TheServoThroughTheDeviceFixatesAndTheVergenceHeightIsRight) {
         ASSERT_GT(f.vergence->sigma_m, 0.0);
         worst = std::max(worst, std::abs(f.vergence->h_m - f.h_true_m) / f.vergence->sigma_m);
         // Fixated: each landmark within a couple of pixels of its principal point.
-        const Eigen::Vector2d c(loop.config.camera.width_px / 2.0 - 0.5, loop.config.camera.height_px / 2.0 - 0.5);
-        EXPECT_LT((f.snapshot.track_left.result.landmark.centroid_px - c).norm(), 3.0) << phase << " frame " << frame;
-        EXPECT_LT((f.snapshot.track_right.result.landmark.centroid_px - c).norm(), 3.0) << phase << " frame " << frame;
+        const Eigen::Vector2d c(loop.config.camera.width_px / 2.0 - 0.5,
+                                loop.config.camera.height_px / 2.0 - 0.5);
+        EXPECT_LT((f.snapshot.track_left.result.landmark.centroid_px - c).norm(), 3.0)
+            << phase << " frame " << frame;
+        EXPECT_LT((f.snapshot.track_right.result.landmark.centroid_px - c).norm(), 3.0)
+            << phase << " frame " << frame;
       }
       EXPECT_LT(worst, max_sigmas) << phase;
       if (frames > 1) {
-        std::printf("[ %s ] %s: worst |h - h_true| = %.2f sigma over %d frames\n", profile.c_str(), phase, worst, frames);
+        std::printf("[ %s ] %s: worst |h - h_true| = %.2f sigma over %d frames\n", profile.c_str(),
+                    phase, worst, frames);
       }
     };
 
@@ -177,7 +181,9 @@ TEST(HeadsLoop, TheRegistryMakesTheSimulatedRigAndItDeliversMeasuredPairs) {
     const PipelineSnapshot s = pipeline.Step(*pair, &state);
     heads->OnSnapshot(s);
     for (const auto& e : s.estimates) {
-      if (e.source == HeightSource::kVergence && e.valid && std::abs(e.h_m - pair->truth->height_m) < 0.1) ++valid;
+      if (e.source == HeightSource::kVergence && e.valid &&
+          std::abs(e.h_m - pair->truth->height_m) < 0.1)
+        ++valid;
     }
   }
   // The first pairs may come before the client has identified the controller.
@@ -187,8 +193,10 @@ TEST(HeadsLoop, TheRegistryMakesTheSimulatedRigAndItDeliversMeasuredPairs) {
   ASSERT_EQ(st.size(), 1u);
   EXPECT_TRUE(st[0].simulated);
   EXPECT_TRUE(st[0].connected);
-  std::printf("heads:hid=sim in real time: %.0f status reports/s, last encoder gap %.3f ms, %d of 20 pairs measured\n",
-              st[0].frames_per_s, st[0].encoder_gap_ms, measured);
+  std::printf(
+      "heads:hid=sim in real time: %.0f status reports/s, last encoder gap %.3f ms, %d of 20 pairs "
+      "measured\n",
+      st[0].frames_per_s, st[0].encoder_gap_ms, measured);
   EXPECT_EQ(heads->SetControl(st[0].name, "torque", 0), "");
   EXPECT_NE(heads->SetControl(st[0].name, "exposure", 1), "");
   EXPECT_NE(heads->SetControl("nothing", "torque", 1), "");
@@ -209,7 +217,9 @@ TEST(HeadsLoop, BadHeadsSpecificationsSayWhatWasExpected) {
   EXPECT_NE(message("heads:").find("no controller"), std::string::npos);
   EXPECT_NE(message("heads:hid=sim;colour=red").find("colour"), std::string::npos);
   EXPECT_NE(message("heads:hid=/dev/hidraw3").find("needs cameras="), std::string::npos);
-  EXPECT_NE(message("heads:hid=/dev/hidraw3;cameras=/dev/video0,/dev/video2").find("no HID support"), std::string::npos);
+  EXPECT_NE(
+      message("heads:hid=/dev/hidraw3;cameras=/dev/video0,/dev/video2").find("no HID support"),
+      std::string::npos);
   EXPECT_NE(message("heads:hid=sim;serial=12").find("not both"), std::string::npos);
   EXPECT_NE(message("heads:hid=sim;profile=servo9").find("profile=servo9"), std::string::npos);
   // hid=sim with cameras from the registry: an unknown camera kind is the registry's error.
