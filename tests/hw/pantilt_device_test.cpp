@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -264,6 +265,59 @@ TEST(PanTiltDevice, GarbageOutReportsDoNotMoveTheJoints) {
   EXPECT_EQ(r.sim->stats().commands_rejected, 5);
   EXPECT_LT(MaxDiff(r.sim->TrueAngles(), start), 1e-12);
   EXPECT_LT(MaxDiff(r.sim->command(), start), 1e-12);
+}
+
+// Torque, limits, speed and a stuck joint: the commands reach the firmware, the flags come back
+// as the status's faults.
+TEST(PanTiltDevice, CommandsAndFaultsGoThroughTheProtocol) {
+  Rig r = MakeRig("14bit");
+  RunFor(&r, 0.02);
+  r.device->SetLimits({-0.1, -1, -1, -1}, {0.1, 1, 1, 1});
+  r.device->SetSpeed({0.5, 6, 6, 6});
+  r.sim->SetStuck(1, true);
+  r.device->SetTargets(HeadAnglesFromArray({0.5, 0.3, 0.3, 0.0}));
+  RunFor(&r, 0.1);
+  // Head 1 pan at 0.5 rad/s: 0.05 rad after 0.1 s (less the acceleration from rest).
+  const auto q = JointArray(r.device->EncoderAt(HostNow(r))->angles);
+  EXPECT_GT(q[0], 0.035);
+  EXPECT_LT(q[0], 0.0501);
+  EXPECT_NEAR(q[1], 0.0, 1e-12);  // stuck
+  EXPECT_GT(q[2], 0.2);
+  RunFor(&r, 0.5);
+  EXPECT_NEAR(JointArray(r.device->EncoderAt(HostNow(r))->angles)[0], 0.1, 4e-4);  // the limit
+  DeviceStatus s = r.device->status();
+  ASSERT_TRUE(s.targets);
+  EXPECT_DOUBLE_EQ(s.targets->head1.pan_rad, 0.5);
+  EXPECT_EQ(s.faults, (std::vector<std::string>{"head 1 pan at limit", "head 1 tilt fault"}));
+  r.device->SetTorque(false);
+  r.device->SetTargets(HeadAnglesFromArray({0.0, 0.0, -0.3, 0.0}));
+  RunFor(&r, 0.2);
+  s = r.device->status();
+  EXPECT_NE(std::find(s.faults.begin(), s.faults.end(), "torque off"), s.faults.end());
+  EXPECT_GT(JointArray(*s.angles)[2], 0.29);  // limp: stays
+  for (int j = 0; j < 4; ++j) EXPECT_FALSE(r.sim->torque_on(j));
+  // Bad values never leave the host.
+  r.device->SetSpeed({0, 1, 1, 1});
+  EXPECT_NE(r.device->status().last_error.find("speed of head 1 pan refused"), std::string::npos);
+  r.device->SetLimits({0, 0, 0, 0}, {1, 1, 1, -1});
+  EXPECT_NE(r.device->status().last_error.find("limits of head 2 tilt refused"), std::string::npos);
+  RunFor(&r, 0.01);
+  EXPECT_EQ(r.sim->stats().commands_rejected, 0);
+}
+
+// A host that stops reading: the device's buffer keeps the newest reports, the host counts the
+// missing ones as a gap when it reads again.
+TEST(PanTiltDevice, ReportsLostWhileTheHostDidNotReadAreCountedAsAGap) {
+  Rig r = MakeRig("14bit");
+  RunFor(&r, 0.02);
+  const pantilt::Counters before = r.device->counters();
+  r.sim->Advance(0.5);  // 250 reports, 64 kept
+  r.device->Pump();
+  const pantilt::Counters after = r.device->counters();
+  EXPECT_EQ(after.accepted - before.accepted, 64);
+  EXPECT_EQ(after.gaps - before.gaps, 1);
+  EXPECT_EQ(after.lost - before.lost, 250 - 64);
+  EXPECT_EQ(r.sim->stats().in_dropped, 250 - 64);
 }
 
 // A device that never answers identify (other firmware with the same VID:PID) is let go.
