@@ -60,8 +60,11 @@ if(QS_BUILD_TESTS)
     record/frame_codec_test.cpp
     record/mcap_writer_test.cpp
     record/session_test.cpp
-    # live devices (issue 17)
+    # live devices (issue 17): the source-argument grammar, the pan-tilt HID controller, the heads source
     hw/spec_options_test.cpp
+    hw/pantilt_protocol_test.cpp
+    hw/pantilt_device_test.cpp
+    sim/heads_loop_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES
