@@ -49,6 +49,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(hw)  # hidapi and V4L2 transports, outside core (hw/CMakeLists.txt)
 if(QS_BUILD_UI)
   add_subdirectory(ui)
 endif()

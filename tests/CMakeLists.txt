@@ -117,6 +117,17 @@ if(QS_BUILD_TESTS)
                          PROPERTIES ENVIRONMENT "QS_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
   endif()
 
+  # The hidapi and V4L2 transports outside core (hw/), on this machine's devices or none (issue 17).
+  add_executable(quadsight_hw_transport_tests
+    hw_transport/hidapi_transport_test.cpp
+    hw_transport/v4l2_devices_test.cpp)
+  target_link_libraries(quadsight_hw_transport_tests PRIVATE quadsight_hidapi quadsight_v4l2 GTest::gtest_main
+                        quadsight_warnings)
+  gtest_discover_tests(quadsight_hw_transport_tests DISCOVERY_MODE PRE_TEST)
+
+  # Fuzz targets (QS_FUZZ, Clang) and, in every build, the replay of their corpora (tests/fuzz).
+  add_subdirectory(fuzz)
+
   # The headless boundary: core/ includes nothing with a window, and cannot (see core/CMakeLists.txt).
   add_test(NAME core_headless_boundary
            COMMAND ${CMAKE_COMMAND}

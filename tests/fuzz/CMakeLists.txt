@@ -1,0 +1,100 @@
+# libFuzzer targets and the replay of their corpora (REFERENCE.md: libFuzzer with Debian 12).
+#
+# Two ways in:
+# - From tests/CMakeLists.txt (the whole project, any compiler): every build gets one executable
+#   fuzz_replay_<target> (tests/fuzz/replay_main.cpp + the target + the core sources it needs,
+#   with the project's flags, so also under QS_SANITIZE) and a ctest fuzz_replay_<target> that
+#   feeds each seed of tests/fuzz/corpus/<corpus>/ to the target once. With QS_FUZZ=ON (Clang
+#   only) the libFuzzer executables fuzz_<target> are built too.
+# - As a project of its own, `cmake -S tests/fuzz -DQS_FUZZ=ON` with clang++ (what
+#   tests/fuzz/run_fuzzers.sh does): only the libFuzzer executables and no find_package at all.
+#   A target compiles the few core sources it needs (none of them includes Eigen or OpenCV), so
+#   the fuzz build configures and builds in seconds instead of compiling the core with clang.
+#
+# Either way the build writes fuzz_targets.txt beside it: one line per libFuzzer executable,
+# "name|binary|seed corpus|dictionary" (run_fuzzers.sh reads it).
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  cmake_minimum_required(VERSION 3.22)
+  project(quadsight_fuzz LANGUAGES CXX)
+  set(CMAKE_CXX_STANDARD 17)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  set(QS_FUZZ_STANDALONE ON)
+  get_filename_component(QS_FUZZ_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+  option(QS_WERROR "Treat warnings as errors" ON)
+else()
+  set(QS_FUZZ_STANDALONE OFF)
+  set(QS_FUZZ_ROOT "${PROJECT_SOURCE_DIR}")
+endif()
+
+option(QS_FUZZ "Build the libFuzzer targets fuzz_<target> (needs Clang and libclang-rt-14-dev)" OFF)
+if(QS_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "QS_FUZZ=ON needs Clang (libFuzzer), but the C++ compiler is "
+                      "${CMAKE_CXX_COMPILER_ID} (${CMAKE_CXX_COMPILER}): configure a separate build with "
+                      "-DCMAKE_CXX_COMPILER=clang++-14, or run tests/fuzz/run_fuzzers.sh SECONDS")
+endif()
+if(QS_FUZZ_STANDALONE AND NOT QS_FUZZ)
+  message(FATAL_ERROR "tests/fuzz on its own builds only the libFuzzer targets: configure it with "
+                      "-DQS_FUZZ=ON and -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
+
+# The project's warnings (quadsight_warnings is not there in the standalone build).
+set(_qs_fuzz_warnings -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast)
+if(QS_WERROR)
+  list(APPEND _qs_fuzz_warnings -Werror)
+endif()
+# assert() stays on in the fuzzed and replayed core code whatever the build type.
+set(_qs_fuzz_sanitize -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+set_property(GLOBAL PROPERTY QS_FUZZ_MANIFEST "")
+
+# qs_fuzz_target(NAME n SOURCE file.cpp CORE core/relative.cpp... CORPUS folder [DICT file])
+# Adds nothing (and says so) when a source file is missing: another helper's target may land
+# after this file does.
+function(qs_fuzz_target)
+  cmake_parse_arguments(F "" "NAME;SOURCE;CORPUS;DICT" "CORE" ${ARGN})
+  set(sources "${CMAKE_CURRENT_SOURCE_DIR}/${F_SOURCE}")
+  foreach(core_source IN LISTS F_CORE)
+    list(APPEND sources "${QS_FUZZ_ROOT}/core/${core_source}")
+  endforeach()
+  foreach(source IN LISTS sources)
+    if(NOT EXISTS "${source}")
+      message(NOTICE "fuzz target ${F_NAME} left out: ${source} does not exist")
+      return()
+    endif()
+  endforeach()
+  set(corpus "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${F_CORPUS}")
+  set(dict "")
+  if(F_DICT)
+    set(dict "${CMAKE_CURRENT_SOURCE_DIR}/${F_DICT}")
+  endif()
+
+  if(NOT QS_FUZZ_STANDALONE)
+    add_executable(fuzz_replay_${F_NAME} replay_main.cpp ${sources})
+    target_include_directories(fuzz_replay_${F_NAME} PRIVATE "${QS_FUZZ_ROOT}")
+    target_compile_options(fuzz_replay_${F_NAME} PRIVATE -UNDEBUG)
+    target_link_libraries(fuzz_replay_${F_NAME} PRIVATE quadsight_warnings)
+    add_test(NAME fuzz_replay_${F_NAME} COMMAND fuzz_replay_${F_NAME} "${corpus}")
+  endif()
+
+  if(QS_FUZZ)
+    add_executable(fuzz_${F_NAME} ${sources})
+    target_include_directories(fuzz_${F_NAME} PRIVATE "${QS_FUZZ_ROOT}")
+    target_compile_options(fuzz_${F_NAME} PRIVATE ${_qs_fuzz_warnings} ${_qs_fuzz_sanitize} -g -O1 -UNDEBUG)
+    target_link_options(fuzz_${F_NAME} PRIVATE ${_qs_fuzz_sanitize})
+    set_property(GLOBAL APPEND PROPERTY QS_FUZZ_MANIFEST "${F_NAME}|$<TARGET_FILE:fuzz_${F_NAME}>|${corpus}|${dict}")
+  endif()
+endfunction()
+
+# The live source argument parser: random text, ToString round trip.
+qs_fuzz_target(NAME spec_options SOURCE spec_options_fuzz.cpp CORE hw/spec_options.cpp
+               CORPUS spec_options DICT spec_options.dict)
+# The pan-tilt HID codec (helper A: tests/fuzz/pantilt_codec_fuzz.cpp, core/hw/pantilt_protocol.cpp,
+# seeds in tests/fuzz/corpus/pantilt/).
+qs_fuzz_target(NAME pantilt_codec SOURCE pantilt_codec_fuzz.cpp CORE hw/pantilt_protocol.cpp
+               CORPUS pantilt)
+
+get_property(_qs_fuzz_manifest GLOBAL PROPERTY QS_FUZZ_MANIFEST)
+if(QS_FUZZ)
+  list(JOIN _qs_fuzz_manifest "\n" _qs_fuzz_lines)
+  file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/fuzz_targets.txt" CONTENT "${_qs_fuzz_lines}\n")
+endif()
