@@ -31,12 +31,10 @@ std::string Hex4(std::uint16_t v) {
 
 std::string ErrnoText(int err) { return std::error_code(err, std::generic_category()).message(); }
 
-// hidapi's text for a failed call, or `fallback` where it has none ("Success" after a poll
-// hang-up in older hidraw backends).
-std::string HidErrorText(hid_device* device, const char* fallback) {
-  std::string text = WideToUtf8(hid_error(device));
-  if (text.empty() || text == "Success") text = fallback;
-  return text;
+// The transport's text for a failed call: hidapi's, or `fallback` where it has none ("Success"
+// after a poll hang-up in older hidraw backends).
+std::string FailureText(const std::string& text, const char* fallback) {
+  return text.empty() || text == "Success" ? std::string(fallback) : text;
 }
 
 std::string Describe(const std::vector<HidDeviceInfo>& devices) {
@@ -143,31 +141,53 @@ std::string WideToUtf8(const wchar_t* text) {
 
 // --- HidapiTransport ----------------------------------------------------------------------------
 
-std::unique_ptr<HidapiTransport> HidapiTransport::Open(const std::string& path, std::string* error) {
-  auto fail = [&](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return std::unique_ptr<HidapiTransport>();
-  };
-  const std::string check = CheckHidrawNode(path);
-  if (!check.empty()) return fail(check);
-  EnsureHidInit();
-  hid_device* reader = hid_open_path(path.c_str());
-  if (reader == nullptr) return fail("cannot open " + path + ": " + HidErrorText(nullptr, "hid_open_path failed"));
-  hid_device* writer = hid_open_path(path.c_str());
-  if (writer == nullptr) {
-    const std::string text = HidErrorText(nullptr, "hid_open_path failed");
-    hid_close(reader);
-    return fail("cannot open " + path + ": " + text);
-  }
-  return std::unique_ptr<HidapiTransport>(new HidapiTransport(path, reader, writer));
+const HidapiCalls& HidapiCalls::Real() {
+  static const HidapiCalls real{
+      [](const char* path) {
+        EnsureHidInit();
+        return hid_open_path(path);
+      },
+      [](hid_device* device) { hid_close(device); },
+      [](hid_device* device, unsigned char* data, std::size_t size, int timeout_ms) {
+        return hid_read_timeout(device, data, size, timeout_ms);
+      },
+      [](hid_device* device, const unsigned char* data, std::size_t size) { return hid_write(device, data, size); },
+      [](hid_device* device) { return WideToUtf8(hid_error(device)); }};
+  return real;
 }
 
-HidapiTransport::HidapiTransport(std::string path, hid_device_* reader, hid_device_* writer)
-    : path_(std::move(path)), reader_(reader), writer_(writer) {}
+std::unique_ptr<HidapiTransport> HidapiTransport::Open(const std::string& path, std::string* error) {
+  const std::string check = CheckHidrawNode(path);
+  if (!check.empty()) {
+    if (error != nullptr) *error = check;
+    return nullptr;
+  }
+  return OpenWith(path, HidapiCalls::Real(), error);
+}
+
+std::unique_ptr<HidapiTransport> HidapiTransport::OpenWith(const std::string& path, HidapiCalls calls,
+                                                           std::string* error) {
+  auto fail = [&](const std::string& text) {
+    if (error != nullptr) *error = "cannot open " + path + ": " + FailureText(text, "hid_open_path failed");
+    return std::unique_ptr<HidapiTransport>();
+  };
+  hid_device* reader = calls.open_path(path.c_str());
+  if (reader == nullptr) return fail(calls.error(nullptr));
+  hid_device* writer = calls.open_path(path.c_str());
+  if (writer == nullptr) {
+    const std::string text = calls.error(nullptr);
+    calls.close(reader);
+    return fail(text);
+  }
+  return std::unique_ptr<HidapiTransport>(new HidapiTransport(path, std::move(calls), reader, writer));
+}
+
+HidapiTransport::HidapiTransport(std::string path, HidapiCalls calls, hid_device_* reader, hid_device_* writer)
+    : path_(std::move(path)), calls_(std::move(calls)), reader_(reader), writer_(writer) {}
 
 HidapiTransport::~HidapiTransport() {
-  hid_close(reader_);
-  hid_close(writer_);
+  calls_.close(reader_);
+  calls_.close(writer_);
 }
 
 int HidapiTransport::Fail(const std::string& what) {
@@ -182,8 +202,8 @@ int HidapiTransport::Fail(const std::string& what) {
 int HidapiTransport::Read(std::uint8_t* buffer, std::size_t size, int timeout_ms) {
   if (dead_) return -1;
   if (buffer == nullptr || size == 0) return Fail(path_ + ": read into an empty buffer");
-  const int n = hid_read_timeout(reader_, buffer, size, std::max(timeout_ms, 0));
-  if (n < 0) return Fail(path_ + ": " + HidErrorText(reader_, "device disconnected"));
+  const int n = calls_.read_timeout(reader_, buffer, size, std::max(timeout_ms, 0));
+  if (n < 0) return Fail(path_ + ": " + FailureText(calls_.error(reader_), "device disconnected"));
   return n;
 }
 
@@ -194,8 +214,8 @@ int HidapiTransport::Write(const std::uint8_t* report, std::size_t size) {
                 std::to_string(kHidReportSize) + ")");
   }
   const std::vector<std::uint8_t> frame = FrameOutReport(report, size);
-  const int n = hid_write(writer_, frame.data(), frame.size());
-  if (n < 0) return Fail(path_ + ": " + HidErrorText(writer_, "device disconnected"));
+  const int n = calls_.write(writer_, frame.data(), frame.size());
+  if (n < 0) return Fail(path_ + ": " + FailureText(calls_.error(writer_), "device disconnected"));
   if (static_cast<std::size_t>(n) != frame.size()) {
     return Fail(path_ + ": wrote " + std::to_string(n) + " of " + std::to_string(frame.size()) + " bytes");
   }
@@ -283,17 +303,25 @@ std::vector<HidDeviceInfo> ListHidDevices(const HidFilter& filter, const HidProb
     if (!filter.Matches(d)) continue;
     d.error = CheckHidrawNode(d.path);
     if (d.error.empty() && probe) {
-      std::string open_error;
-      std::unique_ptr<HidapiTransport> transport = HidapiTransport::Open(d.path, &open_error);
-      if (!transport) {
-        d.error = open_error;
+      // hidapi lists a node once per top-level usage: ask each node once.
+      const auto seen = std::find_if(out.begin(), out.end(), [&](const HidDeviceInfo& o) { return o.path == d.path; });
+      if (seen != out.end()) {
+        d.ours = seen->ours;
+        d.protocol_version = seen->protocol_version;
+        d.error = seen->error;
       } else {
-        try {
-          const int version = probe(*transport);
-          d.ours = version > 0;
-          d.protocol_version = std::max(version, 0);
-        } catch (const std::exception& ex) {
-          d.error = "probe failed: " + std::string(ex.what());
+        std::string open_error;
+        std::unique_ptr<HidapiTransport> transport = HidapiTransport::Open(d.path, &open_error);
+        if (!transport) {
+          d.error = open_error;
+        } else {
+          try {
+            const int version = probe(*transport);
+            d.ours = version > 0;
+            d.protocol_version = std::max(version, 0);
+          } catch (const std::exception& ex) {
+            d.error = "probe failed: " + std::string(ex.what());
+          }
         }
       }
     }

@@ -86,10 +86,24 @@ std::string WideToUtf8(const wchar_t* text);
 
 // --- The transport ----------------------------------------------------------------------------
 
+// The hidapi calls the transport makes: the library's own by default (Real()); the tests put a
+// fake device behind them to check the transport's framing, its errors and that a read does not
+// hold up a write.
+struct HidapiCalls {
+  std::function<hid_device_*(const char* path)> open_path;
+  std::function<void(hid_device_*)> close;
+  std::function<int(hid_device_*, unsigned char* data, std::size_t size, int timeout_ms)> read_timeout;
+  std::function<int(hid_device_*, const unsigned char* data, std::size_t size)> write;
+  std::function<std::string(hid_device_*)> error;  // hid_error as UTF-8; nullptr: the last open's
+  static const HidapiCalls& Real();
+};
+
 class HidapiTransport final : public HidTransport {
  public:
   // Opens a hidraw node (checked with CheckHidrawNode first). nullptr with *error set on failure.
   static std::unique_ptr<HidapiTransport> Open(const std::string& path, std::string* error);
+  // Opens `path` twice through `calls`, without the hidraw check (tests: a fake device).
+  static std::unique_ptr<HidapiTransport> OpenWith(const std::string& path, HidapiCalls calls, std::string* error);
   ~HidapiTransport() override;
   HidapiTransport(const HidapiTransport&) = delete;
   HidapiTransport& operator=(const HidapiTransport&) = delete;
@@ -102,10 +116,11 @@ class HidapiTransport final : public HidTransport {
   std::string path() const override { return path_; }
 
  private:
-  HidapiTransport(std::string path, hid_device_* reader, hid_device_* writer);
+  HidapiTransport(std::string path, HidapiCalls calls, hid_device_* reader, hid_device_* writer);
   int Fail(const std::string& what);  // records the first fatal error, marks the transport dead
 
   const std::string path_;
+  const HidapiCalls calls_;
   hid_device_* const reader_;  // only Read uses it
   hid_device_* const writer_;  // only Write uses it
   std::atomic<bool> dead_{false};
@@ -146,8 +161,8 @@ class HidapiConnector final : public HidConnector {
 using HidProbe = std::function<int(HidTransport&)>;
 
 // The HID interfaces that pass `filter` (HidFilter::Any() for all), in hid_enumerate's order with
-// path, IDs, usage, interface, strings. With a probe, each device is opened and probed: `ours` and
-// protocol_version come from it, and a device that cannot be opened gets error = the open message
+// path, IDs, usage, interface, strings. With a probe, each node is opened and probed once (hidapi
+// lists a node once per top-level usage): `ours` and protocol_version come from it, and a device that cannot be opened gets error = the open message
 // (permission denied ...). Without a probe nothing is opened (ours stays false) but a node this
 // process may not read and write still gets the permission message. No devices: empty.
 std::vector<HidDeviceInfo> ListHidDevices(const HidFilter& filter = HidFilter::Any(),

@@ -120,6 +120,7 @@ if(QS_BUILD_TESTS)
   # The hidapi and V4L2 transports outside core (hw/), on this machine's devices or none (issue 17).
   add_executable(quadsight_hw_transport_tests
     hw_transport/hidapi_transport_test.cpp
+    hw_transport/hidapi_fake_device_test.cpp
     hw_transport/v4l2_devices_test.cpp
     hw_transport/udev_rule_test.cpp)
   target_link_libraries(quadsight_hw_transport_tests PRIVATE quadsight_hidapi quadsight_v4l2 GTest::gtest_main

@@ -197,14 +197,14 @@ TEST(ListHidDevices, RunsCleanlyOnThisMachineAndHonoursTheFilter) {
     EXPECT_FALSE(d.path.empty());
     all_paths.insert(d.path);
   }
-  int openable = 0;
+  std::set<std::string> openable;
   for (const HidDeviceInfo& d : ours) {
     EXPECT_TRUE(HidFilter{}.Matches(d)) << DescribeHid(d);
     EXPECT_EQ(all_paths.count(d.path), 1u) << d.path;
     EXPECT_FALSE(d.ours) << "the probe said 0";
-    openable += d.error.empty() ? 1 : 0;
+    if (d.error.empty()) openable.insert(d.path);
   }
-  EXPECT_EQ(probes, openable);  // every openable device was probed once, the others not at all
+  EXPECT_EQ(static_cast<std::size_t>(probes), openable.size());  // each openable node once, the others never
 }
 
 }  // namespace
