@@ -14,7 +14,8 @@
 // contract). hidapi 0.13's hidraw backend rewrites a per-device error string in both hid_read and
 // hid_write (libusb/hidapi PR #721 made reads independent only later), so the transport opens the
 // node twice: one hid_device for reading, one for writing; they share no hidapi state. hid_init
-// runs once (std::call_once). Enumeration and Connect may be called from any thread.
+// runs once (std::call_once). Enumeration and Connect may be called from any thread (hidapi keeps
+// its open/enumerate error text per thread).
 // Errors: nothing here throws for a device problem; they come back as text (Connect's *error,
 // error(), HidDeviceInfo::error). A path that is not a hidraw node is refused before hidapi sees
 // it: hidapi 0.13.1's hid_open_path crashes on a regular file or /dev/null.
@@ -160,12 +161,17 @@ class HidapiConnector final : public HidConnector {
 // Asks an open device for its pan-tilt protocol version: > 0 ours, 0 not ours (or no answer).
 using HidProbe = std::function<int(HidTransport&)>;
 
-// The HID interfaces that pass `filter` (HidFilter::Any() for all), in hid_enumerate's order with
+// The HID interfaces that pass `filter` (default: the Teensy raw-HID interface; HidFilter::Any()
+// for every HID device, keyboards included), in hid_enumerate's order with
 // path, IDs, usage, interface, strings. With a probe, each node is opened and probed once (hidapi
-// lists a node once per top-level usage): `ours` and protocol_version come from it, and a device that cannot be opened gets error = the open message
-// (permission denied ...). Without a probe nothing is opened (ours stays false) but a node this
-// process may not read and write still gets the permission message. No devices: empty.
-std::vector<HidDeviceInfo> ListHidDevices(const HidFilter& filter = HidFilter::Any(),
+// lists a node once per top-level usage): `ours` and protocol_version come from it, and a device
+// that cannot be opened gets error = the open message (permission denied ...); a probe that
+// throws gives error "probe failed: ...". Without a probe nothing is opened (ours stays false),
+// but a node this process may not read and write still gets the permission message. No devices:
+// empty. The probe runs on the calling thread and may Read and Write the transport it is given;
+// a probe writes to the device, so pair it with a filter that selects raw-HID interfaces only
+// (an OUT report to a keyboard sets its LEDs).
+std::vector<HidDeviceInfo> ListHidDevices(const HidFilter& filter = HidFilter{},
                                           const HidProbe& probe = {});
 
 }  // namespace qs

@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -32,12 +31,27 @@ std::string Hex4(std::uint16_t v) {
   return buf;
 }
 
-// KEY{attr}OP"value" terms of one rule line, keyed by KEY{attr}OP.
+// KEY{attr}OP"value" terms of one rule line (terms separated by ','; our values hold none),
+// keyed by KEY{attr}OP: {"KERNEL==": "hidraw*", "TAG+=": "uaccess", ...}.
 std::map<std::string, std::string> Terms(const std::string& line) {
-  static const std::regex term(R"re(([A-Z]+(?:\{[^}]*\})?)\s*(==|!=|\+=|-=|:=|=)\s*"([^"]*)")re");
   std::map<std::string, std::string> out;
-  for (auto it = std::sregex_iterator(line.begin(), line.end(), term); it != std::sregex_iterator(); ++it)
-    out[(*it)[1].str() + (*it)[2].str()] = (*it)[3].str();
+  std::istringstream terms(line);
+  for (std::string term; std::getline(terms, term, ',');) {
+    const auto eq = term.find('=');
+    if (eq == std::string::npos || eq == 0) continue;
+    std::size_t key_end = eq, op_end = eq + 1;
+    if (op_end < term.size() && term[op_end] == '=') {
+      ++op_end;  // ==
+    } else if (std::string("!+-:").find(term[eq - 1]) != std::string::npos) {
+      --key_end;  // != += -= :=
+    }
+    const auto key_begin = term.find_first_not_of(' ');
+    std::string value = term.substr(op_end);
+    const auto q0 = value.find('"'), q1 = value.rfind('"');
+    if (q0 == std::string::npos || q1 <= q0) continue;
+    out[term.substr(key_begin, key_end - key_begin) + term.substr(key_end, op_end - key_end)] =
+        value.substr(q0 + 1, q1 - q0 - 1);
+  }
   return out;
 }
 
