@@ -229,21 +229,56 @@ std::string HidapiTransport::error() const {
 
 // --- HidTarget and HidapiConnector -----------------------------------------------------------
 
-HidTarget ParseHidTarget(const std::string& text) {
+namespace {
+
+// vid=, pid=, usage_page=, usage=: "0x16c0" or "5824".
+std::uint16_t IdOption(const SpecOptions& o, const std::string& key, std::uint16_t fallback) {
+  if (!o.has(key)) return fallback;
+  const std::string text = o.Text(key);
+  const bool hex = text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X');
+  const std::string digits = hex ? text.substr(2) : text;
+  bool ok = !digits.empty() && digits.size() <= (hex ? 4u : 5u);
+  unsigned long value = 0;
+  for (char c : digits) {
+    const int d = (c >= '0' && c <= '9') ? c - '0'
+                  : hex && c >= 'a' && c <= 'f' ? c - 'a' + 10
+                  : hex && c >= 'A' && c <= 'F' ? c - 'A' + 10
+                                                : -1;
+    ok = ok && d >= 0;
+    value = value * (hex ? 16 : 10) + static_cast<unsigned long>(d < 0 ? 0 : d);
+  }
+  if (!ok || value > 0xFFFF) {
+    throw std::invalid_argument("source 'heads': option " + key + "='" + text +
+                                "': expected a USB ID from 0 to 0xffff (0x-prefixed hex or decimal)");
+  }
+  return static_cast<std::uint16_t>(value);
+}
+
+}  // namespace
+
+HidTarget HidTargetFromOptions(const SpecOptions& o) {
+  const std::string expected = "expected hid=/dev/hidrawN, hid=auto or serial=SERIAL";
   HidTarget target;
-  const std::string expected = "expected /dev/hidrawN, serial:SERIAL or auto";
-  if (text == "auto") return target;
-  if (!text.empty() && text[0] == '/') {
-    target.path = text;
+  target.filter.vendor_id = IdOption(o, "vid", kTeensyVendorId);
+  target.filter.product_id = IdOption(o, "pid", kTeensyRawHidProductId);
+  target.filter.usage_page = IdOption(o, "usage_page", kTeensyRawHidUsagePage);
+  target.filter.usage = IdOption(o, "usage", kTeensyRawHidUsage);
+  if (o.has("hid") && o.has("serial")) throw std::invalid_argument("source 'heads': give hid= or serial=, not both");
+  if (o.has("serial")) {
+    target.serial = o.Text("serial");
+    if (target.serial.empty()) throw std::invalid_argument("source 'heads': serial= is empty; " + expected);
     return target;
   }
-  const std::string prefix = "serial:";
-  if (text.compare(0, prefix.size(), prefix) == 0) {
-    target.serial = text.substr(prefix.size());
-    if (target.serial.empty()) throw std::invalid_argument("HID device 'serial:': an empty serial number; " + expected);
-    return target;
-  }
-  throw std::invalid_argument("HID device '" + text + "': " + expected);
+  if (!o.has("hid")) throw std::invalid_argument("source 'heads': no controller given; " + expected);
+  const std::string hid = o.Text("hid");
+  if (hid == "auto") return target;
+  if (hid.empty() || hid[0] != '/') throw std::invalid_argument("source 'heads': option hid='" + hid + "': " + expected);
+  target.path = hid;
+  return target;
+}
+
+std::unique_ptr<HidConnector> MakeHidapiConnector(const SpecOptions& options) {
+  return std::make_unique<HidapiConnector>(HidTargetFromOptions(options));
 }
 
 HidapiConnector::HidapiConnector(HidTarget target) : target_(std::move(target)) {}
@@ -274,7 +309,7 @@ std::unique_ptr<HidTransport> HidapiConnector::Connect(std::string* error) {
                 " found: plug in the pan-tilt controller (quadsight-cli devices lists what is there)";
     } else if (found.size() > 1) {
       message = "several HID devices " + target_.filter.Describe() +
-                ": choose one with serial:SERIAL or its /dev/hidrawN; found: " + Describe(found);
+                ": choose one with serial=SERIAL or hid=/dev/hidrawN; found: " + Describe(found);
     } else {
       transport = HidapiTransport::Open(found.front().path, &message);
     }

@@ -31,6 +31,7 @@
 
 #include "core/hw/device_info.h"
 #include "core/hw/hid_transport.h"
+#include "core/hw/spec_options.h"
 
 struct hid_device_;  // hidapi's opaque device (typedef hid_device); hidapi.h stays out of this header
 
@@ -139,22 +140,29 @@ struct HidTarget {
   HidFilter filter;
 };
 
-// The text a source option gives ("heads:hid=..."): "/dev/hidraw3" (a path: starts with '/'),
-// "serial:1234567", "auto" (the only device passing the default filter). Throws
-// std::invalid_argument with one line for anything else (and for an empty serial).
-HidTarget ParseHidTarget(const std::string& text);
+// The target of a "heads" source specification (core/hw/heads_source.h; grammar spec_options.h):
+//   hid=/dev/hidraw3   that node (the number may change on replug)
+//   serial=1234567     the filtered device with that serial number (stable)
+//   hid=auto           the only filtered device there is
+// and the filter: vid=, pid=, usage_page=, usage= (0x-prefixed hex or decimal, 0 to 0xffff; 0:
+// any), defaults the Teensy's. Other keys are the caller's business (cameras=, ...). hid=sim is
+// the caller's too and refused here. Throws std::invalid_argument with one line naming the option.
+HidTarget HidTargetFromOptions(const SpecOptions& options);
 
 class HidapiConnector final : public HidConnector {
  public:
   explicit HidapiConnector(HidTarget target);
   std::unique_ptr<HidTransport> Connect(std::string* error) override;
   // "/dev/hidraw3", "serial 1234567 (16c0:0486 usage page 0xffab usage 0x0200)", "the only
-  // 16c0:0486 ... device"
+  // 16c0:0486 usage page 0xffab usage 0x0200 device"
   std::string describe() const override;
 
  private:
   HidTarget target_;
 };
+
+// HeadsHooks::hid of core/hw/heads_source.h: HidapiConnector(HidTargetFromOptions(options)).
+std::unique_ptr<HidConnector> MakeHidapiConnector(const SpecOptions& options);
 
 // --- The device list --------------------------------------------------------------------------
 

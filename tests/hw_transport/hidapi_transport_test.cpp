@@ -98,25 +98,61 @@ TEST(HidStrings, WideStringsBecomeUtf8) {
   EXPECT_EQ(WideToUtf8(bad), "\xEF\xBF\xBD\xEF\xBF\xBD");  // U+FFFD twice
 }
 
-TEST(HidTarget, ParsesAPathASerialAndAuto) {
-  EXPECT_EQ(ParseHidTarget("/dev/hidraw3").path, "/dev/hidraw3");
-  const HidTarget by_serial = ParseHidTarget("serial:1234567");
+// The heads kind's argument is options only: it is parsed as what follows the items.
+SpecOptions HeadsOptions(const std::string& argument) { return SpecOptions::Parse("heads", ";" + argument); }
+HidTarget Target(const std::string& argument) { return HidTargetFromOptions(HeadsOptions(argument)); }
+
+std::string TargetError(const std::string& argument) {
+  try {
+    Target(argument);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(HidTarget, FromTheHeadsOptionsAPathASerialOrAuto) {
+  const HidTarget by_path = Target("hid=/dev/hidraw3;cameras=/dev/video0,/dev/video2;calib=stereo.yml");
+  EXPECT_EQ(by_path.path, "/dev/hidraw3");
+  EXPECT_EQ(by_path.serial, "");
+  const HidTarget by_serial = Target("serial=1234567;cameras=videos:l.avi,r.avi");
   EXPECT_EQ(by_serial.serial, "1234567");
   EXPECT_EQ(by_serial.path, "");
   EXPECT_EQ(by_serial.filter.vendor_id, kTeensyVendorId);
-  const HidTarget automatic = ParseHidTarget("auto");
+  EXPECT_EQ(by_serial.filter.product_id, kTeensyRawHidProductId);
+  EXPECT_EQ(by_serial.filter.usage_page, kTeensyRawHidUsagePage);
+  EXPECT_EQ(by_serial.filter.usage, kTeensyRawHidUsage);
+  const HidTarget automatic = Target("hid=auto");
   EXPECT_TRUE(automatic.path.empty() && automatic.serial.empty());
   EXPECT_EQ(HidapiConnector(by_serial).describe(), "serial 1234567 (16c0:0486 usage page 0xffab usage 0x0200)");
   EXPECT_EQ(HidapiConnector(automatic).describe(), "the only 16c0:0486 usage page 0xffab usage 0x0200 device");
-  for (const char* bad : {"", "hidraw3", "serial:", "Auto"}) {
-    try {
-      ParseHidTarget(bad);
-      ADD_FAILURE() << "accepted '" << bad << "'";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("expected /dev/hidrawN, serial:SERIAL or auto"), std::string::npos)
-          << e.what();
-    }
-  }
+  EXPECT_EQ(MakeHidapiConnector(HeadsOptions("hid=/dev/hidraw3"))->describe(), "/dev/hidraw3");
+}
+
+TEST(HidTarget, TheFilterTakesHexOrDecimalIds) {
+  // 0x0483:0x5750 is an STM32 custom HID; 1155 == 0x0483; 0: any usage.
+  const HidTarget t = Target("serial=9;vid=0x0483;pid=0X5750;usage_page=65280;usage=0");
+  EXPECT_EQ(t.filter.vendor_id, 0x0483);
+  EXPECT_EQ(t.filter.product_id, 0x5750);
+  EXPECT_EQ(t.filter.usage_page, 0xFF00);
+  EXPECT_EQ(t.filter.usage, 0);
+  EXPECT_EQ(t.filter.Describe(), "0483:5750 usage page 0xff00");
+  EXPECT_EQ(Target("hid=auto;vid=1155").filter.vendor_id, 0x0483);
+}
+
+TEST(HidTarget, BadOptionsGiveOneLineNamingTheOption) {
+  const std::string expected = "expected hid=/dev/hidrawN, hid=auto or serial=SERIAL";
+  EXPECT_EQ(TargetError("hid=hidraw3"), "source 'heads': option hid='hidraw3': " + expected);
+  EXPECT_EQ(TargetError("hid="), "source 'heads': option hid='': " + expected);
+  EXPECT_EQ(TargetError("cameras=/dev/video0"), "source 'heads': no controller given; " + expected);
+  EXPECT_EQ(TargetError("serial="), "source 'heads': serial= is empty; " + expected);
+  EXPECT_EQ(TargetError("hid=/dev/hidraw3;serial=1"), "source 'heads': give hid= or serial=, not both");
+  const std::string id = "': expected a USB ID from 0 to 0xffff (0x-prefixed hex or decimal)";
+  EXPECT_EQ(TargetError("hid=auto;vid=0x10000"), "source 'heads': option vid='0x10000" + id);
+  EXPECT_EQ(TargetError("hid=auto;pid=65536"), "source 'heads': option pid='65536" + id);
+  EXPECT_EQ(TargetError("hid=auto;usage=0x"), "source 'heads': option usage='0x" + id);
+  EXPECT_EQ(TargetError("hid=auto;usage_page=ffab"), "source 'heads': option usage_page='ffab" + id);
+  EXPECT_EQ(TargetError("hid=auto;vid=-1"), "source 'heads': option vid='-1" + id);
 }
 
 TEST(HidapiConnector, AMissingPathGivesTheNoDeviceLine) {
@@ -176,7 +212,7 @@ TEST(HidapiConnector, ASerialNobodyHasGivesTheNoDeviceLine) {
 
 TEST(HidapiConnector, AutoWithoutAControllerSaysToPlugItIn) {
   if (!ListHidDevices(HidFilter{}).empty()) GTEST_SKIP() << "a 16c0:0486 raw HID device is plugged in";
-  HidapiConnector connector(ParseHidTarget("auto"));
+  HidapiConnector connector(Target("hid=auto"));
   std::string error;
   EXPECT_EQ(connector.Connect(&error), nullptr);
   EXPECT_EQ(error,
