@@ -22,16 +22,15 @@ seconds=$1
 [[ "$seconds" =~ ^[1-9][0-9]*$ ]] || usage
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-build=${2:-"$root/build-fuzz"}
-mkdir -p "$build"
-build=$(cd "$build" && pwd)
 cxx=${CXX:-clang++-14}
 jobs=${JOBS:-2}
-
 if ! command -v "$cxx" >/dev/null; then
   echo "run_fuzzers: $cxx not found: install clang-14 and libclang-rt-14-dev (scripts/install-deps.sh)" >&2
   exit 2
 fi
+build=${2:-"$root/build-fuzz"}
+mkdir -p "$build"
+build=$(cd "$build" && pwd)
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 generator=()
@@ -65,9 +64,9 @@ while IFS='|' read -r name binary seeds dict; do
   rm -f "$artifacts"/*
   args=(-max_total_time="$seconds" -timeout=5 -rss_limit_mb=2048 -print_final_stats=1
         -artifact_prefix="$artifacts/")
-  [[ -n "$dict" ]] && args+=(-dict="$dict")
+  if [[ -n "$dict" ]]; then args+=(-dict="$dict"); fi
   # shellcheck disable=SC2206
-  [[ -n "${FUZZ_FLAGS:-}" ]] && args+=($FUZZ_FLAGS)
+  if [[ -n "${FUZZ_FLAGS:-}" ]]; then args+=($FUZZ_FLAGS); fi
   # The writable corpus first, the committed seeds after it (libFuzzer only reads those).
   rc=0
   "$binary" "${args[@]}" "$work" "$seeds" >"$log" 2>&1 || rc=$?
@@ -82,7 +81,7 @@ while IFS='|' read -r name binary seeds dict; do
     failed=1
     echo "fuzz_$name: FAILED (exit $rc) after ${runs:-?} runs, cov ${cov:-?}; input: ${crash:-none written}; log: $log" >&2
     grep -m 5 -E 'ERROR|SUMMARY|fuzz check failed|runtime error' "$log" >&2 || tail -n 20 "$log" >&2
-    [[ -n "$crash" ]] && echo "  reproduce: $binary $crash" >&2
+    if [[ -n "$crash" ]]; then echo "  reproduce: $binary $crash" >&2; fi
   else
     echo "fuzz_$name: ${runs:-?} runs in ${seconds} s, cov ${cov:-?} ft ${ft:-?}, corpus ${corp:-?} (${work})"
   fi
