@@ -13,7 +13,8 @@
 // Threads: the transport's Read and Write may run at once on two threads (HidTransport's
 // contract). hidapi 0.13's hidraw backend rewrites a per-device error string in both hid_read and
 // hid_write (libusb/hidapi PR #721 made reads independent only later), so the transport opens the
-// node twice: one hid_device for reading, one for writing; they share no hidapi state. hid_init
+// node twice: one hid_device for reading, one for writing; they share no hidapi state (the kernel
+// queues IN reports per open file: the writer's queue is never read and stops at 64). hid_init
 // runs once (std::call_once). Enumeration and Connect may be called from any thread (hidapi keeps
 // its open/enumerate error text per thread).
 // Errors: nothing here throws for a device problem; they come back as text (Connect's *error,
