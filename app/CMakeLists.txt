@@ -13,8 +13,9 @@ add_executable(quadsight-cli
   cli/fly_command.cpp
   cli/session_commands.cpp
   cli/source_loop.cpp
+  cli/devices_command.cpp
 )
-target_link_libraries(quadsight-cli PRIVATE quadsight_core CLI11::CLI11 nlohmann_json::nlohmann_json quadsight_warnings)
+target_link_libraries(quadsight-cli PRIVATE quadsight_core quadsight_station_sources CLI11::CLI11 nlohmann_json::nlohmann_json quadsight_warnings)
 # --vtp writes with VTK's own XML writer, in a target of its own outside core (export/), when this
 # build has VTK (the UI build); a headless build says it has none.
 if(QS_BUILD_UI)
@@ -27,7 +28,7 @@ target_compile_definitions(quadsight-cli PRIVATE QS_ASSETS_DIR="${PROJECT_SOURCE
 
 if(QS_BUILD_UI)
   add_executable(quadsight gui/main.cpp)
-  target_link_libraries(quadsight PRIVATE quadsight_ui quadsight_core CLI11::CLI11 quadsight_warnings)
+  target_link_libraries(quadsight PRIVATE quadsight_ui quadsight_core quadsight_station_sources CLI11::CLI11 quadsight_warnings)
   # Run-time files beside the binary (<build>/app/shaders, <build>/app/assets), where the app
   # looks first (ui/gl_util.h, ResourceDir); installed under share/quadsight.
   add_custom_command(TARGET quadsight POST_BUILD

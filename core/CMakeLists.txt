@@ -102,6 +102,7 @@ qs_layer(io DEPS pipeline config frames estimation vision geometry base
 qs_layer(hw DEPS pipeline io control config frames estimation vision geometry base SOURCES
   hw/device_info.cpp
   hw/spec_options.cpp
+  hw/pantilt_probe.cpp
   hw/pantilt_protocol.cpp
   hw/pantilt_device.cpp
   hw/heads_source.cpp)

@@ -17,3 +17,9 @@ add_library(quadsight_v4l2 STATIC v4l2_devices.cpp v4l2_devices.h)
 target_include_directories(quadsight_v4l2 PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(quadsight_v4l2 PUBLIC quadsight_hw PRIVATE quadsight_warnings)
 set_target_properties(quadsight_v4l2 PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Every frame source of the programs (the CLI and the GUI) and the device lists.
+add_library(quadsight_station_sources STATIC station_sources.cpp station_sources.h)
+target_include_directories(quadsight_station_sources PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(quadsight_station_sources PUBLIC quadsight_core quadsight_hidapi quadsight_v4l2
+                      PRIVATE quadsight_warnings)

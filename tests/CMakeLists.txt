@@ -64,6 +64,7 @@ if(QS_BUILD_TESTS)
     hw/spec_options_test.cpp
     hw/pantilt_protocol_test.cpp
     hw/pantilt_device_test.cpp
+    hw/pantilt_probe_test.cpp
     sim/heads_loop_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.

@@ -41,5 +41,7 @@ void RegisterSweepCommand(CLI::App& app, Action& action);
 void RegisterFlyCommand(CLI::App& app, Action& action);
 // record, replay, info, export
 void RegisterSessionCommands(CLI::App& app, Action& action);
+// devices
+void RegisterDevicesCommand(CLI::App& app, Action& action);
 
 }  // namespace qs::cli

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   qs::cli::RegisterSweepCommand(app, action);
   qs::cli::RegisterFlyCommand(app, action);
   qs::cli::RegisterSessionCommands(app, action);
+  qs::cli::RegisterDevicesCommand(app, action);
 
   try {
     app.parse(argc, argv);

@@ -11,8 +11,7 @@
 
 #include "app/cli/command.h"
 #include "core/hw/spec_options.h"
-#include "core/record/replay_source.h"
-#include "core/sim/sim_sources.h"
+#include "hw/station_sources.h"
 
 namespace qs::cli {
 namespace {
@@ -22,10 +21,7 @@ extern "C" void OnLoopSigint(int) { g_stop = 1; }
 
 }  // namespace
 
-void RegisterCliSources(SourceRegistry* registry) {
-  RegisterSimulatedSources(registry, AssetsDir());
-  RegisterReplaySource(registry);
-}
+void RegisterCliSources(SourceRegistry* registry) { RegisterStationSources(registry, AssetsDir()); }
 
 std::string ComposeSourceSpec(const std::string& source, const std::string& cameras, const std::string& calib,
                               const std::string& hid) {

@@ -10,6 +10,7 @@
 #include "core/config/config.h"
 #include "ui/calibration_session.h"
 #include "ui/device_choices.h"
+#include "hw/station_sources.h"
 #include "ui/ground_station.h"
 
 namespace {
@@ -102,9 +103,19 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (seek_s >= 0.0) options.seek_s = seek_s;
-  // The live devices. TODO(lead, issue 17 merge): fill from hw/ (ListCameras, ListHidDevices) and
-  // set options.register_sources to RegisterHardwareSources and the heads' HID connector.
-  options.enumerate_devices = [] { return qs::ui::DeviceLists{}; };
+  // The live devices: the V4L2 and HID lists and the live source kinds (hw/station_sources.h).
+  options.enumerate_devices = [] {
+    qs::ui::DeviceLists lists;
+    try {
+      const qs::DeviceLists found = qs::EnumerateDevices();
+      lists.cameras = found.cameras;
+      lists.hid = found.hid;
+    } catch (const std::exception& e) {
+      lists.error = e.what();
+    }
+    return lists;
+  };
+  options.register_sources = [](qs::SourceRegistry* registry) { qs::RegisterLiveSources(registry); };
   try {
     try {
       options.calibration_board.inner_corners = qs::ui::ParseBoardCorners(board);
