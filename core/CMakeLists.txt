@@ -101,7 +101,15 @@ qs_layer(io DEPS pipeline config frames estimation vision geometry base
 # sources. The hidapi and V4L2 transports are targets of their own outside core (hw/).
 qs_layer(hw DEPS pipeline io control config frames estimation vision geometry base SOURCES
   hw/device_info.cpp
-  hw/spec_options.cpp)
+  hw/spec_options.cpp
+  hw/pair_matcher.cpp
+  hw/camera_v4l2.cpp
+  hw/video_camera.cpp
+  hw/camera_reader.cpp
+  hw/camera_calibration.cpp
+  hw/camera_pair_source.cpp
+  hw/image_folder_source.cpp
+  hw/hw_sources.cpp)
 qs_layer(sim DEPS hw pipeline control dynamics config frames estimation vision geometry base
   PRIVATE_LIBS ZLIB::ZLIB SOURCES
   sim/scene.cpp

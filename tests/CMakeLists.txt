@@ -60,6 +60,9 @@ if(QS_BUILD_TESTS)
     record/frame_codec_test.cpp
     record/mcap_writer_test.cpp
     record/session_test.cpp
+    # camera-pair sources (issue 17)
+    hw/pair_matcher_test.cpp
+    hw/camera_pair_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.
   set(QS_DATA_TEST_SOURCES
@@ -74,6 +77,8 @@ if(QS_BUILD_TESTS)
     dynamics/quad_params_data_test.cpp
     # frame codecs on photographs (issue 16)
     record/frame_codec_data_test.cpp
+    # camera-pair sources on the chessboard pairs (issue 17)
+    hw/camera_pair_data_test.cpp
   )
   if(EXISTS "${QS_DATA_DIR}/MANIFEST.md")
     list(APPEND QS_TEST_SOURCES ${QS_DATA_TEST_SOURCES})
