@@ -38,6 +38,9 @@ qs_add_bench(frame_codec_bench frame_codec_bench.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # its own: imported targets are per directory
 target_link_libraries(frame_codec_bench PRIVATE PkgConfig::ZSTD)  # the fresh-context comparison
+# the live camera path's added latency, two videos read live vs the simulation (issue 17)
+qs_add_bench(live_latency_bench live_latency_bench.cpp)
+target_compile_definitions(live_latency_bench PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 get_property(_benches GLOBAL PROPERTY QS_BENCH_TARGETS)
 set(_run_cmds)

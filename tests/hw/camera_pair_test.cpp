@@ -49,8 +49,10 @@ void WriteTimes(const std::string& path, const std::vector<std::int64_t>& ns, bo
   std::ofstream out(path);
   out << "# frame times\n";
   for (std::int64_t t : ns) {
-    if (seconds) out << std::to_string(static_cast<double>(t) * 1e-9) << "\n";
-    else out << t << "\n";
+    char line[64];
+    if (seconds) std::snprintf(line, sizeof line, "%.9f\n", static_cast<double>(t) * 1e-9);  // exact to the ns
+    else std::snprintf(line, sizeof line, "%lld\n", static_cast<long long>(t));
+    out << line;
   }
 }
 
