@@ -96,15 +96,22 @@ void CameraPairSource::Add(Side* side, bool left, CameraFrame frame) {
   const bool accepted = left ? matcher_.AddLeft(frame.t_ns, id) : matcher_.AddRight(frame.t_ns, id);
   side->last_t_ns = frame.t_ns;
   if (accepted) side->frames.emplace_back(id, std::move(frame));
+  Trim();
+}
+
+void CameraPairSource::Trim() {
+  // Free the frames the matcher has let go (unpaired, rejected, or over its queue while the
+  // other camera is away): ids below its oldest waiting one.
+  for (Side* s : {&left_, &right_}) {
+    const std::optional<std::int64_t> oldest = s == &left_ ? matcher_.oldest_left_id() : matcher_.oldest_right_id();
+    while (!s->frames.empty() && (!oldest || s->frames.front().first < *oldest)) s->frames.pop_front();
+  }
 }
 
 std::optional<FramePair> CameraPairSource::TakePair() {
   const std::optional<MatchedPair> m = matcher_.Pop();
   if (!m) {
-    if (finished_) {
-      left_.frames.clear();
-      right_.frames.clear();
-    }
+    Trim();
     return std::nullopt;
   }
   auto take = [](Side* side, std::int64_t id) {

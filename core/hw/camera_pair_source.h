@@ -77,6 +77,8 @@ class CameraPairSource : public FrameSource, public DeviceReporter {
   std::optional<FramePair> Next() override;
 
   std::vector<DeviceStatus> device_status() const override;
+  // A control of one camera ("left", "right" or its status name): "" when queued for its reader,
+  // which applies it between reads; a control the camera refuses shows in its last_error.
   std::string SetControl(const std::string& device, const std::string& control, double value) override;
 
   // The rectified camera and baseline (X_BS: the default mount), once the calibration is
@@ -99,6 +101,7 @@ class CameraPairSource : public FrameSource, public DeviceReporter {
     std::string name;
   };
   void Add(Side* side, bool left, CameraFrame frame);
+  void Trim();  // frees the frames the matcher let go
   std::optional<FramePair> Produce();  // in order
   std::optional<FramePair> TakePair(); // from the matcher, rectified
   void PrepareRectifier(cv::Size size);

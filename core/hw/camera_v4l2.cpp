@@ -73,7 +73,7 @@ std::string DescribeCameraFailure(const std::string& device, int errno_value, co
 }
 
 V4l2Camera::V4l2Camera(std::string device, V4l2Settings settings)
-    : device_(std::move(device)), settings_(std::move(settings)) {
+    : device_(AllDigits(device) ? "/dev/video" + device : std::move(device)), settings_(std::move(settings)) {
   static std::once_flag once;
   // OpenCV reads this once, at the first select() of any V4L2 capture (see the header).
   std::call_once(once, [] { setenv("OPENCV_VIDEOIO_V4L_SELECT_TIMEOUT", "1", 0); });
@@ -85,16 +85,13 @@ std::string V4l2Camera::Open() {
   Close();
   first_ = true;
   refused_.clear();
-  const bool index = AllDigits(device_);
-  if (!index) {
-    std::error_code ec;
-    if (!std::filesystem::exists(device_, ec)) return DescribeCameraFailure(device_, ENOENT, "");
-  }
+  std::error_code ec;
+  if (!std::filesystem::exists(device_, ec)) return DescribeCameraFailure(device_, ENOENT, "");
   errno = 0;
   bool opened = false;
   std::string text;
   try {
-    opened = index ? capture_.open(std::atoi(device_.c_str()), cv::CAP_V4L2) : capture_.open(device_, cv::CAP_V4L2);
+    opened = capture_.open(device_, cv::CAP_V4L2);
   } catch (const cv::Exception& e) {
     text = e.what();
   }
@@ -200,7 +197,7 @@ std::vector<std::pair<std::string, std::string>> V4l2Camera::details() const {
   return d;
 }
 
-std::string V4l2Camera::ApplyControl(const std::string& control, double value) {
+std::string V4l2Camera::SetControl(const std::string& control, double value) {
   if (!capture_.isOpened()) return device_ + ": not open";
   int prop = -1;
   double v = value;
@@ -218,7 +215,5 @@ std::string V4l2Camera::ApplyControl(const std::string& control, double value) {
   if (!capture_.set(prop, v)) return device_ + ": the camera refused " + control + "=" + Number(value);
   return "";
 }
-
-std::string V4l2Camera::SetControl(const std::string& control, double value) { return ApplyControl(control, value); }
 
 }  // namespace qs

@@ -40,7 +40,7 @@ struct V4l2Settings {
 
 class V4l2Camera : public Camera {
  public:
-  // device: an index ("0") or a path ("/dev/video0").
+  // device: an index ("0", opened as /dev/video0) or a path ("/dev/video0").
   V4l2Camera(std::string device, V4l2Settings settings);
   ~V4l2Camera() override;
 
@@ -54,7 +54,6 @@ class V4l2Camera : public Camera {
   std::string SetControl(const std::string& control, double value) override;
 
  private:
-  std::string ApplyControl(const std::string& control, double value);
   std::string device_;
   V4l2Settings settings_;
   cv::VideoCapture capture_;

@@ -55,6 +55,14 @@ class PairMatcher {
   std::int64_t out_of_order_left() const { return out_of_order_left_; }
   std::int64_t out_of_order_right() const { return out_of_order_right_; }
   std::size_t waiting_left() const { return left_.size(); }
+  // The oldest frame still waiting on each side (nullopt: none): the caller may free the frames
+  // of older ids, which the matcher will never return.
+  std::optional<std::int64_t> oldest_left_id() const {
+    return left_.empty() ? std::nullopt : std::optional<std::int64_t>(left_.front().id);
+  }
+  std::optional<std::int64_t> oldest_right_id() const {
+    return right_.empty() ? std::nullopt : std::optional<std::int64_t>(right_.front().id);
+  }
   std::size_t waiting_right() const { return right_.size(); }
   // |skew| of the last rejected pair (ns); 0 before any.
   std::int64_t last_rejected_skew_ns() const { return last_rejected_skew_ns_; }
