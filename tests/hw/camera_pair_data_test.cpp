@@ -16,6 +16,7 @@
 #include "core/io/calibration.h"
 #include "core/pipeline/devices.h"
 #include "core/pipeline/source_registry.h"
+#include "core/pipeline/station_runner.h"
 
 namespace qs {
 namespace {
@@ -237,6 +238,35 @@ TEST(CameraPairData, ACalibrationForAnotherSizeIsRefusedNamingBoth) {
     EXPECT_NE(m.find("640x480"), std::string::npos) << m;
     EXPECT_NE(m.find("320x240"), std::string::npos) << m;
   }
+}
+
+// The station runner on a calibrated folder, the pipeline given the rectified rig as the caller
+// must give it (StereoRigForSource -> PipelineOptions::stereo_rig): the snapshots carry the
+// rectified focal length and baseline, and the runner publishes the pair's status.
+TEST(CameraPairData, TheRunnerEstimatesWithTheRectifiedRigAndShowsTheStatus) {
+  const Calibrated& c = Calibration();
+  const SourceRegistry registry = Registry();
+  const SourceSpec spec = SourceSpec::Parse("images:" + Pairs() + ";calib=" + c.with_rect);
+  Config config;
+  PipelineOptions options;
+  options.dense_disparity = false;
+  options.stereo_rig = StereoRigForSource(spec, config);
+  ASSERT_TRUE(options.stereo_rig);
+  StationRunner runner(registry, config, spec, options, /*threaded=*/false);
+  for (int i = 0; i < 3; ++i) runner.Pump();
+  const RunnerStatus st = runner.status();
+  ASSERT_TRUE(st.running) << st.error;
+  EXPECT_EQ(st.frames, 3);
+  ASSERT_EQ(st.devices.size(), 1u);
+  bool calibrated = false;
+  for (const auto& [k, v] : st.devices[0].details) calibrated = calibrated || (k == "calibration" && v.find(c.with_rect) != std::string::npos);
+  EXPECT_TRUE(calibrated);
+  const auto snap = runner.Latest();
+  ASSERT_TRUE(snap);
+  const StereoRig expected = RectifiedStereoRig(c.calib);
+  EXPECT_DOUBLE_EQ(snap->fx_px, expected.camera.fx_px);
+  EXPECT_DOUBLE_EQ(snap->baseline_m, expected.baseline_m);
+  EXPECT_FALSE(snap->attitude.valid);  // no attitude: level assumed
 }
 
 // Two videos of the chessboard pairs through the calibrated "videos" source: rectified too.

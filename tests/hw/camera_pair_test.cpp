@@ -20,6 +20,8 @@
 #include "core/hw/hw_sources.h"
 #include "core/hw/video_camera.h"
 #include "core/pipeline/source_registry.h"
+#include "core/pipeline/station_runner.h"
+#include "core/sim/simulated_source.h"
 
 namespace qs {
 namespace {
@@ -175,6 +177,66 @@ TEST(CameraPairSource, TheDefaultLimitIsHalfAFramePeriod) {
   const auto st = dynamic_cast<DeviceReporter*>(source.get())->device_status();
   EXPECT_EQ(st[2].details[0].first, "max_skew_ms");
   EXPECT_NEAR(std::stod(st[2].details[0].second), 16.6667, 1e-3);
+}
+
+// A rendered hover at a known height, recorded as two MJPG videos with the simulator's frame
+// times, played through the station runner: the stereo estimate from the videos is the true
+// height (the pairs are the rendered ones, exposure times and all), and the source ends.
+TEST(CameraPairSource, RecordedSimulatedPairsGiveTheTrueHeightThroughTheRunner) {
+  Config config;
+  config.simulation.hover_height_m = 1.2;
+  SimulatedFrameSource sim(config, RigKind::kStereo);
+  const std::string l = TempPath("hl.avi"), r = TempPath("hr.avi"), tl = TempPath("htl.txt"), tr = TempPath("htr.txt");
+  std::vector<std::int64_t> left_ns, right_ns;
+  std::vector<double> truth_m;
+  {
+    cv::VideoWriter wl, wr;
+    for (int i = 0; i < 12; ++i) {
+      const std::optional<FramePair> p = sim.Next();
+      ASSERT_TRUE(p && p->truth);
+      if (!wl.isOpened()) {
+        wl.open(l, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0, p->left.size());
+        wr.open(r, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0, p->right.size());
+      }
+      wl.write(p->left);
+      wr.write(p->right);
+      left_ns.push_back(p->t_left_ns + 1);  // + 1 ns: the first time is 0, keep it positive and distinct
+      right_ns.push_back(p->t_right_ns + 1);
+      truth_m.push_back(p->truth->height_m);
+    }
+  }
+  WriteTimes(tl, left_ns, false);
+  WriteTimes(tr, right_ns, false);
+  const SourceRegistry registry = Registry();
+  PipelineOptions options;
+  options.dense_disparity = false;
+  StationRunner runner(registry, config, SourceSpec::Parse("videos:" + l + "," + r + ";times=" + tl + "," + tr), options,
+                       /*threaded=*/false);
+  int frames = 0;
+  for (int turn = 0; turn < 40 && frames < 12; ++turn) {
+    runner.Pump();
+    const RunnerStatus st = runner.status();
+    if (st.frames == frames) continue;
+    frames = static_cast<int>(st.frames);
+    const auto snap = runner.Latest();
+    ASSERT_TRUE(snap);
+    EXPECT_EQ(snap->t_ns, left_ns[static_cast<std::size_t>(frames - 1)]);
+    EXPECT_FALSE(snap->truth);  // a recording carries none
+    bool stereo = false;
+    for (const HeightEstimate& e : snap->estimates) {
+      if (e.source != HeightSource::kStereo) continue;
+      stereo = true;
+      ASSERT_TRUE(e.valid) << e.reason;
+      EXPECT_NEAR(e.h_m, truth_m[static_cast<std::size_t>(frames - 1)], 0.02 * truth_m[0]) << "frame " << frames;
+    }
+    EXPECT_TRUE(stereo);
+    ASSERT_EQ(st.devices.size(), 3u);
+    EXPECT_EQ(st.devices[2].rejected, 0);
+  }
+  EXPECT_EQ(frames, 12);
+  runner.Pump();
+  EXPECT_FALSE(runner.status().running);
+  EXPECT_EQ(runner.status().error, "the source ended");
 }
 
 TEST(CameraPairSource, ASideBySideVideoSplitsIntoTheTwoHalves) {
