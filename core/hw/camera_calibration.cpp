@@ -1,5 +1,7 @@
 #include "core/hw/camera_calibration.h"
 
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "core/io/calibration_opencv.h"
@@ -40,6 +42,19 @@ PreparedRectification PrepareRectification(const StereoCalibration& calib, cv::S
   out.rectifier = std::make_unique<StereoRectifier>(c);
   out.rig = RectifiedStereoRig(c);
   return out;
+}
+
+std::string CheckPipelineRig(const StereoRig& rig, double snapshot_fx_px, double snapshot_baseline_m) {
+  const bool fx_ok = std::abs(snapshot_fx_px - rig.camera.fx_px) <= 1e-6 * rig.camera.fx_px;
+  const bool b_ok = std::abs(snapshot_baseline_m - rig.baseline_m) <= 1e-6 * rig.baseline_m;
+  if (fx_ok && b_ok) return "";
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "the pipeline estimates with fx %.2f px and baseline %.4f m, not the calibration's rectified fx %.2f px "
+                "and baseline %.4f m: its heights are wrong (pass StereoRigForSource(spec, config) as "
+                "PipelineOptions::stereo_rig)",
+                snapshot_fx_px, snapshot_baseline_m, rig.camera.fx_px, rig.baseline_m);
+  return line;
 }
 
 }  // namespace qs

@@ -245,6 +245,10 @@ std::optional<FramePair> CameraPairSource::Next() {
   return out;
 }
 
+void CameraPairSource::OnSnapshot(const PipelineSnapshot& snapshot) {
+  if (rectified_rig_) rig_error_ = CheckPipelineRig(*rectified_rig_, snapshot.fx_px, snapshot.baseline_m);
+}
+
 std::vector<DeviceStatus> CameraPairSource::device_status() const {
   std::vector<DeviceStatus> out;
   bool connected = true;
@@ -274,6 +278,7 @@ std::vector<DeviceStatus> CameraPairSource::device_status() const {
   pair.rejected = matcher_.rejected();
   pair.skew_ms = last_skew_ms_;
   pair.max_skew_ms = max_skew_seen_ms_;
+  pair.last_error = rig_error_;
   if (recent_t_ns_.size() >= 2) {
     const double span_s = static_cast<double>(recent_t_ns_.back() - recent_t_ns_.front()) * 1e-9;
     if (span_s > 0) pair.frames_per_s = static_cast<double>(recent_t_ns_.size() - 1) / span_s;

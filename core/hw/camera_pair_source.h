@@ -21,7 +21,8 @@
 // one without an image size is taken for the cameras' size (the status says so). A calibration
 // for another image size is refused naming both sizes: at construction when the cameras know
 // their size, else at the first frame (Next() throws std::runtime_error). The pipeline must then
-// estimate with the rectified camera: rectified_rig() (hw_sources.h: StereoRigForSource).
+// estimate with the rectified camera: rectified_rig() (hw_sources.h: StereoRigForSource); the
+// source checks every snapshot it gets back (RigFeedback) and shows a mismatch in its status.
 // Without a calibration the images pass as they are, and the status says so.
 // MJPG bytes: a camera's undecoded bytes go to FramePair::left_jpeg/right_jpeg only when the
 // pair is not rectified (rectified images are other pixels than the bytes).
@@ -65,7 +66,7 @@ struct CameraPairOptions {
   double default_fps = 30.0;      // when the cameras do not say
 };
 
-class CameraPairSource : public FrameSource, public DeviceReporter {
+class CameraPairSource : public FrameSource, public DeviceReporter, public RigFeedback {
  public:
   CameraPairSource(std::unique_ptr<Camera> left, std::unique_ptr<Camera> right, CameraPairOptions options);
   ~CameraPairSource() override;
@@ -85,6 +86,9 @@ class CameraPairSource : public FrameSource, public DeviceReporter {
   // applied (at construction when the size is known, else after the first pair); nullopt
   // without a calibration.
   const std::optional<StereoRig>& rectified_rig() const { return rectified_rig_; }
+  // Checks that the pipeline estimated with rectified_rig() (CheckPipelineRig); a mismatch is
+  // the pair's last_error in device_status().
+  void OnSnapshot(const PipelineSnapshot& snapshot) override;
   const PairMatcher& matcher() const { return matcher_; }
   // steady_clock ns at which the later frame of the last pair left its camera reader (live) or
   // was read (in order): the start of the live-latency benchmark.
@@ -114,7 +118,7 @@ class CameraPairSource : public FrameSource, public DeviceReporter {
   Side left_, right_;
   std::unique_ptr<StereoRectifier> rectifier_;
   std::optional<StereoRig> rectified_rig_;
-  std::string calibration_note_;
+  std::string calibration_note_, rig_error_;
   bool rectifier_ready_ = false;
   std::optional<FramePair> ahead_;  // in order: the next pair, read ahead for the pacing
   double pacing_s_ = 0.0;

@@ -160,8 +160,13 @@ std::optional<FramePair> ImageFolderSource::Next() {
   return pair;
 }
 
+void ImageFolderSource::OnSnapshot(const PipelineSnapshot& snapshot) {
+  if (rectified_rig_) rig_error_ = CheckPipelineRig(*rectified_rig_, snapshot.fx_px, snapshot.baseline_m);
+}
+
 std::vector<DeviceStatus> ImageFolderSource::device_status() const {
   DeviceStatus s;
+  s.last_error = rig_error_;
   s.name = "pair " + path_;
   s.kind = "pair";
   s.connected = true;

@@ -38,7 +38,7 @@ struct ImageFolderOptions {
 // The pairs of a folder or list as described above, as paths. Throws as the class does.
 std::vector<std::pair<std::string, std::string>> FindImagePairs(const std::string& dir_or_list);
 
-class ImageFolderSource : public FrameSource, public DeviceReporter {
+class ImageFolderSource : public FrameSource, public DeviceReporter, public RigFeedback {
  public:
   ImageFolderSource(const std::string& dir_or_list, ImageFolderOptions options);
 
@@ -51,6 +51,7 @@ class ImageFolderSource : public FrameSource, public DeviceReporter {
   std::size_t pair_count() const { return images_.size(); }
   const std::vector<std::pair<std::string, std::string>>& files() const { return files_; }
   const std::optional<StereoRig>& rectified_rig() const { return rectified_rig_; }
+  void OnSnapshot(const PipelineSnapshot& snapshot) override;  // as CameraPairSource
 
  private:
   std::string path_;
@@ -58,7 +59,7 @@ class ImageFolderSource : public FrameSource, public DeviceReporter {
   std::vector<std::pair<std::string, std::string>> files_;
   std::vector<std::pair<cv::Mat, cv::Mat>> images_;  // rectified when calibrated
   std::optional<StereoRig> rectified_rig_;
-  std::string calibration_note_;
+  std::string calibration_note_, rig_error_;
   std::int64_t served_ = 0;
 };
 

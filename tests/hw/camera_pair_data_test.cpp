@@ -267,6 +267,16 @@ TEST(CameraPairData, TheRunnerEstimatesWithTheRectifiedRigAndShowsTheStatus) {
   EXPECT_DOUBLE_EQ(snap->fx_px, expected.camera.fx_px);
   EXPECT_DOUBLE_EQ(snap->baseline_m, expected.baseline_m);
   EXPECT_FALSE(snap->attitude.valid);  // no attitude: level assumed
+  EXPECT_EQ(st.devices[0].last_error, "");
+
+  // A caller that forgets the rectified rig gets a loud status, not a silently wrong height.
+  StationRunner forgot(registry, config, spec, PipelineOptions{}, /*threaded=*/false);
+  forgot.Pump();
+  const RunnerStatus bad = forgot.status();
+  ASSERT_EQ(bad.devices.size(), 1u);
+  EXPECT_NE(bad.devices[0].last_error.find("not the calibration's rectified fx"), std::string::npos)
+      << bad.devices[0].last_error;
+  EXPECT_NE(bad.devices[0].last_error.find("PipelineOptions::stereo_rig"), std::string::npos);
 }
 
 // Two videos of the chessboard pairs through the calibrated "videos" source: rectified too.
