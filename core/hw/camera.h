@@ -69,6 +69,7 @@ class Camera {
 // or "No space left on device" in the text, is VIDIOC_STREAMON refusing a stream the USB bus has
 // no bandwidth left for; the message says so and what to do. Otherwise a line naming the device
 // and the system's reason.
-std::string DescribeCameraFailure(const std::string& device, int errno_value, const std::string& opencv_text);
+std::string DescribeCameraFailure(const std::string& device, int errno_value,
+                                  const std::string& opencv_text);
 
 }  // namespace qs

@@ -30,13 +30,14 @@ struct PreparedRectification {
 // A calibration without an image size is taken for `size` (the note says so); one without R1 R2
 // P1 P2 is rectified here (ComputeStereoRectification, alpha 0). source: for the message
 // ("cameras:/dev/video0,/dev/video2"); label: the file(s).
-PreparedRectification PrepareRectification(const StereoCalibration& calib, cv::Size size, const std::string& source,
-                                           const std::string& label);
+PreparedRectification PrepareRectification(const StereoCalibration& calib, cv::Size size,
+                                           const std::string& source, const std::string& label);
 
 // "" when a snapshot was estimated with the rectified camera and baseline of `rig` (to 1e-6
 // relative), else one line saying what the pipeline used and how to pass the rectified rig. The
 // sources check every snapshot with it (RigFeedback) and show it as the pair's last_error: a
 // caller that forgot PipelineOptions::stereo_rig gets a loud status, not a silently wrong height.
-std::string CheckPipelineRig(const StereoRig& rig, double snapshot_fx_px, double snapshot_baseline_m);
+std::string CheckPipelineRig(const StereoRig& rig, double snapshot_fx_px,
+                             double snapshot_baseline_m);
 
 }  // namespace qs

@@ -12,11 +12,14 @@ namespace qs {
 namespace {
 
 std::int64_t SteadyNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
-std::string SizeText(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+std::string SizeText(cv::Size s) {
+  return std::to_string(s.width) + "x" + std::to_string(s.height);
+}
 
 std::string Fmt(const char* format, double v) {
   char b[64];
@@ -44,7 +47,8 @@ CameraPairSource::CameraPairSource(std::unique_ptr<Camera> left, std::unique_ptr
   if (!left || !right) throw std::invalid_argument(options_.name + ": two cameras expected");
   if (!(options_.timeout_s > 0) || !(options_.retry_s > 0) || !(options_.default_fps > 0) ||
       !(options_.max_skew_ms >= 0) || !std::isfinite(options_.max_skew_ms))
-    throw std::invalid_argument(options_.name + ": timeout_s, retry_s and default_fps must be > 0, max_skew_ms >= 0");
+    throw std::invalid_argument(
+        options_.name + ": timeout_s, retry_s and default_fps must be > 0, max_skew_ms >= 0");
   left_.name = left->name();
   right_.name = right->name();
   for (Camera* c : {left.get(), right.get()}) {
@@ -58,15 +62,17 @@ CameraPairSource::CameraPairSource(std::unique_ptr<Camera> left, std::unique_ptr
   if (options_.calibration) {
     const cv::Size ls = left->size(), rs = right->size();
     if (ls.width > 0 && rs.width > 0 && ls != rs)
-      throw std::invalid_argument(options_.name + ": the cameras deliver different sizes (left " + SizeText(ls) +
-                                  ", right " + SizeText(rs) + ")");
+      throw std::invalid_argument(options_.name + ": the cameras deliver different sizes (left " +
+                                  SizeText(ls) + ", right " + SizeText(rs) + ")");
     if (ls.width > 0) PrepareRectifier(ls);
   } else {
     calibration_note_ = "none: the images pass as they are (not rectified)";
   }
   if (options_.live) {
-    left_.reader = std::make_unique<CameraReader>(std::move(left), "left", &signal_, true, options_.retry_s);
-    right_.reader = std::make_unique<CameraReader>(std::move(right), "right", &signal_, true, options_.retry_s);
+    left_.reader =
+        std::make_unique<CameraReader>(std::move(left), "left", &signal_, true, options_.retry_s);
+    right_.reader =
+        std::make_unique<CameraReader>(std::move(right), "right", &signal_, true, options_.retry_s);
     left_.reader->Start();
     right_.reader->Start();
   } else {
@@ -81,14 +87,17 @@ CameraPairSource::~CameraPairSource() {
 }
 
 void CameraPairSource::PrepareRectifier(cv::Size size) {
-  PreparedRectification r = PrepareRectification(*options_.calibration, size, options_.name, options_.calibration_label);
+  PreparedRectification r =
+      PrepareRectification(*options_.calibration, size, options_.name, options_.calibration_label);
   rectifier_ = std::move(r.rectifier);
   rectified_rig_ = r.rig;
   calibration_note_ = r.note;
   rectifier_ready_ = true;
 }
 
-double CameraPairSource::pacing_period_s() const { return options_.live ? 0.0 : pacing_s_; }
+double CameraPairSource::pacing_period_s() const {
+  return options_.live ? 0.0 : pacing_s_;
+}
 
 void CameraPairSource::Add(Side* side, bool left, CameraFrame frame) {
   const std::int64_t id = side->next_id++;
@@ -103,8 +112,10 @@ void CameraPairSource::Trim() {
   // Free the frames the matcher has let go (unpaired, rejected, or over its queue while the
   // other camera is away): ids below its oldest waiting one.
   for (Side* s : {&left_, &right_}) {
-    const std::optional<std::int64_t> oldest = s == &left_ ? matcher_.oldest_left_id() : matcher_.oldest_right_id();
-    while (!s->frames.empty() && (!oldest || s->frames.front().first < *oldest)) s->frames.pop_front();
+    const std::optional<std::int64_t> oldest =
+        s == &left_ ? matcher_.oldest_left_id() : matcher_.oldest_right_id();
+    while (!s->frames.empty() && (!oldest || s->frames.front().first < *oldest))
+      s->frames.pop_front();
   }
 }
 
@@ -127,7 +138,8 @@ std::optional<FramePair> CameraPairSource::TakePair() {
     try {
       if (l.image.size() != r.image.size())
         throw std::invalid_argument(options_.name + ": the cameras deliver different sizes (left " +
-                                    SizeText(l.image.size()) + ", right " + SizeText(r.image.size()) + ")");
+                                    SizeText(l.image.size()) + ", right " +
+                                    SizeText(r.image.size()) + ")");
       PrepareRectifier(l.image.size());
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(e.what());
@@ -141,8 +153,9 @@ std::optional<FramePair> CameraPairSource::TakePair() {
   if (rectifier_) {
     if (l.image.size() != rectifier_->image_size() || r.image.size() != rectifier_->image_size())
       throw std::runtime_error(options_.name + ": " + options_.calibration_label + " is for " +
-                               SizeText(rectifier_->image_size()) + " images, the cameras deliver " +
-                               SizeText(l.image.size()) + " and " + SizeText(r.image.size()));
+                               SizeText(rectifier_->image_size()) +
+                               " images, the cameras deliver " + SizeText(l.image.size()) +
+                               " and " + SizeText(r.image.size()));
     RectifiedPair rect = rectifier_->Rectify(l.image, r.image);
     pair.left = rect.left;
     pair.right = rect.right;
@@ -169,7 +182,8 @@ std::optional<FramePair> CameraPairSource::Produce() {
       finished_ = true;
       continue;
     }
-    const bool read_left = !left_.last_t_ns || (right_.last_t_ns && *left_.last_t_ns <= *right_.last_t_ns);
+    const bool read_left =
+        !left_.last_t_ns || (right_.last_t_ns && *left_.last_t_ns <= *right_.last_t_ns);
     Side* side = read_left ? &left_ : &right_;
     CameraFrame frame;
     std::string error;
@@ -190,14 +204,14 @@ std::string CameraPairSource::WaitReason() const {
   for (const Side* s : {&left_, &right_}) {
     if (s->reader && s->reader->lost()) {
       const DeviceStatus st = s->reader->status();
-      why += (why.empty() ? "" : "; ") + st.name + " lost (" + st.last_error + "), retrying every " +
-             Fmt("%g", options_.retry_s) + " s";
+      why += (why.empty() ? "" : "; ") + st.name + " lost (" + st.last_error +
+             "), retrying every " + Fmt("%g", options_.retry_s) + " s";
     }
   }
   if (!why.empty()) return why;
-  return "no camera pair within " + Fmt("%g", options_.timeout_s) + " s (frames: left " + std::to_string(left_.reads) +
-         ", right " + std::to_string(right_.reads) + "; pairs rejected for skew: " + std::to_string(matcher_.rejected()) +
-         ")";
+  return "no camera pair within " + Fmt("%g", options_.timeout_s) + " s (frames: left " +
+         std::to_string(left_.reads) + ", right " + std::to_string(right_.reads) +
+         "; pairs rejected for skew: " + std::to_string(matcher_.rejected()) + ")";
 }
 
 std::optional<FramePair> CameraPairSource::Next() {
@@ -214,7 +228,9 @@ std::optional<FramePair> CameraPairSource::Next() {
     ahead_ = Produce();  // read ahead for the pacing; TakePair set last_handoff_ns_ for it
     next_handoff_ns_ = last_handoff_ns_;
     last_handoff_ns_ = handoff_ns;
-    pacing_s_ = (out && ahead_) ? std::max(0.0, static_cast<double>(ahead_->t_ns - out->t_ns) * 1e-9) : 1.0 / fps_;
+    pacing_s_ = (out && ahead_)
+                    ? std::max(0.0, static_cast<double>(ahead_->t_ns - out->t_ns) * 1e-9)
+                    : 1.0 / fps_;
   } else {
     const auto deadline = std::chrono::steady_clock::now() +
                           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -246,7 +262,8 @@ std::optional<FramePair> CameraPairSource::Next() {
 }
 
 void CameraPairSource::OnSnapshot(const PipelineSnapshot& snapshot) {
-  if (rectified_rig_) rig_error_ = CheckPipelineRig(*rectified_rig_, snapshot.fx_px, snapshot.baseline_m);
+  if (rectified_rig_)
+    rig_error_ = CheckPipelineRig(*rectified_rig_, snapshot.fx_px, snapshot.baseline_m);
 }
 
 std::vector<DeviceStatus> CameraPairSource::device_status() const {
@@ -264,8 +281,10 @@ std::vector<DeviceStatus> CameraPairSource::device_status() const {
       st.details = s->camera->details();
       if (s->ended) st.details.emplace_back("state", "ended");
     }
-    if (s == &left_) st.dropped += matcher_.out_of_order_left();
-    else st.dropped += matcher_.out_of_order_right();
+    if (s == &left_)
+      st.dropped += matcher_.out_of_order_left();
+    else
+      st.dropped += matcher_.out_of_order_right();
     connected = connected && st.connected;
     out.push_back(std::move(st));
   }
@@ -283,26 +302,33 @@ std::vector<DeviceStatus> CameraPairSource::device_status() const {
     const double span_s = static_cast<double>(recent_t_ns_.back() - recent_t_ns_.front()) * 1e-9;
     if (span_s > 0) pair.frames_per_s = static_cast<double>(recent_t_ns_.size() - 1) / span_s;
   }
-  pair.details.emplace_back("max_skew_ms", Fmt("%g", static_cast<double>(matcher_.max_skew_ns()) * 1e-6));
-  pair.details.emplace_back("unpaired", "left " + std::to_string(matcher_.unpaired_left()) + ", right " +
-                                            std::to_string(matcher_.unpaired_right()));
-  pair.details.emplace_back("out of order", "left " + std::to_string(matcher_.out_of_order_left()) + ", right " +
+  pair.details.emplace_back("max_skew_ms",
+                            Fmt("%g", static_cast<double>(matcher_.max_skew_ns()) * 1e-6));
+  pair.details.emplace_back("unpaired", "left " + std::to_string(matcher_.unpaired_left()) +
+                                            ", right " + std::to_string(matcher_.unpaired_right()));
+  pair.details.emplace_back("out of order", "left " + std::to_string(matcher_.out_of_order_left()) +
+                                                ", right " +
                                                 std::to_string(matcher_.out_of_order_right()));
-  pair.details.emplace_back("calibration", calibration_note_.empty() ? "applied at the first frame" : calibration_note_);
+  pair.details.emplace_back(
+      "calibration", calibration_note_.empty() ? "applied at the first frame" : calibration_note_);
   if (rectified_rig_)
-    pair.details.emplace_back("rectified", "fx " + Fmt("%.2f", rectified_rig_->camera.fx_px) + " px, baseline " +
+    pair.details.emplace_back("rectified", "fx " + Fmt("%.2f", rectified_rig_->camera.fx_px) +
+                                               " px, baseline " +
                                                Fmt("%.4f", rectified_rig_->baseline_m) + " m");
-  pair.details.emplace_back("attitude", options_.attitude_rpy_deg
-                                            ? "fixed roll " + Fmt("%g", options_.attitude_rpy_deg->x()) + ", pitch " +
-                                                  Fmt("%g", options_.attitude_rpy_deg->y()) + ", yaw " +
-                                                  Fmt("%g", options_.attitude_rpy_deg->z()) + " deg"
-                                            : "none (the estimators assume level)");
-  pair.details.emplace_back("read", options_.live ? "live (newest frame of each camera)" : "in time order (files)");
+  pair.details.emplace_back(
+      "attitude", options_.attitude_rpy_deg
+                      ? "fixed roll " + Fmt("%g", options_.attitude_rpy_deg->x()) + ", pitch " +
+                            Fmt("%g", options_.attitude_rpy_deg->y()) + ", yaw " +
+                            Fmt("%g", options_.attitude_rpy_deg->z()) + " deg"
+                      : "none (the estimators assume level)");
+  pair.details.emplace_back(
+      "read", options_.live ? "live (newest frame of each camera)" : "in time order (files)");
   out.push_back(std::move(pair));
   return out;
 }
 
-std::string CameraPairSource::SetControl(const std::string& device, const std::string& control, double value) {
+std::string CameraPairSource::SetControl(const std::string& device, const std::string& control,
+                                         double value) {
   if (!options_.live) return "a recorded video has no controls";
   for (Side* s : {&left_, &right_}) {
     if (device == s->reader->device_name() || device == (s == &left_ ? "left" : "right")) {

@@ -63,12 +63,13 @@ struct CameraPairOptions {
   double timeout_s = 1.0;         // live: Next() waits this long before FrameTimeout
   double retry_s = 1.0;           // live: a lost camera is reopened this often
   std::optional<Eigen::Vector3d> attitude_rpy_deg;  // a fixed mount's roll, pitch, yaw
-  double default_fps = 30.0;      // when the cameras do not say
+  double default_fps = 30.0;                        // when the cameras do not say
 };
 
 class CameraPairSource : public FrameSource, public DeviceReporter, public RigFeedback {
  public:
-  CameraPairSource(std::unique_ptr<Camera> left, std::unique_ptr<Camera> right, CameraPairOptions options);
+  CameraPairSource(std::unique_ptr<Camera> left, std::unique_ptr<Camera> right,
+                   CameraPairOptions options);
   ~CameraPairSource() override;
 
   std::string name() const override { return options_.name; }
@@ -80,7 +81,8 @@ class CameraPairSource : public FrameSource, public DeviceReporter, public RigFe
   std::vector<DeviceStatus> device_status() const override;
   // A control of one camera ("left", "right" or its status name): "" when queued for its reader,
   // which applies it between reads; a control the camera refuses shows in its last_error.
-  std::string SetControl(const std::string& device, const std::string& control, double value) override;
+  std::string SetControl(const std::string& device, const std::string& control,
+                         double value) override;
 
   // The rectified camera and baseline (X_BS: the default mount), once the calibration is
   // applied (at construction when the size is known, else after the first pair); nullopt
@@ -96,8 +98,8 @@ class CameraPairSource : public FrameSource, public DeviceReporter, public RigFe
 
  private:
   struct Side {
-    std::unique_ptr<Camera> camera;          // in order
-    std::unique_ptr<CameraReader> reader;    // live
+    std::unique_ptr<Camera> camera;                           // in order
+    std::unique_ptr<CameraReader> reader;                     // live
     std::deque<std::pair<std::int64_t, CameraFrame>> frames;  // waiting in the matcher, by id
     std::int64_t next_id = 0, reads = 0;
     std::optional<std::int64_t> last_t_ns;
@@ -105,9 +107,9 @@ class CameraPairSource : public FrameSource, public DeviceReporter, public RigFe
     std::string name;
   };
   void Add(Side* side, bool left, CameraFrame frame);
-  void Trim();  // frees the frames the matcher let go
-  std::optional<FramePair> Produce();  // in order
-  std::optional<FramePair> TakePair(); // from the matcher, rectified
+  void Trim();                          // frees the frames the matcher let go
+  std::optional<FramePair> Produce();   // in order
+  std::optional<FramePair> TakePair();  // from the matcher, rectified
   void PrepareRectifier(cv::Size size);
   std::string WaitReason() const;
 

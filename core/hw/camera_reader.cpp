@@ -15,13 +15,14 @@ void FrameSignal::Notify() {
   cv_.notify_all();
 }
 
-bool FrameSignal::WaitChange(std::int64_t seen, std::chrono::steady_clock::time_point deadline) const {
+bool FrameSignal::WaitChange(std::int64_t seen,
+                             std::chrono::steady_clock::time_point deadline) const {
   std::unique_lock<std::mutex> lock(mutex_);
   return cv_.wait_until(lock, deadline, [&] { return generation_ != seen; });
 }
 
-CameraReader::CameraReader(std::unique_ptr<Camera> camera, std::string role, FrameSignal* signal, bool open,
-                           double retry_s)
+CameraReader::CameraReader(std::unique_ptr<Camera> camera, std::string role, FrameSignal* signal,
+                           bool open, double retry_s)
     : camera_(std::move(camera)),
       role_(std::move(role)),
       camera_name_(camera_->name()),
@@ -35,7 +36,9 @@ CameraReader::CameraReader(std::unique_ptr<Camera> camera, std::string role, Fra
   }
 }
 
-CameraReader::~CameraReader() { Stop(); }
+CameraReader::~CameraReader() {
+  Stop();
+}
 
 void CameraReader::Start() {
   if (!worker_.joinable()) worker_ = std::thread([this] { Run(); });
@@ -93,8 +96,11 @@ DeviceStatus CameraReader::status() const {
     if (span > 0) s.frames_per_s = static_cast<double>(recent_.size() - 1) / span;
   }
   s.details = details_;
-  if (ended_) s.details.emplace_back("state", "ended");
-  else if (lost_) s.details.emplace_back("state", "lost, retrying every " + std::to_string(static_cast<int>(retry_s_ * 1000)) + " ms");
+  if (ended_)
+    s.details.emplace_back("state", "ended");
+  else if (lost_)
+    s.details.emplace_back("state", "lost, retrying every " +
+                                        std::to_string(static_cast<int>(retry_s_ * 1000)) + " ms");
   return s;
 }
 
@@ -144,7 +150,8 @@ void CameraReader::Run() {
     const CameraRead r = camera_->Read(&frame, &error);
     const auto now = std::chrono::steady_clock::now();
     if (r == CameraRead::kFrame) {
-      frame.handoff_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count();
+      frame.handoff_ns =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count();
       std::lock_guard<std::mutex> lock(mutex_);
       if (slot_) ++dropped_;
       slot_ = std::move(frame);

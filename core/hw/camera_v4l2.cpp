@@ -30,7 +30,8 @@ std::string FourccText(double code) {
 }
 
 std::int64_t SteadyNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -43,11 +44,14 @@ bool AllDigits(const std::string& s) {
 
 }  // namespace
 
-std::string DescribeCameraFailure(const std::string& device, int errno_value, const std::string& opencv_text) {
+std::string DescribeCameraFailure(const std::string& device, int errno_value,
+                                  const std::string& opencv_text) {
   if (errno_value == ENOSPC || opencv_text.find("No space left on device") != std::string::npos) {
     return device +
-           ": the USB bus is full (VIDIOC_STREAMON: No space left on device): the cameras on this bus need more "
-           "bandwidth than it has. Use fourcc=MJPG, a lower size or fps, or plug the camera into another USB port "
+           ": the USB bus is full (VIDIOC_STREAMON: No space left on device): the cameras on this "
+           "bus need more "
+           "bandwidth than it has. Use fourcc=MJPG, a lower size or fps, or plug the camera into "
+           "another USB port "
            "on another root hub";
   }
   std::string why;
@@ -73,13 +77,16 @@ std::string DescribeCameraFailure(const std::string& device, int errno_value, co
 }
 
 V4l2Camera::V4l2Camera(std::string device, V4l2Settings settings)
-    : device_(AllDigits(device) ? "/dev/video" + device : std::move(device)), settings_(std::move(settings)) {
+    : device_(AllDigits(device) ? "/dev/video" + device : std::move(device)),
+      settings_(std::move(settings)) {
   static std::once_flag once;
   // OpenCV reads this once, at the first select() of any V4L2 capture (see the header).
   std::call_once(once, [] { setenv("OPENCV_VIDEOIO_V4L_SELECT_TIMEOUT", "1", 0); });
 }
 
-V4l2Camera::~V4l2Camera() { Close(); }
+V4l2Camera::~V4l2Camera() {
+  Close();
+}
 
 std::string V4l2Camera::Open() {
   Close();
@@ -98,20 +105,27 @@ std::string V4l2Camera::Open() {
   const int err = errno;
   if (!opened || !capture_.isOpened()) {
     capture_.release();
-    return DescribeCameraFailure(device_, err, text.empty() ? "cannot open as a V4L2 capture device" : text);
+    return DescribeCameraFailure(device_, err,
+                                 text.empty() ? "cannot open as a V4L2 capture device" : text);
   }
   auto set = [&](int prop, double value, const std::string& what) {
     if (!capture_.set(prop, value)) refused_ += (refused_.empty() ? "" : ", ") + what;
   };
   const std::string& f = settings_.fourcc;
-  if (f.size() == 4) set(cv::CAP_PROP_FOURCC, cv::VideoWriter::fourcc(f[0], f[1], f[2], f[3]), "fourcc=" + f);
-  if (settings_.width_px > 0) set(cv::CAP_PROP_FRAME_WIDTH, settings_.width_px, "width=" + std::to_string(settings_.width_px));
-  if (settings_.height_px > 0) set(cv::CAP_PROP_FRAME_HEIGHT, settings_.height_px, "height=" + std::to_string(settings_.height_px));
+  if (f.size() == 4)
+    set(cv::CAP_PROP_FOURCC, cv::VideoWriter::fourcc(f[0], f[1], f[2], f[3]), "fourcc=" + f);
+  if (settings_.width_px > 0)
+    set(cv::CAP_PROP_FRAME_WIDTH, settings_.width_px,
+        "width=" + std::to_string(settings_.width_px));
+  if (settings_.height_px > 0)
+    set(cv::CAP_PROP_FRAME_HEIGHT, settings_.height_px,
+        "height=" + std::to_string(settings_.height_px));
   if (settings_.fps > 0) set(cv::CAP_PROP_FPS, settings_.fps, "fps=" + Number(settings_.fps));
   set(cv::CAP_PROP_BUFFERSIZE, 1, "buffersize=1");
   if (settings_.auto_exposure) {
     // V4L2_CID_EXPOSURE_AUTO: 1 manual, 3 aperture priority (automatic).
-    set(cv::CAP_PROP_AUTO_EXPOSURE, *settings_.auto_exposure ? 3 : 1, std::string("auto_exposure=") + (*settings_.auto_exposure ? "1" : "0"));
+    set(cv::CAP_PROP_AUTO_EXPOSURE, *settings_.auto_exposure ? 3 : 1,
+        std::string("auto_exposure=") + (*settings_.auto_exposure ? "1" : "0"));
   }
   if (settings_.exposure) {
     if (!settings_.auto_exposure) set(cv::CAP_PROP_AUTO_EXPOSURE, 1, "auto_exposure=0");
@@ -120,7 +134,8 @@ std::string V4l2Camera::Open() {
   if (settings_.gain) set(cv::CAP_PROP_GAIN, *settings_.gain, "gain=" + Number(*settings_.gain));
   raw_ = false;
   fourcc_actual_ = FourccText(capture_.get(cv::CAP_PROP_FOURCC));
-  if (settings_.raw_mjpg && fourcc_actual_ == "MJPG") raw_ = capture_.set(cv::CAP_PROP_CONVERT_RGB, 0);
+  if (settings_.raw_mjpg && fourcc_actual_ == "MJPG")
+    raw_ = capture_.set(cv::CAP_PROP_CONVERT_RGB, 0);
   fps_ = capture_.get(cv::CAP_PROP_FPS);
   if (!std::isfinite(fps_) || fps_ < 0) fps_ = 0;
   size_ = cv::Size();  // known after the first frame
@@ -148,8 +163,11 @@ CameraRead V4l2Camera::Read(CameraFrame* frame, std::string* error) {
   const int err = errno;
   const std::int64_t now_ns = SteadyNs();
   if (!ok || raw.empty()) {
-    *error = first_ ? DescribeCameraFailure(device_, err, text.empty() ? "no first frame (stream did not start)" : text)
-                    : DescribeCameraFailure(device_, err, text.empty() ? "read failed or timed out (unplugged?)" : text);
+    *error = first_
+                 ? DescribeCameraFailure(
+                       device_, err, text.empty() ? "no first frame (stream did not start)" : text)
+                 : DescribeCameraFailure(
+                       device_, err, text.empty() ? "read failed or timed out (unplugged?)" : text);
     return CameraRead::kFailed;
   }
   frame->jpeg.reset();
@@ -175,7 +193,8 @@ CameraRead V4l2Camera::Read(CameraFrame* frame, std::string* error) {
   }
   const double ms = capture_.get(cv::CAP_PROP_POS_MSEC);
   const double t = ms * 1e6;
-  if (std::isfinite(t) && t > 0 && t <= static_cast<double>(now_ns) + 1e6 && t >= static_cast<double>(now_ns) - 2e9) {
+  if (std::isfinite(t) && t > 0 && t <= static_cast<double>(now_ns) + 1e6 &&
+      t >= static_cast<double>(now_ns) - 2e9) {
     frame->t_ns = static_cast<std::int64_t>(t);
   } else {
     host_clock_ = true;
@@ -188,11 +207,13 @@ CameraRead V4l2Camera::Read(CameraFrame* frame, std::string* error) {
 
 std::vector<std::pair<std::string, std::string>> V4l2Camera::details() const {
   std::vector<std::pair<std::string, std::string>> d;
-  d.emplace_back("size", size_.width > 0 ? std::to_string(size_.width) + "x" + std::to_string(size_.height)
-                                          : "(before the first frame)");
+  d.emplace_back("size", size_.width > 0
+                             ? std::to_string(size_.width) + "x" + std::to_string(size_.height)
+                             : "(before the first frame)");
   d.emplace_back("fourcc", fourcc_actual_ + (raw_ ? " (bytes kept)" : ""));
   d.emplace_back("fps", Number(fps_));
-  d.emplace_back("timestamps", host_clock_ ? "host clock at read (the driver's were not monotonic)" : "V4L2 buffer (monotonic)");
+  d.emplace_back("timestamps", host_clock_ ? "host clock at read (the driver's were not monotonic)"
+                                           : "V4L2 buffer (monotonic)");
   if (!refused_.empty()) d.emplace_back("refused", refused_);
   return d;
 }
@@ -212,7 +233,8 @@ std::string V4l2Camera::SetControl(const std::string& control, double value) {
   } else {
     return "unknown control '" + control + "' (known: exposure, gain, auto_exposure)";
   }
-  if (!capture_.set(prop, v)) return device_ + ": the camera refused " + control + "=" + Number(value);
+  if (!capture_.set(prop, v))
+    return device_ + ": the camera refused " + control + "=" + Number(value);
   return "";
 }
 

@@ -22,8 +22,9 @@ bool IsCameraKind(const std::string& kind) {
 }
 
 const std::vector<std::string>& KnownOptions(const std::string& kind) {
-  static const std::vector<std::string> cameras{"calib", "size", "fps", "fourcc", "max_skew_ms", "exposure", "gain",
-                                                "auto_exposure", "raw_mjpg", "timeout_ms", "attitude"};
+  static const std::vector<std::string> cameras{
+      "calib", "size",          "fps",      "fourcc",     "max_skew_ms", "exposure",
+      "gain",  "auto_exposure", "raw_mjpg", "timeout_ms", "attitude"};
   static const std::vector<std::string> videos{"times", "calib", "max_skew_ms", "attitude", "live"};
   static const std::vector<std::string> video{"calib", "attitude", "live"};
   static const std::vector<std::string> images{"calib", "rate_hz", "attitude"};
@@ -35,11 +36,13 @@ const std::vector<std::string>& KnownOptions(const std::string& kind) {
 
 SpecOptions ParseFor(const SourceSpec& spec, std::size_t items, const char* what) {
   if (spec.rig != RigKind::kStereo)
-    throw std::invalid_argument("source '" + spec.kind + "': a camera pair is a stereo rig (the vergence rig is 'heads')");
+    throw std::invalid_argument("source '" + spec.kind +
+                                "': a camera pair is a stereo rig (the vergence rig is 'heads')");
   SpecOptions o = SpecOptions::Parse(spec.kind, spec.argument);
   o.RejectUnknown(KnownOptions(spec.kind));
   if (o.items().size() != items)
-    throw std::invalid_argument("source '" + spec.kind + "': expected " + what + ", got '" + spec.argument + "'");
+    throw std::invalid_argument("source '" + spec.kind + "': expected " + what + ", got '" +
+                                spec.argument + "'");
   return o;
 }
 
@@ -57,7 +60,8 @@ std::optional<Eigen::Vector3d> Attitude(const SpecOptions& o, const std::string&
     char* end = nullptr;
     const std::string& s = parts.items()[i];
     rpy[static_cast<int>(i)] = std::strtod(s.c_str(), &end);
-    ok = end == s.c_str() + s.size() && std::isfinite(rpy[static_cast<int>(i)]) && std::abs(rpy[static_cast<int>(i)]) <= 180;
+    ok = end == s.c_str() + s.size() && std::isfinite(rpy[static_cast<int>(i)]) &&
+         std::abs(rpy[static_cast<int>(i)]) <= 180;
   }
   if (!ok)
     throw std::invalid_argument("source '" + kind + "': option attitude='" + t +
@@ -67,7 +71,8 @@ std::optional<Eigen::Vector3d> Attitude(const SpecOptions& o, const std::string&
 
 std::optional<StereoCalibration> Calibration(const SpecOptions& o, const std::string& kind) {
   if (!o.has("calib")) return std::nullopt;
-  if (o.Text("calib").empty()) throw std::invalid_argument("source '" + kind + "': option calib= names no file");
+  if (o.Text("calib").empty())
+    throw std::invalid_argument("source '" + kind + "': option calib= names no file");
   return LoadPairCalibration(o.Text("calib"));
 }
 
@@ -87,7 +92,8 @@ std::unique_ptr<FrameSource> MakeCameras(const SourceSpec& spec, const Config&) 
   s.fps = o.Number("fps", 30.0, 1.0, 1000.0);
   s.fourcc = o.Text("fourcc", "MJPG");
   if (s.fourcc.size() != 4)
-    throw std::invalid_argument("source 'cameras': option fourcc='" + s.fourcc + "': expected four characters (MJPG, YUYV)");
+    throw std::invalid_argument("source 'cameras': option fourcc='" + s.fourcc +
+                                "': expected four characters (MJPG, YUYV)");
   if (o.has("exposure")) s.exposure = o.Number("exposure", 0, -1e6, 1e6);
   if (o.has("gain")) s.gain = o.Number("gain", 0, -1e6, 1e6);
   if (o.has("auto_exposure")) s.auto_exposure = Flag(o, "auto_exposure", true);
@@ -101,14 +107,17 @@ std::unique_ptr<FrameSource> MakeCameras(const SourceSpec& spec, const Config&) 
   p.timeout_s = o.Integer("timeout_ms", 1000, 50, 60000) * 1e-3;
   p.attitude_rpy_deg = Attitude(o, spec.kind);
   p.default_fps = s.fps;
-  if (o.items()[0] == o.items()[1]) throw std::invalid_argument("source 'cameras': the two cameras are the same device");
+  if (o.items()[0] == o.items()[1])
+    throw std::invalid_argument("source 'cameras': the two cameras are the same device");
   return std::make_unique<CameraPairSource>(std::make_unique<V4l2Camera>(o.items()[0], s),
-                                            std::make_unique<V4l2Camera>(o.items()[1], s), std::move(p));
+                                            std::make_unique<V4l2Camera>(o.items()[1], s),
+                                            std::move(p));
 }
 
 std::unique_ptr<FrameSource> MakeVideos(const SourceSpec& spec, const Config& config) {
   const bool sbs = spec.kind == "video";
-  const SpecOptions o = ParseFor(spec, sbs ? 1 : 2, sbs ? "one side-by-side video file" : "two video files L,R");
+  const SpecOptions o =
+      ParseFor(spec, sbs ? 1 : 2, sbs ? "one side-by-side video file" : "two video files L,R");
   CameraPairOptions p;
   p.name = spec.kind + ":" + o.items()[0] + (sbs ? "" : "," + o.items()[1]);
   p.live = Flag(o, "live", false);
@@ -127,14 +136,18 @@ std::unique_ptr<FrameSource> MakeVideos(const SourceSpec& spec, const Config& co
     PacedClock c;
     // Both files on one steady-clock epoch, a little ahead so that the readers are up.
     c.epoch_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                     std::chrono::steady_clock::now().time_since_epoch()).count() + 50'000'000;
+                     std::chrono::steady_clock::now().time_since_epoch())
+                     .count() +
+                 50'000'000;
     c.t_ref_ns = std::min(tl.empty() ? 0 : tl.front(), tr.empty() ? 0 : tr.front());
     paced = c;
   }
   std::unique_ptr<Camera> left, right;
   if (sbs) {
-    left = std::make_unique<VideoCamera>(o.items()[0], std::vector<std::int64_t>{}, VideoHalf::kLeft, paced);
-    right = std::make_unique<VideoCamera>(o.items()[0], std::vector<std::int64_t>{}, VideoHalf::kRight, paced);
+    left = std::make_unique<VideoCamera>(o.items()[0], std::vector<std::int64_t>{},
+                                         VideoHalf::kLeft, paced);
+    right = std::make_unique<VideoCamera>(o.items()[0], std::vector<std::int64_t>{},
+                                          VideoHalf::kRight, paced);
   } else {
     left = std::make_unique<VideoCamera>(o.items()[0], std::move(tl), VideoHalf::kWhole, paced);
     right = std::make_unique<VideoCamera>(o.items()[1], std::move(tr), VideoHalf::kWhole, paced);
@@ -188,7 +201,9 @@ std::optional<StereoRig> StereoRigForSource(const SourceSpec& spec, const Config
   const SpecOptions o = ParseFor(spec, items, "the source's items");
   const std::optional<StereoCalibration> calib = Calibration(o, spec.kind);
   if (!calib) return std::nullopt;
-  const cv::Size size = calib->has_image_size() ? cv::Size(calib->left.width_px, calib->left.height_px) : GuessSize(spec, o);
+  const cv::Size size = calib->has_image_size()
+                            ? cv::Size(calib->left.width_px, calib->left.height_px)
+                            : GuessSize(spec, o);
   const PreparedRectification prep = PrepareRectification(*calib, size, spec.kind, o.Text("calib"));
   StereoRig rig = config.MakeStereoRig();
   rig.camera = prep.rig.camera;

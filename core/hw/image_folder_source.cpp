@@ -31,16 +31,18 @@ std::vector<std::string> SplitCsv(const std::string& line) {
 
 bool IsImage(const fs::path& p) {
   std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" || e == ".tiff" || e == ".ppm" ||
-         e == ".pgm";
+  std::transform(e.begin(), e.end(), e.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" || e == ".tiff" ||
+         e == ".ppm" || e == ".pgm";
 }
 
 std::vector<std::pair<std::string, std::string>> FromList(const fs::path& list) {
   std::ifstream in(list);
   if (!in) throw std::invalid_argument(list.string() + ": cannot read the list");
   std::string line;
-  if (!std::getline(in, line)) throw std::invalid_argument(list.string() + ": empty list (expected a header: left,right)");
+  if (!std::getline(in, line))
+    throw std::invalid_argument(list.string() + ": empty list (expected a header: left,right)");
   const std::vector<std::string> header = SplitCsv(line);
   int cl = -1, cr = -1;
   for (std::size_t i = 0; i < header.size(); ++i) {
@@ -48,7 +50,8 @@ std::vector<std::pair<std::string, std::string>> FromList(const fs::path& list) 
     if (header[i] == "right") cr = static_cast<int>(i);
   }
   if (cl < 0 || cr < 0)
-    throw std::invalid_argument(list.string() + ":1: expected a header with columns left,right (got '" + line + "')");
+    throw std::invalid_argument(
+        list.string() + ":1: expected a header with columns left,right (got '" + line + "')");
   std::vector<std::pair<std::string, std::string>> out;
   const fs::path base = list.parent_path();
   auto resolve = [&](const std::string& p) {
@@ -61,9 +64,12 @@ std::vector<std::pair<std::string, std::string>> FromList(const fs::path& list) 
     if (line.find_first_not_of(" \r\t") == std::string::npos) continue;
     const std::vector<std::string> f = SplitCsv(line);
     const auto need = static_cast<std::size_t>(std::max(cl, cr));
-    if (f.size() <= need || f[static_cast<std::size_t>(cl)].empty() || f[static_cast<std::size_t>(cr)].empty())
-      throw std::invalid_argument(list.string() + ":" + std::to_string(row) + ": expected a left and a right path");
-    out.emplace_back(resolve(f[static_cast<std::size_t>(cl)]), resolve(f[static_cast<std::size_t>(cr)]));
+    if (f.size() <= need || f[static_cast<std::size_t>(cl)].empty() ||
+        f[static_cast<std::size_t>(cr)].empty())
+      throw std::invalid_argument(list.string() + ":" + std::to_string(row) +
+                                  ": expected a left and a right path");
+    out.emplace_back(resolve(f[static_cast<std::size_t>(cl)]),
+                     resolve(f[static_cast<std::size_t>(cr)]));
   }
   if (out.empty()) throw std::invalid_argument(list.string() + ": no pairs in the list");
   return out;
@@ -76,22 +82,27 @@ std::vector<std::pair<std::string, std::string>> FindImagePairs(const std::strin
   const fs::path path(dir_or_list);
   if (fs::is_regular_file(path, ec)) {
     if (path.extension() != ".csv")
-      throw std::invalid_argument("images:" + dir_or_list + ": expected a folder or a .csv list of pairs");
+      throw std::invalid_argument("images:" + dir_or_list +
+                                  ": expected a folder or a .csv list of pairs");
     return FromList(path);
   }
-  if (!fs::is_directory(path, ec)) throw std::invalid_argument("images:" + dir_or_list + ": no such folder");
+  if (!fs::is_directory(path, ec))
+    throw std::invalid_argument("images:" + dir_or_list + ": no such folder");
   std::vector<fs::path> csvs, files;
   for (const fs::directory_entry& e : fs::directory_iterator(path, ec)) {
     if (!e.is_regular_file(ec)) continue;
-    if (e.path().extension() == ".csv") csvs.push_back(e.path());
-    else if (IsImage(e.path())) files.push_back(e.path());
+    if (e.path().extension() == ".csv")
+      csvs.push_back(e.path());
+    else if (IsImage(e.path()))
+      files.push_back(e.path());
   }
   std::sort(csvs.begin(), csvs.end());
   std::sort(files.begin(), files.end());
   if (fs::is_regular_file(path / "pairs.csv", ec)) return FromList(path / "pairs.csv");
   if (csvs.size() == 1) return FromList(csvs.front());
   if (csvs.size() > 1)
-    throw std::invalid_argument("images:" + dir_or_list + ": several .csv files and no pairs.csv: name the list itself");
+    throw std::invalid_argument("images:" + dir_or_list +
+                                ": several .csv files and no pairs.csv: name the list itself");
   std::vector<std::pair<std::string, std::string>> out;
   for (const fs::path& f : files) {
     const std::string stem = f.stem().string();
@@ -105,8 +116,9 @@ std::vector<std::pair<std::string, std::string>> FindImagePairs(const std::strin
     }
   }
   if (out.empty())
-    throw std::invalid_argument("images:" + dir_or_list +
-                                ": no pairs (expected a list pairs.csv with columns left,right, or leftNN/rightNN images)");
+    throw std::invalid_argument(
+        "images:" + dir_or_list +
+        ": no pairs (expected a list pairs.csv with columns left,right, or leftNN/rightNN images)");
   return out;
 }
 
@@ -120,18 +132,21 @@ ImageFolderSource::ImageFolderSource(const std::string& dir_or_list, ImageFolder
     std::pair<cv::Mat, cv::Mat> pair;
     for (const std::string* p : {&l, &r}) {
       cv::Mat m = cv::imread(*p, cv::IMREAD_COLOR);
-      if (m.empty()) throw std::invalid_argument("images:" + path_ + ": " + *p + ": cannot read the image");
+      if (m.empty())
+        throw std::invalid_argument("images:" + path_ + ": " + *p + ": cannot read the image");
       if (size.width == 0) size = m.size();
       if (m.size() != size)
-        throw std::invalid_argument("images:" + path_ + ": " + *p + " is " + std::to_string(m.cols) + "x" +
-                                    std::to_string(m.rows) + ", the first image " + std::to_string(size.width) + "x" +
+        throw std::invalid_argument("images:" + path_ + ": " + *p + " is " +
+                                    std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                                    ", the first image " + std::to_string(size.width) + "x" +
                                     std::to_string(size.height) + " (expected one size)");
       (p == &l ? pair.first : pair.second) = m;
     }
     images_.push_back(std::move(pair));
   }
   if (options_.calibration) {
-    PreparedRectification prep = PrepareRectification(*options_.calibration, size, name(), options_.calibration_label);
+    PreparedRectification prep =
+        PrepareRectification(*options_.calibration, size, name(), options_.calibration_label);
     for (auto& [l, r] : images_) {
       RectifiedPair rect = prep.rectifier->Rectify(l, r);
       l = rect.left;
@@ -145,10 +160,12 @@ ImageFolderSource::ImageFolderSource(const std::string& dir_or_list, ImageFolder
 }
 
 std::optional<FramePair> ImageFolderSource::Next() {
-  const std::size_t k = static_cast<std::size_t>(served_ % static_cast<std::int64_t>(images_.size()));
+  const std::size_t k =
+      static_cast<std::size_t>(served_ % static_cast<std::int64_t>(images_.size()));
   FramePair pair;
   pair.rig = RigKind::kStereo;
-  pair.t_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(served_) * 1e9 / options_.rate_hz));
+  pair.t_ns = static_cast<std::int64_t>(
+      std::llround(static_cast<double>(served_) * 1e9 / options_.rate_hz));
   pair.t_left_ns = pair.t_right_ns = pair.t_ns;
   pair.left = images_[k].first;  // shared pixels; nobody writes into a pair's images
   pair.right = images_[k].second;
@@ -161,7 +178,8 @@ std::optional<FramePair> ImageFolderSource::Next() {
 }
 
 void ImageFolderSource::OnSnapshot(const PipelineSnapshot& snapshot) {
-  if (rectified_rig_) rig_error_ = CheckPipelineRig(*rectified_rig_, snapshot.fx_px, snapshot.baseline_m);
+  if (rectified_rig_)
+    rig_error_ = CheckPipelineRig(*rectified_rig_, snapshot.fx_px, snapshot.baseline_m);
 }
 
 std::vector<DeviceStatus> ImageFolderSource::device_status() const {
@@ -172,13 +190,18 @@ std::vector<DeviceStatus> ImageFolderSource::device_status() const {
   s.connected = true;
   s.frames = served_;
   s.frames_per_s = options_.rate_hz;
-  const std::size_t k = images_.empty() ? 0 : static_cast<std::size_t>((served_ + static_cast<std::int64_t>(images_.size()) - 1) %
-                                                                     static_cast<std::int64_t>(images_.size()));
+  const std::size_t k =
+      images_.empty()
+          ? 0
+          : static_cast<std::size_t>((served_ + static_cast<std::int64_t>(images_.size()) - 1) %
+                                     static_cast<std::int64_t>(images_.size()));
   s.details.emplace_back("pairs", std::to_string(images_.size()) + " (in a loop)");
   if (served_ > 0) s.details.emplace_back("showing", files_[k].first + " | " + files_[k].second);
-  s.details.emplace_back("size", std::to_string(images_.front().first.cols) + "x" + std::to_string(images_.front().first.rows));
+  s.details.emplace_back("size", std::to_string(images_.front().first.cols) + "x" +
+                                     std::to_string(images_.front().first.rows));
   s.details.emplace_back("calibration", calibration_note_);
-  s.details.emplace_back("attitude", options_.attitude_rpy_deg ? "fixed" : "none (the estimators assume level)");
+  s.details.emplace_back(
+      "attitude", options_.attitude_rpy_deg ? "fixed" : "none (the estimators assume level)");
   return {s};
 }
 

@@ -7,18 +7,23 @@
 namespace qs {
 namespace {
 
-std::int64_t Gap(std::int64_t a, std::int64_t b) { return a > b ? a - b : b - a; }
+std::int64_t Gap(std::int64_t a, std::int64_t b) {
+  return a > b ? a - b : b - a;
+}
 
 }  // namespace
 
 PairMatcher::PairMatcher(std::int64_t max_skew_ns, int max_queue) : max_skew_ns_(max_skew_ns) {
-  if (max_skew_ns < 0) throw std::invalid_argument("max_skew_ns: expected >= 0, got " + std::to_string(max_skew_ns));
-  if (max_queue < 1) throw std::invalid_argument("max_queue: expected >= 1, got " + std::to_string(max_queue));
+  if (max_skew_ns < 0)
+    throw std::invalid_argument("max_skew_ns: expected >= 0, got " + std::to_string(max_skew_ns));
+  if (max_queue < 1)
+    throw std::invalid_argument("max_queue: expected >= 1, got " + std::to_string(max_queue));
   max_queue_ = static_cast<std::size_t>(max_queue);
 }
 
-bool PairMatcher::Add(std::deque<Entry>* side, std::optional<std::int64_t>* last, std::int64_t* out_of_order,
-                      std::int64_t t_ns, std::int64_t id, std::int64_t* unpaired) {
+bool PairMatcher::Add(std::deque<Entry>* side, std::optional<std::int64_t>* last,
+                      std::int64_t* out_of_order, std::int64_t t_ns, std::int64_t id,
+                      std::int64_t* unpaired) {
   if (*last && t_ns <= **last) {
     ++*out_of_order;
     return false;

@@ -41,8 +41,12 @@ class PairMatcher {
   explicit PairMatcher(std::int64_t max_skew_ns, int max_queue = 64);
 
   // False (and counted) for a time not after the side's previous frame.
-  bool AddLeft(std::int64_t t_ns, std::int64_t id) { return Add(&left_, &last_left_ns_, &out_of_order_left_, t_ns, id, &unpaired_left_); }
-  bool AddRight(std::int64_t t_ns, std::int64_t id) { return Add(&right_, &last_right_ns_, &out_of_order_right_, t_ns, id, &unpaired_right_); }
+  bool AddLeft(std::int64_t t_ns, std::int64_t id) {
+    return Add(&left_, &last_left_ns_, &out_of_order_left_, t_ns, id, &unpaired_left_);
+  }
+  bool AddRight(std::int64_t t_ns, std::int64_t id) {
+    return Add(&right_, &last_right_ns_, &out_of_order_right_, t_ns, id, &unpaired_right_);
+  }
   // The next pair within the limit, oldest first; nullopt until one can be decided.
   std::optional<MatchedPair> Pop();
   void Finish() { finished_ = true; }
@@ -71,8 +75,8 @@ class PairMatcher {
   struct Entry {
     std::int64_t t_ns, id;
   };
-  bool Add(std::deque<Entry>* side, std::optional<std::int64_t>* last, std::int64_t* out_of_order, std::int64_t t_ns,
-           std::int64_t id, std::int64_t* unpaired);
+  bool Add(std::deque<Entry>* side, std::optional<std::int64_t>* last, std::int64_t* out_of_order,
+           std::int64_t t_ns, std::int64_t id, std::int64_t* unpaired);
 
   std::int64_t max_skew_ns_;
   std::size_t max_queue_;

@@ -37,20 +37,26 @@ std::vector<std::int64_t> LoadFrameTimes(const std::string& path) {
     if (seconds) {
       const double s = std::strtod(t.c_str(), &end);
       if (end != t.c_str() + t.size() || !std::isfinite(s) || std::abs(s) > 9e9)
-        throw std::invalid_argument(where + "expected a time in seconds (with a '.') or nanoseconds (an integer), got '" + t + "'");
+        throw std::invalid_argument(
+            where + "expected a time in seconds (with a '.') or nanoseconds (an integer), got '" +
+            t + "'");
       ns = static_cast<std::int64_t>(std::llround(s * 1e9));
     } else {
       errno = 0;
       const long long v = std::strtoll(t.c_str(), &end, 10);
       if (end != t.c_str() + t.size() || errno == ERANGE)
-        throw std::invalid_argument(where + "expected a time in seconds (with a '.') or nanoseconds (an integer), got '" + t + "'");
+        throw std::invalid_argument(
+            where + "expected a time in seconds (with a '.') or nanoseconds (an integer), got '" +
+            t + "'");
       ns = static_cast<std::int64_t>(v);
     }
     if (!times.empty() && ns <= times.back())
-      throw std::invalid_argument(where + "expected a time after the previous line's, got '" + t + "'");
+      throw std::invalid_argument(where + "expected a time after the previous line's, got '" + t +
+                                  "'");
     times.push_back(ns);
   }
-  if (times.empty()) throw std::invalid_argument(path + ": expected one time per frame, got no times");
+  if (times.empty())
+    throw std::invalid_argument(path + ": expected one time per frame, got no times");
   return times;
 }
 
@@ -58,13 +64,18 @@ VideoCamera::VideoCamera(std::string path, std::vector<std::int64_t> times, Vide
                          std::optional<PacedClock> paced)
     : path_(std::move(path)), times_(std::move(times)), half_(half), paced_(paced) {}
 
-VideoCamera::~VideoCamera() { Close(); }
+VideoCamera::~VideoCamera() {
+  Close();
+}
 
 std::string VideoCamera::name() const {
   switch (half_) {
-    case VideoHalf::kLeft: return path_ + " (left half)";
-    case VideoHalf::kRight: return path_ + " (right half)";
-    case VideoHalf::kWhole: break;
+    case VideoHalf::kLeft:
+      return path_ + " (left half)";
+    case VideoHalf::kRight:
+      return path_ + " (right half)";
+    case VideoHalf::kWhole:
+      break;
   }
   return path_;
 }
@@ -82,7 +93,8 @@ std::string VideoCamera::Open() {
   fps_ = capture_.get(cv::CAP_PROP_FPS);
   if (!std::isfinite(fps_) || fps_ <= 0 || fps_ > 10000) fps_ = 0;
   const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
-  if (!times_.empty() && std::isfinite(count) && count > 0 && static_cast<double>(times_.size()) < count)
+  if (!times_.empty() && std::isfinite(count) && count > 0 &&
+      static_cast<double>(times_.size()) < count)
     return path_ + ": the times file has " + std::to_string(times_.size()) + " times, the video " +
            std::to_string(static_cast<long long>(count)) + " frames";
   index_ = 0;
@@ -110,7 +122,8 @@ CameraRead VideoCamera::Read(CameraFrame* frame, std::string* error) {
   std::int64_t t_ns = 0;
   if (!times_.empty()) {
     if (index_ >= static_cast<std::int64_t>(times_.size())) {
-      *error = path_ + ": the times file has " + std::to_string(times_.size()) + " times, the video more frames";
+      *error = path_ + ": the times file has " + std::to_string(times_.size()) +
+               " times, the video more frames";
       return CameraRead::kFailed;
     }
     t_ns = times_[static_cast<std::size_t>(index_)];
@@ -126,7 +139,8 @@ CameraRead VideoCamera::Read(CameraFrame* frame, std::string* error) {
   ++index_;
   last_t_ns_ = t_ns;
   if (half_ == VideoHalf::kLeft) image = image.colRange(0, image.cols / 2).clone();
-  if (half_ == VideoHalf::kRight) image = image.colRange(image.cols / 2, image.cols / 2 * 2).clone();
+  if (half_ == VideoHalf::kRight)
+    image = image.colRange(image.cols / 2, image.cols / 2 * 2).clone();
   if (image.type() != CV_8UC3) {
     *error = path_ + ": expected 8-bit colour frames";
     return CameraRead::kFailed;

@@ -43,7 +43,8 @@ struct PacedClock {
 
 class VideoCamera : public Camera {
  public:
-  // times: empty for the file's own times. label: the name shown ("left.avi", "sbs.avi (left half)").
+  // times: empty for the file's own times. label: the name shown ("left.avi", "sbs.avi (left
+  // half)").
   VideoCamera(std::string path, std::vector<std::int64_t> times, VideoHalf half = VideoHalf::kWhole,
               std::optional<PacedClock> paced = std::nullopt);
   ~VideoCamera() override;

@@ -25,7 +25,8 @@
 namespace {
 
 std::int64_t SteadyNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -33,8 +34,10 @@ std::int64_t SteadyNs() {
 class Timed : public qs::FrameSource {
  public:
   Timed(std::unique_ptr<qs::FrameSource> inner, std::int64_t* returned_ns, std::int64_t* handoff_ns)
-      : inner_(std::move(inner)), pair_(dynamic_cast<qs::CameraPairSource*>(inner_.get())),
-        returned_ns_(returned_ns), handoff_ns_(handoff_ns) {}
+      : inner_(std::move(inner)),
+        pair_(dynamic_cast<qs::CameraPairSource*>(inner_.get())),
+        returned_ns_(returned_ns),
+        handoff_ns_(handoff_ns) {}
   std::string name() const override { return inner_->name(); }
   qs::RigKind rig() const override { return inner_->rig(); }
   double frame_period_s() const override { return inner_->frame_period_s(); }
@@ -62,7 +65,8 @@ Stats Of(std::vector<double> v) {
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());
   s.median_ms = v[v.size() / 2];
-  s.p95_ms = v[std::min(v.size() - 1, static_cast<std::size_t>(0.95 * static_cast<double>(v.size())))];
+  s.p95_ms =
+      v[std::min(v.size() - 1, static_cast<std::size_t>(0.95 * static_cast<double>(v.size())))];
   return s;
 }
 
@@ -77,10 +81,12 @@ Run RunSource(const std::string& spec, int frames, const std::string& assets) {
   std::int64_t returned = 0, handoff = 0;
   qs::SourceRegistry timed;
   const std::string kind = qs::SourceSpec::Parse(spec).kind;
-  timed.Register(kind, [&](const qs::SourceSpec& s, const qs::Config& c) -> std::unique_ptr<qs::FrameSource> {
-    return std::make_unique<Timed>(inner.Make(s, c), &returned, &handoff);
-  });
-  qs::StationRunner runner(timed, qs::Config{}, qs::SourceSpec::Parse(spec), qs::PipelineOptions{}, false);
+  timed.Register(
+      kind, [&](const qs::SourceSpec& s, const qs::Config& c) -> std::unique_ptr<qs::FrameSource> {
+        return std::make_unique<Timed>(inner.Make(s, c), &returned, &handoff);
+      });
+  qs::StationRunner runner(timed, qs::Config{}, qs::SourceSpec::Parse(spec), qs::PipelineOptions{},
+                           false);
   Run r;
   std::int64_t last_frames = 0;
   for (int turn = 0; turn < 20 * frames && static_cast<int>(r.total_ms.size()) < frames; ++turn) {
@@ -127,12 +133,19 @@ int main(int argc, char** argv) {
   }
   const Run live = RunSource("videos:" + l + "," + r + ";live=1", frames, assets);
   const Run sim = RunSource("sim", frames, assets);
-  const Stats lt = Of(live.total_ms), ls = Of(live.source_ms), lp = Of(live.pipeline_ms), st = Of(sim.total_ms);
-  std::printf("%-52s %6s %10s %10s\n", "frame leaving the camera -> published snapshot", "n", "median ms", "p95 ms");
-  std::printf("%-52s %6zu %10.2f %10.2f\n", "live: two videos, reader threads (total)", lt.n, lt.median_ms, lt.p95_ms);
-  std::printf("%-52s %6zu %10.2f %10.2f\n", "  of which reader -> pair out of the source", ls.n, ls.median_ms, ls.p95_ms);
-  std::printf("%-52s %6zu %10.2f %10.2f\n", "  of which source -> snapshot (pipeline)", lp.n, lp.median_ms, lp.p95_ms);
-  std::printf("%-52s %6zu %10.2f %10.2f\n", "sim: rendered pair -> snapshot", st.n, st.median_ms, st.p95_ms);
-  if (st.median_ms > 0) std::printf("ratio live / sim (medians): %.2f\n", lt.median_ms / st.median_ms);
+  const Stats lt = Of(live.total_ms), ls = Of(live.source_ms), lp = Of(live.pipeline_ms),
+              st = Of(sim.total_ms);
+  std::printf("%-52s %6s %10s %10s\n", "frame leaving the camera -> published snapshot", "n",
+              "median ms", "p95 ms");
+  std::printf("%-52s %6zu %10.2f %10.2f\n", "live: two videos, reader threads (total)", lt.n,
+              lt.median_ms, lt.p95_ms);
+  std::printf("%-52s %6zu %10.2f %10.2f\n", "  of which reader -> pair out of the source", ls.n,
+              ls.median_ms, ls.p95_ms);
+  std::printf("%-52s %6zu %10.2f %10.2f\n", "  of which source -> snapshot (pipeline)", lp.n,
+              lp.median_ms, lp.p95_ms);
+  std::printf("%-52s %6zu %10.2f %10.2f\n", "sim: rendered pair -> snapshot", st.n, st.median_ms,
+              st.p95_ms);
+  if (st.median_ms > 0)
+    std::printf("ratio live / sim (medians): %.2f\n", lt.median_ms / st.median_ms);
   return 0;
 }

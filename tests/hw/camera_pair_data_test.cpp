@@ -21,8 +21,12 @@
 namespace qs {
 namespace {
 
-std::string Data(const std::string& p) { return std::string(QS_DATA_DIR) + "/" + p; }
-std::string Pairs() { return Data("stereo/opencv_chessboard_pairs"); }
+std::string Data(const std::string& p) {
+  return std::string(QS_DATA_DIR) + "/" + p;
+}
+std::string Pairs() {
+  return Data("stereo/opencv_chessboard_pairs");
+}
 const std::vector<std::string>& Tags() {
   static const std::vector<std::string> tags{"01", "02", "03", "04", "05", "06", "07",
                                              "08", "09", "11", "12", "13", "14"};
@@ -57,7 +61,8 @@ const Calibrated& Calibration() {
 // Mean and max |y_left - y_right| of the board's corners; false when the board is not found.
 bool RowError(const cv::Mat& left, const cv::Mat& right, double* mean, double* max) {
   std::vector<cv::Point2f> cl, cr;
-  if (!cv::findChessboardCorners(left, cv::Size(9, 6), cl) || !cv::findChessboardCorners(right, cv::Size(9, 6), cr))
+  if (!cv::findChessboardCorners(left, cv::Size(9, 6), cl) ||
+      !cv::findChessboardCorners(right, cv::Size(9, 6), cr))
     return false;
   cv::Mat gl, gr;
   cv::cvtColor(left, gl, cv::COLOR_BGR2GRAY);
@@ -87,7 +92,8 @@ TEST(CameraPairData, ImagesFolderLoopsOverTheChessboardPairs) {
   auto* folder = dynamic_cast<ImageFolderSource*>(source.get());
   ASSERT_NE(folder, nullptr);
   ASSERT_EQ(folder->pair_count(), 13u);
-  EXPECT_EQ(folder->files()[9].first, Pairs() + "/left11.jpg");  // leftNN with its rightNN, in order
+  EXPECT_EQ(folder->files()[9].first,
+            Pairs() + "/left11.jpg");  // leftNN with its rightNN, in order
   EXPECT_EQ(folder->files()[9].second, Pairs() + "/right11.jpg");
   EXPECT_DOUBLE_EQ(source->pacing_period_s(), 0.25);
   const cv::Mat left01 = cv::imread(Pairs() + "/left01.jpg", cv::IMREAD_COLOR);
@@ -109,7 +115,8 @@ TEST(CameraPairData, ImagesFolderLoopsOverTheChessboardPairs) {
   const auto st = dynamic_cast<DeviceReporter*>(source.get())->device_status();
   ASSERT_EQ(st.size(), 1u);
   bool said = false;
-  for (const auto& [k, v] : st[0].details) said = said || (k == "calibration" && v.find("not rectified") != std::string::npos);
+  for (const auto& [k, v] : st[0].details)
+    said = said || (k == "calibration" && v.find("not rectified") != std::string::npos);
   EXPECT_TRUE(said);
 }
 
@@ -118,7 +125,8 @@ TEST(CameraPairData, AListOfPairsAsHeightListReadsThem) {
   std::filesystem::create_directories(dir);
   {
     std::ofstream out(dir + "/pairs.csv");
-    out << "left,right,note\n" << Pairs() << "/left03.jpg," << Pairs() << "/right03.jpg,x\n\n"
+    out << "left,right,note\n"
+        << Pairs() << "/left03.jpg," << Pairs() << "/right03.jpg,x\n\n"
         << Pairs() << "/left05.jpg," << Pairs() << "/right05.jpg,y\n";
   }
   ImageFolderSource source(dir, {});
@@ -132,7 +140,8 @@ TEST(CameraPairData, AListOfPairsAsHeightListReadsThem) {
     ImageFolderSource bad(dir, {});
     ADD_FAILURE();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("pairs.csv:1: expected a header with columns left,right"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("pairs.csv:1: expected a header with columns left,right"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -142,7 +151,8 @@ TEST(CameraPairData, AListOfPairsAsHeightListReadsThem) {
 TEST(CameraPairData, RectifiedChessboardCornersLieOnTheSameRows) {
   const Calibrated& c = Calibration();
   for (const std::string* file : {&c.with_rect, &c.without_rect}) {
-    auto source = Registry().Make(SourceSpec::Parse("images:" + Pairs() + ";calib=" + *file), Config{});
+    auto source =
+        Registry().Make(SourceSpec::Parse("images:" + Pairs() + ";calib=" + *file), Config{});
     // OpenCV directly, from the calibration's K, D, R, T.
     const StereoCalibration& k = c.calib;
     cv::Mat K1(3, 3, CV_64F), K2(3, 3, CV_64F), R(3, 3, CV_64F), T(3, 1, CV_64F);
@@ -156,7 +166,8 @@ TEST(CameraPairData, RectifiedChessboardCornersLieOnTheSameRows) {
     }
     const cv::Mat D1(k.left.distortion.ToOpenCv()), D2(k.right.distortion.ToOpenCv());
     cv::Mat R1, R2, P1, P2, Q, m1l, m2l, m1r, m2r;
-    cv::stereoRectify(K1, D1, K2, D2, cv::Size(640, 480), R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0);
+    cv::stereoRectify(K1, D1, K2, D2, cv::Size(640, 480), R, T, R1, R2, P1, P2, Q,
+                      cv::CALIB_ZERO_DISPARITY, 0);
     cv::initUndistortRectifyMap(K1, D1, R1, P1, cv::Size(640, 480), CV_32FC1, m1l, m2l);
     cv::initUndistortRectifyMap(K2, D2, R2, P2, cv::Size(640, 480), CV_32FC1, m1r, m2r);
     double sum_src = 0, sum_cv = 0, sum_raw = 0, worst_src = 0;
@@ -170,7 +181,9 @@ TEST(CameraPairData, RectifiedChessboardCornersLieOnTheSameRows) {
       cv::remap(l, cl, m1l, m2l, cv::INTER_LINEAR);
       cv::remap(r, cr, m1r, m2r, cv::INTER_LINEAR);
       double ms = 0, xs = 0, mc = 0, xc = 0, mr = 0, xr = 0;
-      if (!RowError(p->left, p->right, &ms, &xs) || !RowError(cl, cr, &mc, &xc) || !RowError(l, r, &mr, &xr)) continue;
+      if (!RowError(p->left, p->right, &ms, &xs) || !RowError(cl, cr, &mc, &xc) ||
+          !RowError(l, r, &mr, &xr))
+        continue;
       ++boards;
       sum_src += ms;
       sum_cv += mc;
@@ -178,10 +191,13 @@ TEST(CameraPairData, RectifiedChessboardCornersLieOnTheSameRows) {
       worst_src = std::max(worst_src, xs);
     }
     ASSERT_GE(boards, 8) << *file;
-    const double mean_src = sum_src / boards, mean_cv = sum_cv / boards, mean_raw = sum_raw / boards;
-    std::printf("%s: %d boards, row error mean %.3f px (max %.3f) after the source, %.3f px OpenCV direct, %.2f px raw\n",
-                file == &c.with_rect ? "calib with R1 P1" : "calib without R1 P1", boards, mean_src, worst_src, mean_cv,
-                mean_raw);
+    const double mean_src = sum_src / boards, mean_cv = sum_cv / boards,
+                 mean_raw = sum_raw / boards;
+    std::printf(
+        "%s: %d boards, row error mean %.3f px (max %.3f) after the source, %.3f px OpenCV direct, "
+        "%.2f px raw\n",
+        file == &c.with_rect ? "calib with R1 P1" : "calib without R1 P1", boards, mean_src,
+        worst_src, mean_cv, mean_raw);
     EXPECT_LT(mean_src, 0.3);
     EXPECT_LT(worst_src, 1.0);
     EXPECT_NEAR(mean_src, mean_cv, 0.05);
@@ -192,7 +208,8 @@ TEST(CameraPairData, RectifiedChessboardCornersLieOnTheSameRows) {
 TEST(CameraPairData, TheRectifiedRigForThePipelineIsTheCalibrations) {
   const Calibrated& c = Calibration();
   Config config;
-  const std::optional<StereoRig> rig = StereoRigForSource(SourceSpec::Parse("images:" + Pairs() + ";calib=" + c.with_rect), config);
+  const std::optional<StereoRig> rig =
+      StereoRigForSource(SourceSpec::Parse("images:" + Pairs() + ";calib=" + c.with_rect), config);
   ASSERT_TRUE(rig);
   const StereoRig expected = RectifiedStereoRig(c.calib);
   EXPECT_DOUBLE_EQ(rig->camera.fx_px, expected.camera.fx_px);
@@ -201,7 +218,8 @@ TEST(CameraPairData, TheRectifiedRigForThePipelineIsTheCalibrations) {
   EXPECT_NEAR(rig->baseline_m, c.calib.baseline_m(), 1e-9);
   EXPECT_FALSE(StereoRigForSource(SourceSpec::Parse("images:" + Pairs()), config));
   EXPECT_FALSE(StereoRigForSource(SourceSpec::Parse("sim"), config));
-  auto source = Registry().Make(SourceSpec::Parse("images:" + Pairs() + ";calib=" + c.with_rect), config);
+  auto source =
+      Registry().Make(SourceSpec::Parse("images:" + Pairs() + ";calib=" + c.with_rect), config);
   const auto* folder = dynamic_cast<ImageFolderSource*>(source.get());
   ASSERT_TRUE(folder && folder->rectified_rig());
   EXPECT_DOUBLE_EQ(folder->rectified_rig()->camera.fx_px, expected.camera.fx_px);
@@ -259,7 +277,8 @@ TEST(CameraPairData, TheRunnerEstimatesWithTheRectifiedRigAndShowsTheStatus) {
   EXPECT_EQ(st.frames, 3);
   ASSERT_EQ(st.devices.size(), 1u);
   bool calibrated = false;
-  for (const auto& [k, v] : st.devices[0].details) calibrated = calibrated || (k == "calibration" && v.find(c.with_rect) != std::string::npos);
+  for (const auto& [k, v] : st.devices[0].details)
+    calibrated = calibrated || (k == "calibration" && v.find(c.with_rect) != std::string::npos);
   EXPECT_TRUE(calibrated);
   const auto snap = runner.Latest();
   ASSERT_TRUE(snap);
@@ -286,11 +305,14 @@ TEST(CameraPairData, TwoVideosOfTheChessboardPairsAreRectified) {
   std::filesystem::create_directories(dir);
   const std::string l = dir + "/l.avi", r = dir + "/r.avi";
   for (const std::string& side : {std::string("left"), std::string("right")}) {
-    cv::VideoWriter w(side == "left" ? l : r, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0, cv::Size(640, 480));
+    cv::VideoWriter w(side == "left" ? l : r, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
+                      cv::Size(640, 480));
     ASSERT_TRUE(w.isOpened());
-    for (const std::string& t : Tags()) w.write(cv::imread(Pairs() + "/" + side + t + ".jpg", cv::IMREAD_COLOR));
+    for (const std::string& t : Tags())
+      w.write(cv::imread(Pairs() + "/" + side + t + ".jpg", cv::IMREAD_COLOR));
   }
-  auto source = Registry().Make(SourceSpec::Parse("videos:" + l + "," + r + ";calib=" + c.with_rect), Config{});
+  auto source = Registry().Make(
+      SourceSpec::Parse("videos:" + l + "," + r + ";calib=" + c.with_rect), Config{});
   int boards = 0, pairs = 0;
   double sum = 0;
   while (std::optional<FramePair> p = source->Next()) {

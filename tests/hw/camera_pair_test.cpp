@@ -12,9 +12,9 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <thread>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <thread>
 
 #include "core/hw/camera.h"
 #include "core/hw/hw_sources.h"
@@ -28,17 +28,22 @@ namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
 
-std::string TempPath(const std::string& name) { return ::testing::TempDir() + "qs_camera_pair_" + name; }
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "qs_camera_pair_" + name;
+}
 
 // Frame i of a test video: grey level 10 + 10 i (so a pair's frames can be told apart after MJPG)
 // and a red disk.
 cv::Mat TestFrame(int i, cv::Size size = {160, 120}) {
   cv::Mat m(size, CV_8UC3, cv::Scalar::all(10 + 10 * i));
-  cv::circle(m, {size.width / 2, size.height / 2}, size.height / 5, cv::Scalar(40, 30, 200), cv::FILLED);
+  cv::circle(m, {size.width / 2, size.height / 2}, size.height / 5, cv::Scalar(40, 30, 200),
+             cv::FILLED);
   return m;
 }
 
-double CornerLevel(const cv::Mat& m) { return cv::mean(m(cv::Rect(0, 0, 16, 16)))[0]; }
+double CornerLevel(const cv::Mat& m) {
+  return cv::mean(m(cv::Rect(0, 0, 16, 16)))[0];
+}
 
 void WriteVideo(const std::string& path, int frames, const std::function<cv::Mat(int)>& frame) {
   const cv::Mat first = frame(0);
@@ -52,8 +57,10 @@ void WriteTimes(const std::string& path, const std::vector<std::int64_t>& ns, bo
   out << "# frame times\n";
   for (std::int64_t t : ns) {
     char line[64];
-    if (seconds) std::snprintf(line, sizeof line, "%.9f\n", static_cast<double>(t) * 1e-9);  // exact to the ns
-    else std::snprintf(line, sizeof line, "%lld\n", static_cast<long long>(t));
+    if (seconds)
+      std::snprintf(line, sizeof line, "%.9f\n", static_cast<double>(t) * 1e-9);  // exact to the ns
+    else
+      std::snprintf(line, sizeof line, "%lld\n", static_cast<long long>(t));
     out << line;
   }
 }
@@ -65,8 +72,9 @@ SourceRegistry Registry() {
 }
 
 TEST(CameraFailure, ENOSPCSaysTheUsbBusIsFullAndWhatToDo) {
-  for (const std::string& m : {DescribeCameraFailure("/dev/video2", ENOSPC, ""),
-                               DescribeCameraFailure("/dev/video2", 0, "VIDIOC_STREAMON: No space left on device")}) {
+  for (const std::string& m :
+       {DescribeCameraFailure("/dev/video2", ENOSPC, ""),
+        DescribeCameraFailure("/dev/video2", 0, "VIDIOC_STREAMON: No space left on device")}) {
     EXPECT_NE(m.find("/dev/video2"), std::string::npos) << m;
     EXPECT_NE(m.find("USB bus is full"), std::string::npos) << m;
     EXPECT_NE(m.find("MJPG"), std::string::npos) << m;
@@ -77,7 +85,8 @@ TEST(CameraFailure, ENOSPCSaysTheUsbBusIsFullAndWhatToDo) {
   const std::string other = DescribeCameraFailure("/dev/video5", EBUSY, "");
   EXPECT_EQ(other.find("USB bus"), std::string::npos) << other;
   EXPECT_NE(other.find("busy"), std::string::npos) << other;
-  EXPECT_NE(DescribeCameraFailure("/dev/video9", ENOENT, "").find("no such device"), std::string::npos);
+  EXPECT_NE(DescribeCameraFailure("/dev/video9", ENOENT, "").find("no such device"),
+            std::string::npos);
 }
 
 TEST(FrameTimes, SecondsAndNanosecondsAndBadLines) {
@@ -86,7 +95,8 @@ TEST(FrameTimes, SecondsAndNanosecondsAndBadLines) {
     std::ofstream out(path);
     out << "# t\n0.5\n\n1500000000\n2.25e0\n";
   }
-  EXPECT_EQ(LoadFrameTimes(path), (std::vector<std::int64_t>{500'000'000, 1'500'000'000, 2'250'000'000}));
+  EXPECT_EQ(LoadFrameTimes(path),
+            (std::vector<std::int64_t>{500'000'000, 1'500'000'000, 2'250'000'000}));
   {
     std::ofstream out(path);
     out << "0.1\n0.2\nabc\n";
@@ -108,7 +118,8 @@ TEST(FrameTimes, SecondsAndNanosecondsAndBadLines) {
 // 10-19; with max_skew_ms=8 the first ten pair with their known skew and the last ten are
 // rejected and counted.
 TEST(CameraPairSource, TwoVideosPairWithTheKnownSkewAndRejectBeyondTheLimit) {
-  const std::string l = TempPath("l.avi"), r = TempPath("r.avi"), tl = TempPath("tl.txt"), tr = TempPath("tr.txt");
+  const std::string l = TempPath("l.avi"), r = TempPath("r.avi"), tl = TempPath("tl.txt"),
+                    tr = TempPath("tr.txt");
   WriteVideo(l, 20, [](int i) { return TestFrame(i); });
   WriteVideo(r, 20, [](int i) { return TestFrame(i); });
   std::vector<std::int64_t> left_ns, right_ns;
@@ -119,8 +130,9 @@ TEST(CameraPairSource, TwoVideosPairWithTheKnownSkewAndRejectBeyondTheLimit) {
   }
   WriteTimes(tl, left_ns, false);
   WriteTimes(tr, right_ns, true);
-  auto source = Registry().Make(SourceSpec::Parse("videos:" + l + "," + r + ";times=" + tl + "," + tr + ";max_skew_ms=8"),
-                                Config{});
+  auto source = Registry().Make(
+      SourceSpec::Parse("videos:" + l + "," + r + ";times=" + tl + "," + tr + ";max_skew_ms=8"),
+      Config{});
   auto* reporter = dynamic_cast<DeviceReporter*>(source.get());
   ASSERT_NE(reporter, nullptr);
   EXPECT_EQ(source->rig(), RigKind::kStereo);
@@ -157,17 +169,20 @@ TEST(CameraPairSource, TwoVideosPairWithTheKnownSkewAndRejectBeyondTheLimit) {
 }
 
 TEST(CameraPairSource, TheDefaultLimitIsHalfAFramePeriod) {
-  const std::string l = TempPath("dl.avi"), r = TempPath("dr.avi"), tl = TempPath("dtl.txt"), tr = TempPath("dtr.txt");
+  const std::string l = TempPath("dl.avi"), r = TempPath("dr.avi"), tl = TempPath("dtl.txt"),
+                    tr = TempPath("dtr.txt");
   WriteVideo(l, 6, [](int i) { return TestFrame(i); });
   WriteVideo(r, 6, [](int i) { return TestFrame(i); });
   std::vector<std::int64_t> a, b;
   for (int i = 0; i < 6; ++i) {
     a.push_back(i * 33'333'333LL);
-    b.push_back(i * 33'333'333LL + (i % 2 == 0 ? 15 : 18) * kMs);  // 15 ms pairs; 18 ms nearer the next left
+    b.push_back(i * 33'333'333LL +
+                (i % 2 == 0 ? 15 : 18) * kMs);  // 15 ms pairs; 18 ms nearer the next left
   }
   WriteTimes(tl, a, false);
   WriteTimes(tr, b, false);
-  auto source = Registry().Make(SourceSpec::Parse("videos:" + l + "," + r + ";times=" + tl + "," + tr), Config{});
+  auto source = Registry().Make(
+      SourceSpec::Parse("videos:" + l + "," + r + ";times=" + tl + "," + tr), Config{});
   int n = 0;
   while (std::optional<FramePair> p = source->Next()) {
     EXPECT_LE(std::llabs(p->t_right_ns - p->t_left_ns), 16'666'667);
@@ -186,7 +201,8 @@ TEST(CameraPairSource, RecordedSimulatedPairsGiveTheTrueHeightThroughTheRunner) 
   Config config;
   config.simulation.hover_height_m = 1.2;
   SimulatedFrameSource sim(config, RigKind::kStereo);
-  const std::string l = TempPath("hl.avi"), r = TempPath("hr.avi"), tl = TempPath("htl.txt"), tr = TempPath("htr.txt");
+  const std::string l = TempPath("hl.avi"), r = TempPath("hr.avi"), tl = TempPath("htl.txt"),
+                    tr = TempPath("htr.txt");
   std::vector<std::int64_t> left_ns, right_ns;
   std::vector<double> truth_m;
   {
@@ -200,7 +216,8 @@ TEST(CameraPairSource, RecordedSimulatedPairsGiveTheTrueHeightThroughTheRunner) 
       }
       wl.write(p->left);
       wr.write(p->right);
-      left_ns.push_back(p->t_left_ns + 1);  // + 1 ns: the first time is 0, keep it positive and distinct
+      left_ns.push_back(p->t_left_ns +
+                        1);  // + 1 ns: the first time is 0, keep it positive and distinct
       right_ns.push_back(p->t_right_ns + 1);
       truth_m.push_back(p->truth->height_m);
     }
@@ -210,7 +227,9 @@ TEST(CameraPairSource, RecordedSimulatedPairsGiveTheTrueHeightThroughTheRunner) 
   const SourceRegistry registry = Registry();
   PipelineOptions options;
   options.dense_disparity = false;
-  StationRunner runner(registry, config, SourceSpec::Parse("videos:" + l + "," + r + ";times=" + tl + "," + tr), options,
+  StationRunner runner(registry, config,
+                       SourceSpec::Parse("videos:" + l + "," + r + ";times=" + tl + "," + tr),
+                       options,
                        /*threaded=*/false);
   int frames = 0;
   for (int turn = 0; turn < 40 && frames < 12; ++turn) {
@@ -227,7 +246,8 @@ TEST(CameraPairSource, RecordedSimulatedPairsGiveTheTrueHeightThroughTheRunner) 
       if (e.source != HeightSource::kStereo) continue;
       stereo = true;
       ASSERT_TRUE(e.valid) << e.reason;
-      EXPECT_NEAR(e.h_m, truth_m[static_cast<std::size_t>(frames - 1)], 0.02 * truth_m[0]) << "frame " << frames;
+      EXPECT_NEAR(e.h_m, truth_m[static_cast<std::size_t>(frames - 1)], 0.02 * truth_m[0])
+          << "frame " << frames;
     }
     EXPECT_TRUE(stereo);
     ASSERT_EQ(st.devices.size(), 3u);
@@ -299,7 +319,8 @@ TEST(CameraPairSource, BadSpecsNameTheOption) {
   EXPECT_NE(message("cameras:0,1;fsp=30").find("unknown option 'fsp'"), std::string::npos);
   EXPECT_NE(message("videos:a.avi").find("two video files"), std::string::npos);
   EXPECT_NE(message("videos:a.avi,b.avi;max_skew_ms=-1").find("max_skew_ms"), std::string::npos);
-  EXPECT_NE(message("videos:/nonexistent/a.avi,/nonexistent/b.avi").find("/nonexistent/a.avi: no such file"),
+  EXPECT_NE(message("videos:/nonexistent/a.avi,/nonexistent/b.avi")
+                .find("/nonexistent/a.avi: no such file"),
             std::string::npos);
   EXPECT_NE(message("cameras:0,1;attitude=1,2").find("roll,pitch,yaw"), std::string::npos);
   EXPECT_NE(message("cameras:0,1;fourcc=MJ").find("fourcc"), std::string::npos);
@@ -344,7 +365,8 @@ class FakeCamera : public Camera {
     bool plugged = true, cancelled = false;
     int failed_opens = 0;
   };
-  FakeCamera(std::string name, std::shared_ptr<Control> c) : name_(std::move(name)), c_(std::move(c)) {}
+  FakeCamera(std::string name, std::shared_ptr<Control> c)
+      : name_(std::move(name)), c_(std::move(c)) {}
   std::string name() const override { return name_; }
   std::string Open() override {
     std::lock_guard<std::mutex> lock(c_->mutex);
@@ -416,7 +438,8 @@ TEST(CameraPairSource, ALostCameraTimesOutIsReportedAndResumesWhenBack) {
   o.name = "cameras:fake";
   o.timeout_s = 0.2;
   o.retry_s = 0.01;
-  CameraPairSource source(std::make_unique<FakeCamera>("fakeL", lc), std::make_unique<FakeCamera>("fakeR", rc), o);
+  CameraPairSource source(std::make_unique<FakeCamera>("fakeL", lc),
+                          std::make_unique<FakeCamera>("fakeR", rc), o);
   FakeCamera::Push(lc.get(), 100 * kMs);
   FakeCamera::Push(rc.get(), 101 * kMs);
   std::optional<FramePair> p = NextPair(&source);
@@ -460,7 +483,8 @@ TEST(CameraPairSource, ASlowConsumerGetsTheNewestFramesAndTheDropsAreCounted) {
   CameraPairOptions o;
   o.name = "cameras:fake";
   o.timeout_s = 0.2;
-  CameraPairSource source(std::make_unique<FakeCamera>("fakeL", lc), std::make_unique<FakeCamera>("fakeR", rc), o);
+  CameraPairSource source(std::make_unique<FakeCamera>("fakeL", lc),
+                          std::make_unique<FakeCamera>("fakeR", rc), o);
   for (int i = 0; i < 5; ++i) {
     FakeCamera::Push(lc.get(), (100 + 33 * i) * kMs);
     FakeCamera::Push(rc.get(), (101 + 33 * i) * kMs);

@@ -129,7 +129,9 @@ TEST(PairMatcher, ASilentCameraHoldsAtMostMaxQueueFrames) {
   EXPECT_EQ(pairs[0].left_id, 9);
 }
 
-TEST(PairMatcher, RefusesANegativeLimit) { EXPECT_THROW(PairMatcher(-1), std::invalid_argument); }
+TEST(PairMatcher, RefusesANegativeLimit) {
+  EXPECT_THROW(PairMatcher(-1), std::invalid_argument);
+}
 
 // Two jittered free-running cameras, frames delivered in random interleavings (each camera in
 // order): the pairs are exactly the frames within the limit of each other (with the limit
@@ -165,7 +167,8 @@ TEST(PairMatcher, RandomStreamsGiveTheBruteForcePairsInAnyInterleaving) {
       last_r = std::max(last_r, static_cast<double>(tr[i]) / kMs + delay(rng));
       arrivals.push_back({last_r, false, i});
     }
-    std::stable_sort(arrivals.begin(), arrivals.end(), [](const Arrival& a, const Arrival& b) { return a.at < b.at; });
+    std::stable_sort(arrivals.begin(), arrivals.end(),
+                     [](const Arrival& a, const Arrival& b) { return a.at < b.at; });
     PairMatcher m(static_cast<std::int64_t>(limit_ms * kMs));
     std::set<std::pair<std::int64_t, std::int64_t>> got;
     std::set<std::int64_t> used_l, used_r;
@@ -177,14 +180,17 @@ TEST(PairMatcher, RandomStreamsGiveTheBruteForcePairsInAnyInterleaving) {
       }
     };
     for (const Arrival& a : arrivals) {
-      if (a.left) ASSERT_TRUE(m.AddLeft(tl[a.index], static_cast<std::int64_t>(a.index)));
-      else ASSERT_TRUE(m.AddRight(tr[a.index], static_cast<std::int64_t>(a.index)));
+      if (a.left)
+        ASSERT_TRUE(m.AddLeft(tl[a.index], static_cast<std::int64_t>(a.index)));
+      else
+        ASSERT_TRUE(m.AddRight(tr[a.index], static_cast<std::int64_t>(a.index)));
       take();
     }
     m.Finish();
     take();
     EXPECT_EQ(got, expected) << "trial " << trial << " offset " << off << " ms";
-    EXPECT_EQ(2 * m.pairs() + 2 * m.rejected() + m.unpaired_left() + m.unpaired_right(), 120) << "trial " << trial;
+    EXPECT_EQ(2 * m.pairs() + 2 * m.rejected() + m.unpaired_left() + m.unpaired_right(), 120)
+        << "trial " << trial;
   }
 }
 
