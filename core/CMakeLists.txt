@@ -105,7 +105,15 @@ qs_layer(hw DEPS pipeline io control config frames estimation vision geometry ba
   hw/pantilt_probe.cpp
   hw/pantilt_protocol.cpp
   hw/pantilt_device.cpp
-  hw/heads_source.cpp)
+  hw/heads_source.cpp
+  hw/pair_matcher.cpp
+  hw/camera_v4l2.cpp
+  hw/video_camera.cpp
+  hw/camera_reader.cpp
+  hw/camera_calibration.cpp
+  hw/camera_pair_source.cpp
+  hw/image_folder_source.cpp
+  hw/hw_sources.cpp)
 qs_layer(sim DEPS hw pipeline control dynamics config frames estimation vision geometry base
   PRIVATE_LIBS ZLIB::ZLIB SOURCES
   sim/scene.cpp
