@@ -11,7 +11,7 @@ CMAKE_FLAGS ?=
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 CONFIGURE = cmake -S . -B $(1) $(if $(wildcard $(1)/CMakeCache.txt),,$(GENERATOR)) --log-level=NOTICE
 
-.PHONY: all deps build run test test-asan bench smoke clean format
+.PHONY: all deps build run test test-asan fuzz bench smoke clean format
 
 all: build
 
@@ -35,6 +35,9 @@ test-asan: deps
 	@ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(ASAN_DIR) --output-on-failure -j $(JOBS)
 
+fuzz: deps
+	@tests/fuzz/run_fuzzers.sh $(or $(FUZZ_SECONDS),60) build-fuzz
+
 bench: build
 	@cmake --build $(BUILD_DIR) --target run_benchmarks
 
@@ -47,4 +50,4 @@ format:
 	@git ls-files '*.h' '*.cpp' | xargs clang-format -i
 
 clean:
-	@rm -rf $(BUILD_DIR) $(ASAN_DIR)
+	@rm -rf $(BUILD_DIR) $(ASAN_DIR) build-fuzz
