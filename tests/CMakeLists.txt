@@ -65,6 +65,7 @@ if(QS_BUILD_TESTS)
     hw/pantilt_protocol_test.cpp
     hw/pantilt_device_test.cpp
     hw/pantilt_probe_test.cpp
+    hw/video_export_test.cpp
     sim/heads_loop_test.cpp
     # camera-pair sources (issue 17)
     hw/pair_matcher_test.cpp

@@ -237,12 +237,12 @@ int RunInfo(const std::string& path, bool json) {
 }
 
 struct ExportArgs {
-  std::string path, csv_dir, mcap_path, vtp_path;
+  std::string path, csv_dir, mcap_path, vtp_path, videos_dir;
 };
 
 int RunExport(const ExportArgs& a) {
-  if (a.csv_dir.empty() && a.mcap_path.empty() && a.vtp_path.empty())
-    return Fail("export", "expected --csv DIR, --mcap F.mcap or --vtp F.vtp (one or more)");
+  if (a.csv_dir.empty() && a.mcap_path.empty() && a.vtp_path.empty() && a.videos_dir.empty())
+    return Fail("export", "expected --csv DIR, --mcap F.mcap, --vtp F.vtp or --videos DIR (one or more)");
   try {
     const SessionReader reader(a.path);
     if (!a.csv_dir.empty()) {
@@ -258,10 +258,20 @@ int RunExport(const ExportArgs& a) {
       if (!error.empty()) return Fail("export", error);
       std::cout << a.vtp_path << ": the true and estimated trajectories\n";
     }
+    if (!a.videos_dir.empty()) {
+      const VideoExportStats v = ExportVideos(a.path, a.videos_dir);
+      std::cout << a.videos_dir << ": left.avi, right.avi and their times files, " << v.frames << " frames "
+                << v.width << "x" << v.height << " at " << v.rate_hz << " Hz"
+                << (v.skipped ? ", " + std::to_string(v.skipped) + " without images left out" : "")
+                << " (play them: --source \"videos:" << a.videos_dir << "/left.avi," << a.videos_dir
+                << "/right.avi;times=" << a.videos_dir << "/left_times.txt," << a.videos_dir << "/right_times.txt\")\n";
+    }
     if (reader.corrupt_messages() > 0)
       std::cerr << "quadsight-cli export: " << a.path << ": " << reader.corrupt_messages()
                 << " damaged messages were left out\n";
   } catch (const SessionError& e) {
+    return Fail("export", e.what());
+  } catch (const std::exception& e) {
     return Fail("export", e.what());
   }
   return 0;
@@ -316,6 +326,8 @@ void RegisterSessionCommands(CLI::App& app, Action& action) {
     cmd->add_option("--csv", a->csv_dir, "folder for trajectory.csv, estimates.csv, tracks.csv, events.csv");
     cmd->add_option("--mcap", a->mcap_path, "an MCAP file for Foxglove");
     cmd->add_option("--vtp", a->vtp_path, "a VTK XML PolyData file of the trajectories for ParaView");
+    cmd->add_option("--videos", a->videos_dir,
+                    "left.avi, right.avi (Motion JPEG) and their exposure times, for other tools and the videos: source");
     cmd->callback([&action, a] { action = [a] { return RunExport(*a); }; });
   }
 }

@@ -88,6 +88,8 @@ class CameraPairSource : public FrameSource, public DeviceReporter, public RigFe
   // applied (at construction when the size is known, else after the first pair); nullopt
   // without a calibration.
   const std::optional<StereoRig>& rectified_rig() const { return rectified_rig_; }
+  // The runner and `height --source` build the pipeline with it (FrameSource::stereo_rig).
+  std::optional<StereoRig> stereo_rig() const override { return rectified_rig_; }
   // Checks that the pipeline estimated with rectified_rig() (CheckPipelineRig); a mismatch is
   // the pair's last_error in device_status().
   void OnSnapshot(const PipelineSnapshot& snapshot) override;

@@ -51,6 +51,8 @@ class ImageFolderSource : public FrameSource, public DeviceReporter, public RigF
   std::size_t pair_count() const { return images_.size(); }
   const std::vector<std::pair<std::string, std::string>>& files() const { return files_; }
   const std::optional<StereoRig>& rectified_rig() const { return rectified_rig_; }
+  // The runner and `height --source` build the pipeline with it (FrameSource::stereo_rig).
+  std::optional<StereoRig> stereo_rig() const override { return rectified_rig_; }
   void OnSnapshot(const PipelineSnapshot& snapshot) override;  // as CameraPairSource
 
  private:

@@ -7,11 +7,13 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "core/base/number_format.h"
 #include "core/io/plot.h"
 #include "core/pipeline/station_runner.h"
 #include "core/record/recorder.h"
+#include "core/record/replay_source.h"
 
 namespace qs {
 namespace {
@@ -394,6 +396,65 @@ SessionOverview ReadOverview(const SessionReader& session) {
   }
   std::sort(o.markers.begin(), o.markers.end(), [](const PlaybackMarker& a, const PlaybackMarker& b) { return a.t_ns < b.t_ns; });
   return o;
+}
+
+VideoExportStats ExportVideos(const std::string& session_path, const std::string& dir, int quality) {
+  namespace fs = std::filesystem;
+  if (quality < 1 || quality > 100) throw std::invalid_argument("video quality: expected 1 to 100");
+  ReplaySource source(session_path);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create the folder (" + ec.message() + ")");
+  const std::string names[2] = {"left", "right"};
+  auto tmp = [&](const std::string& file) { return (fs::path(dir) / ("." + file + ".part")).string(); };
+  cv::VideoWriter video[2];
+  std::ofstream times[2];
+  VideoExportStats stats;
+  stats.rate_hz = source.frame_period_s() > 0 ? 1.0 / source.frame_period_s() : 30.0;
+  for (int c = 0; c < 2; ++c) {
+    times[c].open(tmp(names[c] + "_times.txt"));
+    if (!times[c]) throw std::runtime_error((fs::path(dir) / (names[c] + "_times.txt")).string() + ": cannot write");
+    times[c] << "# exposure times of " << names[c] << ".avi, ns of the recording's clock (" << session_path << ")\n";
+  }
+  while (std::optional<FramePair> pair = source.Next()) {
+    const cv::Mat* images[2] = {&pair->left, &pair->right};
+    if (images[0]->empty() || images[1]->empty() || images[0]->size() != images[1]->size()) {
+      ++stats.skipped;
+      continue;
+    }
+    if (!video[0].isOpened()) {
+      stats.width = images[0]->cols;
+      stats.height = images[0]->rows;
+      for (int c = 0; c < 2; ++c) {
+        // The temporary name keeps its .avi extension: the writer picks the container by it.
+        const std::string part = (fs::path(dir) / ("." + names[c] + ".part.avi")).string();
+        video[c].open(part, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), stats.rate_hz,
+                      images[0]->size());
+        if (!video[c].isOpened()) throw std::runtime_error(part + ": cannot write a Motion JPEG video");
+        video[c].set(cv::VIDEOWRITER_PROP_QUALITY, quality);
+      }
+    }
+    if (images[0]->cols != stats.width || images[0]->rows != stats.height) {
+      ++stats.skipped;  // a video has one size
+      continue;
+    }
+    video[0].write(*images[0]);
+    video[1].write(*images[1]);
+    times[0] << pair->t_left_ns << "\n";
+    times[1] << pair->t_right_ns << "\n";
+    ++stats.frames;
+  }
+  if (stats.frames == 0) throw std::runtime_error(session_path + ": no frame with images to export");
+  for (int c = 0; c < 2; ++c) {
+    video[c].release();
+    times[c].flush();
+    if (!times[c]) throw std::runtime_error(tmp(names[c] + "_times.txt") + ": write failed");
+    times[c].close();
+    fs::rename(fs::path(dir) / ("." + names[c] + ".part.avi"), fs::path(dir) / (names[c] + ".avi"), ec);
+    if (!ec) fs::rename(tmp(names[c] + "_times.txt"), fs::path(dir) / (names[c] + "_times.txt"), ec);
+    if (ec) throw std::runtime_error(dir + ": cannot rename the finished files (" + ec.message() + ")");
+  }
+  return stats;
 }
 
 }  // namespace qs

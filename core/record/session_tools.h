@@ -76,6 +76,20 @@ void WriteReplayComparison(const ReplayComparison& c, const std::string& session
 // trajectory.csv, estimates.csv, tracks.csv, events.csv in dir.
 void ExportCsv(const SessionReader& session, const std::string& dir);
 
+// The recorded pairs as two videos, for other tools and for the `videos:` source (core/hw):
+// DIR/left.avi and DIR/right.avi (Motion JPEG at `quality`, OpenCV's own writer, at the
+// recording's frame rate), and DIR/left_times.txt and DIR/right_times.txt with each frame's
+// exposure time (integer ns of the recording's clock, one line per frame: the times-file format
+// of core/hw/video_camera.h). A frame recorded without images is left out of both. Each file is
+// written under a temporary name and renamed when complete. Throws SessionError for the session,
+// std::runtime_error naming the file for what cannot be written.
+struct VideoExportStats {
+  std::int64_t frames = 0, skipped = 0;
+  int width = 0, height = 0;
+  double rate_hz = 0.0;
+};
+VideoExportStats ExportVideos(const std::string& session_path, const std::string& dir, int quality = 90);
+
 // A marker on the timeline.
 struct PlaybackMarker {
   std::int64_t t_ns = 0;

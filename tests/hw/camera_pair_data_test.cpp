@@ -258,9 +258,9 @@ TEST(CameraPairData, ACalibrationForAnotherSizeIsRefusedNamingBoth) {
   }
 }
 
-// The station runner on a calibrated folder, the pipeline given the rectified rig as the caller
-// must give it (StereoRigForSource -> PipelineOptions::stereo_rig): the snapshots carry the
-// rectified focal length and baseline, and the runner publishes the pair's status.
+// The station runner on a calibrated folder: the runner builds the pipeline with the source's
+// rectified rig (FrameSource::stereo_rig) without being told; the snapshots carry the rectified
+// focal length and baseline, and the runner publishes the pair's status.
 TEST(CameraPairData, TheRunnerEstimatesWithTheRectifiedRigAndShowsTheStatus) {
   const Calibrated& c = Calibration();
   const SourceRegistry registry = Registry();
@@ -268,8 +268,7 @@ TEST(CameraPairData, TheRunnerEstimatesWithTheRectifiedRigAndShowsTheStatus) {
   Config config;
   PipelineOptions options;
   options.dense_disparity = false;
-  options.stereo_rig = StereoRigForSource(spec, config);
-  ASSERT_TRUE(options.stereo_rig);
+  ASSERT_TRUE(StereoRigForSource(spec, config));
   StationRunner runner(registry, config, spec, options, /*threaded=*/false);
   for (int i = 0; i < 3; ++i) runner.Pump();
   const RunnerStatus st = runner.status();
@@ -288,14 +287,16 @@ TEST(CameraPairData, TheRunnerEstimatesWithTheRectifiedRigAndShowsTheStatus) {
   EXPECT_FALSE(snap->attitude.valid);  // no attitude: level assumed
   EXPECT_EQ(st.devices[0].last_error, "");
 
-  // A caller that forgets the rectified rig gets a loud status, not a silently wrong height.
-  StationRunner forgot(registry, config, spec, PipelineOptions{}, /*threaded=*/false);
-  forgot.Pump();
-  const RunnerStatus bad = forgot.status();
+  // A caller that forces another rig (PipelineOptions::stereo_rig wins over the source's) gets
+  // a loud status, not a silently wrong height.
+  PipelineOptions wrong;
+  wrong.stereo_rig = config.MakeStereoRig();
+  StationRunner forced(registry, config, spec, wrong, /*threaded=*/false);
+  forced.Pump();
+  const RunnerStatus bad = forced.status();
   ASSERT_EQ(bad.devices.size(), 1u);
   EXPECT_NE(bad.devices[0].last_error.find("not the calibration's rectified fx"), std::string::npos)
       << bad.devices[0].last_error;
-  EXPECT_NE(bad.devices[0].last_error.find("PipelineOptions::stereo_rig"), std::string::npos);
 }
 
 // Two videos of the chessboard pairs through the calibrated "videos" source: rectified too.
