@@ -418,8 +418,7 @@ void RegisterHeightCommand(CLI::App& app, Action& action) {
                   "run the ground station's pipeline over a frame source instead of LEFT RIGHT: cameras (with "
                   "--cameras A,B --calib F), heads (with --hid and --cameras), videos:L,R, video:SIDE_BY_SIDE, "
                   "images:DIR, replay:F.qsdb, sim; one row per estimate and frame");
-  cmd->add_option("--cameras", o->cameras, "--source cameras or heads: the two cameras, indices or /dev/video paths");
-  cmd->add_option("--hid", o->hid, "--source heads: the pan-tilt controller (hidraw path, serial=S, or sim)");
+  AddLiveSourceFlags(cmd, &o->cameras, nullptr, &o->hid);  // --calib above serves both
   cmd->add_option("--frames", o->frames, "--source: stop after N frames (default: the source's end or Ctrl-C)");
   cmd->add_option("--duration", o->duration_s, "--source: stop after S seconds of source time");
   cmd->callback([&action, o] { action = [o] { return RunHeight(*o); }; });

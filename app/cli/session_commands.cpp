@@ -287,9 +287,7 @@ void RegisterSessionCommands(CLI::App& app, Action& action) {
     cmd->add_option("--source", a->source,
                     "sim (default), replay:F.qsdb, cameras (with --cameras A,B --calib F), heads (with --hid), "
                     "videos:L,R, video:SIDE_BY_SIDE, images:DIR");
-    cmd->add_option("--cameras", a->cameras, "--source cameras or heads: the two cameras, indices or /dev/video paths");
-    cmd->add_option("--calib", a->calib, "a live source: the stereo calibration (OpenCV or ROS files)");
-    cmd->add_option("--hid", a->hid, "--source heads: the pan-tilt controller (hidraw path, serial=S, or sim)");
+    AddLiveSourceFlags(cmd, &a->cameras, &a->calib, &a->hid);
     cmd->add_option("--rig", a->rig, "stereo (default) or vergence");
     cmd->add_option("--duration", a->duration_s, "seconds of source time (default 10)");
     cmd->add_option("--frames", a->frames, "lossless (default), jpeg[:Q] (Q 1-100, default 90) or none");

@@ -2,14 +2,17 @@
 
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <stdexcept>
 
 #include "app/cli/command.h"
+#include "core/pipeline/devices.h"
 #include "core/hw/spec_options.h"
 #include "hw/station_sources.h"
 
@@ -20,6 +23,16 @@ volatile std::sig_atomic_t g_stop = 0;
 extern "C" void OnLoopSigint(int) { g_stop = 1; }
 
 }  // namespace
+
+void AddLiveSourceFlags(CLI::App* command, std::string* cameras, std::string* calib, std::string* hid) {
+  command->add_option("--cameras", *cameras, "--source cameras or heads: the two cameras, indices or /dev/video paths");
+  if (calib)
+    command->add_option("--calib", *calib,
+                        "a live stereo source (cameras, videos, video, images): the calibration, an OpenCV file or "
+                        "two ROS camera_info files L.yaml,R.yaml");
+  command->add_option("--hid", *hid,
+                      "--source heads: the pan-tilt controller, /dev/hidrawN, serial=S, auto (the only one) or sim");
+}
 
 void RegisterCliSources(SourceRegistry* registry) { RegisterStationSources(registry, AssetsDir()); }
 
@@ -37,8 +50,13 @@ std::string ComposeSourceSpec(const std::string& source, const std::string& came
   SpecOptions o = SpecOptions::Parse(parsed.kind, parsed.argument);
   if (!hid.empty()) {
     if (parsed.kind != "heads") throw std::invalid_argument("--hid: only for --source heads");
-    if (o.has("hid")) throw std::invalid_argument("--hid: the source already names its device ('" + source + "')");
-    o.set("hid", hid);
+    if (o.has("hid") || o.has("serial"))
+      throw std::invalid_argument("--hid: the source already names its device ('" + source + "')");
+    if (hid.rfind("serial=", 0) == 0) {
+      o.set("serial", hid.substr(7));
+    } else {
+      o.set("hid", hid);
+    }
   }
   if (!cameras.empty()) {
     if (parsed.kind == "cameras") {
@@ -101,6 +119,20 @@ int ForEachPair(const std::string& command, const SourceSpec& spec, const Config
   Clock::time_point last_pair = Clock::now();
   std::int64_t n = 0, t0 = 0;
   std::string waiting;
+  // A live source's devices that are away (a controller unplugged or never there) are said once
+  // per new error: the pairs may still come, without what that device adds.
+  const auto* reporter = dynamic_cast<const DeviceReporter*>(source.get());
+  std::map<std::string, std::string> said;
+  auto report_devices = [&] {
+    if (!reporter) return;
+    for (const DeviceStatus& d : reporter->device_status()) {
+      const std::string now = d.connected ? "" : d.last_error.empty() ? "not connected" : d.last_error;
+      if (said[d.name] == now) continue;
+      if (!now.empty()) std::cerr << command << ": " << d.name << ": " << now << " (retrying)\n";
+      else if (!said[d.name].empty()) std::cerr << command << ": " << d.name << ": connected\n";
+      said[d.name] = now;
+    }
+  };
   int rc = 0;
   while (!g_stop) {
     std::optional<FramePair> pair;
@@ -128,6 +160,7 @@ int ForEachPair(const std::string& command, const SourceSpec& spec, const Config
     if (limits.duration_s > 0 && static_cast<double>(pair->t_ns - t0) * 1e-9 > limits.duration_s) break;
     if (!on_pair(*pair)) break;
     ++n;
+    report_devices();
     if (progress && n % 30 == 0) std::fprintf(stderr, "\r%s: frame %lld", command.c_str(), static_cast<long long>(n));
     if (limits.frames > 0 && n >= limits.frames) break;
   }

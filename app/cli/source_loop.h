@@ -11,15 +11,22 @@
 #include "core/frames/frame_pair.h"
 #include "core/pipeline/source_registry.h"
 
+namespace CLI {
+class App;
+}
+
 namespace qs::cli {
+
+// The live-source flags of a command: --cameras, --hid and (calib non-null) --calib.
+void AddLiveSourceFlags(CLI::App* command, std::string* cameras, std::string* calib, std::string* hid);
 
 // Registers every source kind the CLI offers into `registry`.
 void RegisterCliSources(SourceRegistry* registry);
 
 // --source plus the live-source flags: "cameras" with --cameras A,B and --calib F becomes
-// "cameras:A,B;calib=F"; "heads" with --hid H becomes "heads:hid=H;cameras=A,B"; a spec that
-// already has an argument gets the flags' options added where it lacks them. Throws
-// std::invalid_argument naming the flag when a flag does not fit the kind.
+// "cameras:A,B;calib=F"; "heads" with --hid H becomes "heads:hid=H;cameras=A,B" (--hid serial=S:
+// "heads:serial=S;..."); a spec that already has an argument gets the flags' options added where
+// it lacks them. Throws std::invalid_argument naming the flag when a flag does not fit the kind.
 std::string ComposeSourceSpec(const std::string& source, const std::string& cameras, const std::string& calib,
                               const std::string& hid);
 

@@ -208,9 +208,7 @@ void RegisterTrackCommand(CLI::App& app, Action& action) {
                   "track both cameras of a frame source instead of INPUT: cameras (with --cameras A,B), heads (with "
                   "--hid), videos:L,R, video:SIDE_BY_SIDE, images:DIR, replay:F.qsdb, sim; CSV: "
                   "frame,t_s,camera,found,...");
-  cmd->add_option("--cameras", o->cameras, "--source cameras or heads: the two cameras, indices or /dev/video paths");
-  cmd->add_option("--calib", o->calib, "--source cameras, videos, ...: the stereo calibration (OpenCV or ROS files)");
-  cmd->add_option("--hid", o->hid, "--source heads: the pan-tilt controller (hidraw path, serial=S, or sim)");
+  AddLiveSourceFlags(cmd, &o->cameras, &o->calib, &o->hid);
   cmd->add_option("--rig", o->rig, "--source sim: stereo (default) or vergence");
   cmd->add_option("--frames", o->frames, "--source: stop after N frames (default: the source's end or Ctrl-C)");
   cmd->add_option("--duration", o->duration_s, "--source: stop after S seconds of source time");

@@ -156,8 +156,13 @@ void RegisterHeadsSource(SourceRegistry* registry, HeadsHooks hooks) {
             start = end;
           }
         }
+        if (passed.find(";calib=") != std::string::npos)
+          throw std::invalid_argument(
+              "source 'heads': calib= is for a stereo pair; the heads' geometry is the config's vergence rig");
         if (cameras.find(':') == std::string::npos) cameras = "cameras:" + cameras;
-        const SourceSpec camera_spec = SourceSpec::Parse(cameras + passed, RigKind::kVergence);
+        // The two head cameras are a camera pair like any other (the kinds of hw_sources.h refuse a
+        // vergence spec: that is this kind); the pairs go out as the vergence rig's.
+        const SourceSpec camera_spec = SourceSpec::Parse(cameras + passed, RigKind::kStereo);
         std::unique_ptr<FrameSource> pair = registry->Make(camera_spec, config);
         PanTiltDeviceOptions device_options;
         auto device = std::make_shared<PanTiltDevice>(std::move(connector), device_options);

@@ -85,13 +85,13 @@ TEST(DeviceChoices, HeadsAsOptionsOnly) {
   c.rig = LiveRig::kHeads;
   c.calib_path = "ignored.yml";  // the heads take no stereo calibration
   SourceSpec spec = ComposeSourceSpec(c);
-  EXPECT_EQ(spec.ToString(), "heads:;hid=sim");
+  EXPECT_EQ(spec.ToString(), "heads:hid=sim");
   EXPECT_EQ(spec.rig, RigKind::kVergence);
   c.hid = "/dev/hidraw3";
   c.left = "/dev/video0";
   c.right = "/dev/video2";
   spec = ComposeSourceSpec(c);
-  EXPECT_EQ(spec.ToString(), "heads:;cameras=/dev/video0,/dev/video2;hid=/dev/hidraw3");
+  EXPECT_EQ(spec.ToString(), "heads:cameras=/dev/video0,/dev/video2;hid=/dev/hidraw3");
   const SpecOptions o = SpecOptions::Parse("heads", spec.argument);
   EXPECT_TRUE(o.items().empty());
   EXPECT_EQ(o.Text("hid"), "/dev/hidraw3");
@@ -100,15 +100,15 @@ TEST(DeviceChoices, HeadsAsOptionsOnly) {
   c.input = PairInput::kVideos;
   c.left = "a.avi";
   c.right = "b.avi";
-  EXPECT_EQ(ComposeSourceSpec(c).ToString(), "heads:;cameras=videos:a.avi,b.avi;hid=sim");
+  EXPECT_EQ(ComposeSourceSpec(c).ToString(), "heads:cameras=videos:a.avi,b.avi;hid=sim");
 }
 
 TEST(DeviceChoices, ChoicesFromASpecComposeItAgain) {
   for (const char* text : {"cameras:/dev/video0,/dev/video2;calib=stereo.yml;fourcc=MJPG;fps=15;size=1280x720",
                            "cameras:0,2;calib=c.yml", "cameras:0,2;max_skew_ms=8", "videos:a.avi,b.avi;calib=c.yml",
-                           "video:sbs.mp4", "images:/data/pairs;calib=c.yml", "heads:;hid=sim",
-                           "heads:;cameras=/dev/video0,/dev/video2;hid=/dev/hidraw3",
-                           "heads:;cameras=videos:a.avi,b.avi;hid=sim"}) {
+                           "video:sbs.mp4", "images:/data/pairs;calib=c.yml", "heads:hid=sim",
+                           "heads:cameras=/dev/video0,/dev/video2;hid=/dev/hidraw3",
+                           "heads:cameras=videos:a.avi,b.avi;hid=sim"}) {
     const SourceSpec spec = SourceSpec::Parse(text);
     const std::optional<DeviceChoices> c = ChoicesFromSpec(spec);
     ASSERT_TRUE(c.has_value()) << text;
