@@ -36,7 +36,8 @@ PreparedRectification PrepareRectification(const StereoCalibration& calib, cv::S
 // "" when a snapshot was estimated with the rectified camera and baseline of `rig` (to 1e-6
 // relative), else one line saying what the pipeline used and how to pass the rectified rig. The
 // sources check every snapshot with it (RigFeedback) and show it as the pair's last_error: a
-// caller that forgot PipelineOptions::stereo_rig gets a loud status, not a silently wrong height.
+// pipeline given another rig (PipelineOptions::stereo_rig overrides the source's stereo_rig())
+// gives a loud status, not a silently wrong height.
 std::string CheckPipelineRig(const StereoRig& rig, double snapshot_fx_px,
                              double snapshot_baseline_m);
 

@@ -64,7 +64,15 @@ CameraPairSource::CameraPairSource(std::unique_ptr<Camera> left, std::unique_ptr
     if (ls.width > 0 && rs.width > 0 && ls != rs)
       throw std::invalid_argument(options_.name + ": the cameras deliver different sizes (left " +
                                   SizeText(ls) + ", right " + SizeText(rs) + ")");
-    if (ls.width > 0) PrepareRectifier(ls);
+    const cv::Size& want = options_.expected_size;
+    const StereoCalibration& c = *options_.calibration;
+    if (ls.width > 0) {
+      PrepareRectifier(ls);
+    } else if (want.width > 0) {
+      PrepareRectifier(want);
+    } else if (c.has_image_size()) {
+      PrepareRectifier(cv::Size(c.left.width_px, c.left.height_px));
+    }
   } else {
     calibration_note_ = "none: the images pass as they are (not rectified)";
   }
@@ -90,7 +98,10 @@ void CameraPairSource::PrepareRectifier(cv::Size size) {
   PreparedRectification r =
       PrepareRectification(*options_.calibration, size, options_.name, options_.calibration_label);
   rectifier_ = std::move(r.rectifier);
-  rectified_rig_ = r.rig;
+  StereoRig rig = options_.mount_rig;
+  rig.camera = r.rig.camera;
+  rig.baseline_m = r.rig.baseline_m;
+  rectified_rig_ = rig;
   calibration_note_ = r.note;
   rectifier_ready_ = true;
 }

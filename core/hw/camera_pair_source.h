@@ -18,11 +18,13 @@
 // t_left_ns/t_right_ns each camera's.
 // Rectification: with a calibration (core/io/calibration.h) both images are undistorted and
 // rectified (StereoRectifier); a calibration without R1 R2 P1 P2 is rectified here (alpha 0),
-// one without an image size is taken for the cameras' size (the status says so). A calibration
-// for another image size is refused naming both sizes: at construction when the cameras know
-// their size, else at the first frame (Next() throws std::runtime_error). The pipeline must then
-// estimate with the rectified camera: rectified_rig() (hw_sources.h: StereoRigForSource); the
-// source checks every snapshot it gets back (RigFeedback) and shows a mismatch in its status.
+// one without an image size is taken for the cameras' size (the status says so). The maps are
+// built at construction for the size the cameras report when open (a file), else the size asked
+// of them (expected_size), else the calibration's; a calibration for another image size is
+// refused there naming both sizes, and a camera that then delivers another size makes Next()
+// throw std::runtime_error naming both. The pipeline estimates with the rectified camera:
+// stereo_rig() (FrameSource), which the station runner uses; the source checks every snapshot
+// it gets back (RigFeedback) and shows a mismatch in its status.
 // Without a calibration the images pass as they are, and the status says so.
 // MJPG bytes: a camera's undecoded bytes go to FramePair::left_jpeg/right_jpeg only when the
 // pair is not rectified (rectified images are other pixels than the bytes).
@@ -64,6 +66,9 @@ struct CameraPairOptions {
   double retry_s = 1.0;           // live: a lost camera is reopened this often
   std::optional<Eigen::Vector3d> attitude_rpy_deg;  // a fixed mount's roll, pitch, yaw
   double default_fps = 30.0;                        // when the cameras do not say
+  cv::Size expected_size;  // what the cameras were asked for (0x0: unknown)
+  // The rig the rectified camera and baseline are put in (its mount X_BS): the config's.
+  StereoRig mount_rig;
 };
 
 class CameraPairSource : public FrameSource, public DeviceReporter, public RigFeedback {
@@ -84,10 +89,10 @@ class CameraPairSource : public FrameSource, public DeviceReporter, public RigFe
   std::string SetControl(const std::string& device, const std::string& control,
                          double value) override;
 
-  // The rectified camera and baseline (X_BS: the default mount), once the calibration is
-  // applied (at construction when the size is known, else after the first pair); nullopt
-  // without a calibration.
+  // The rectified camera and baseline in mount_rig; nullopt without a calibration.
   const std::optional<StereoRig>& rectified_rig() const { return rectified_rig_; }
+  // The rectified rig (mount_rig with the rectified camera and baseline); nullopt uncalibrated.
+  std::optional<StereoRig> stereo_rig() const override { return rectified_rig_; }
   // Checks that the pipeline estimated with rectified_rig() (CheckPipelineRig); a mismatch is
   // the pair's last_error in device_status().
   void OnSnapshot(const PipelineSnapshot& snapshot) override;

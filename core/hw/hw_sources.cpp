@@ -85,7 +85,7 @@ std::vector<std::int64_t> Times(const SpecOptions& o, std::size_t index, const s
   return LoadFrameTimes(parts.items()[index]);
 }
 
-std::unique_ptr<FrameSource> MakeCameras(const SourceSpec& spec, const Config&) {
+std::unique_ptr<FrameSource> MakeCameras(const SourceSpec& spec, const Config& config) {
   const SpecOptions o = ParseFor(spec, 2, "two cameras A,B (an index or a /dev/video path each)");
   V4l2Settings s;
   o.Size("size", &s.width_px, &s.height_px);
@@ -107,6 +107,8 @@ std::unique_ptr<FrameSource> MakeCameras(const SourceSpec& spec, const Config&) 
   p.timeout_s = o.Integer("timeout_ms", 1000, 50, 60000) * 1e-3;
   p.attitude_rpy_deg = Attitude(o, spec.kind);
   p.default_fps = s.fps;
+  p.expected_size = cv::Size(s.width_px, s.height_px);
+  p.mount_rig = config.MakeStereoRig();
   if (o.items()[0] == o.items()[1])
     throw std::invalid_argument("source 'cameras': the two cameras are the same device");
   return std::make_unique<CameraPairSource>(std::make_unique<V4l2Camera>(o.items()[0], s),
@@ -126,6 +128,7 @@ std::unique_ptr<FrameSource> MakeVideos(const SourceSpec& spec, const Config& co
   p.max_skew_ms = sbs ? 0.0 : o.Number("max_skew_ms", 0.0, 0.0, 10000.0);
   p.attitude_rpy_deg = Attitude(o, spec.kind);
   p.default_fps = config.simulation.camera_rate_hz;
+  p.mount_rig = config.MakeStereoRig();
   std::vector<std::int64_t> tl, tr;
   if (!sbs) {
     tl = Times(o, 0, spec.kind);
@@ -155,13 +158,14 @@ std::unique_ptr<FrameSource> MakeVideos(const SourceSpec& spec, const Config& co
   return std::make_unique<CameraPairSource>(std::move(left), std::move(right), std::move(p));
 }
 
-std::unique_ptr<FrameSource> MakeImages(const SourceSpec& spec, const Config&) {
+std::unique_ptr<FrameSource> MakeImages(const SourceSpec& spec, const Config& config) {
   const SpecOptions o = ParseFor(spec, 1, "a folder of image pairs (or a .csv list)");
   ImageFolderOptions f;
   f.rate_hz = o.Number("rate_hz", 2.0, 0.01, 100.0);
   f.calibration = Calibration(o, spec.kind);
   f.calibration_label = o.Text("calib");
   f.attitude_rpy_deg = Attitude(o, spec.kind);
+  f.mount_rig = config.MakeStereoRig();
   return std::make_unique<ImageFolderSource>(o.items()[0], std::move(f));
 }
 

@@ -27,12 +27,13 @@ namespace qs {
 
 void RegisterHardwareSources(SourceRegistry* registry);
 
-// The stereo rig the pipeline must estimate with for a calibrated camera-pair spec: the config's
-// rig (its mount) with the calibration's rectified camera and baseline, as `height --calib` does.
-// Pass it as PipelineOptions::stereo_rig. nullopt for a spec of another kind or without calib.
-// The calibration's image size is needed: from the file, else the spec's size= (cameras), the
-// first image or video frame (images, videos), else 640x480. Throws as the factories do for a bad
-// spec or calibration.
+// The stereo rig a calibrated camera-pair spec gives without opening its devices: the config's
+// rig (its mount) with the calibration's rectified camera and baseline, as `height --calib` does,
+// and as the source's own FrameSource::stereo_rig() (which the station runner uses). For a caller
+// that needs the geometry before (or without) a source. nullopt for a spec of another kind or
+// without calib. The calibration's image size is needed: from the file, else the spec's size=
+// (cameras), the first image or video frame (images, videos), else 640x480. Throws as the
+// factories do for a bad spec or calibration.
 std::optional<StereoRig> StereoRigForSource(const SourceSpec& spec, const Config& config);
 
 }  // namespace qs

@@ -152,7 +152,10 @@ ImageFolderSource::ImageFolderSource(const std::string& dir_or_list, ImageFolder
       l = rect.left;
       r = rect.right;
     }
-    rectified_rig_ = prep.rig;
+    StereoRig rig = options_.mount_rig;
+    rig.camera = prep.rig.camera;
+    rig.baseline_m = prep.rig.baseline_m;
+    rectified_rig_ = rig;
     calibration_note_ = prep.note;
   } else {
     calibration_note_ = "none: the images pass as they are (not rectified)";

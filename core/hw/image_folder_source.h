@@ -33,6 +33,7 @@ struct ImageFolderOptions {
   std::optional<StereoCalibration> calibration;
   std::string calibration_label;
   std::optional<Eigen::Vector3d> attitude_rpy_deg;
+  StereoRig mount_rig;  // the rig the rectified camera and baseline are put in (the config's)
 };
 
 // The pairs of a folder or list as described above, as paths. Throws as the class does.
@@ -51,6 +52,7 @@ class ImageFolderSource : public FrameSource, public DeviceReporter, public RigF
   std::size_t pair_count() const { return images_.size(); }
   const std::vector<std::pair<std::string, std::string>>& files() const { return files_; }
   const std::optional<StereoRig>& rectified_rig() const { return rectified_rig_; }
+  std::optional<StereoRig> stereo_rig() const override { return rectified_rig_; }
   void OnSnapshot(const PipelineSnapshot& snapshot) override;  // as CameraPairSource
 
  private:

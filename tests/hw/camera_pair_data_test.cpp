@@ -258,18 +258,18 @@ TEST(CameraPairData, ACalibrationForAnotherSizeIsRefusedNamingBoth) {
   }
 }
 
-// The station runner on a calibrated folder, the pipeline given the rectified rig as the caller
-// must give it (StereoRigForSource -> PipelineOptions::stereo_rig): the snapshots carry the
-// rectified focal length and baseline, and the runner publishes the pair's status.
-TEST(CameraPairData, TheRunnerEstimatesWithTheRectifiedRigAndShowsTheStatus) {
+// The station runner on a calibrated folder: the source brings its rectified rig
+// (FrameSource::stereo_rig, in the config's mount), the runner builds the pipeline with it, the
+// snapshots carry the rectified focal length and baseline, and the pair's status is published. A
+// pipeline forced onto another rig (PipelineOptions::stereo_rig) is reported, loudly.
+TEST(CameraPairData, TheRunnerEstimatesWithTheSourcesRectifiedRigAndShowsTheStatus) {
   const Calibrated& c = Calibration();
   const SourceRegistry registry = Registry();
   const SourceSpec spec = SourceSpec::Parse("images:" + Pairs() + ";calib=" + c.with_rect);
   Config config;
+  config.stereo.mount.offset_m = {0.05, 0.0, -0.02};
   PipelineOptions options;
   options.dense_disparity = false;
-  options.stereo_rig = StereoRigForSource(spec, config);
-  ASSERT_TRUE(options.stereo_rig);
   StationRunner runner(registry, config, spec, options, /*threaded=*/false);
   for (int i = 0; i < 3; ++i) runner.Pump();
   const RunnerStatus st = runner.status();
@@ -280,22 +280,32 @@ TEST(CameraPairData, TheRunnerEstimatesWithTheRectifiedRigAndShowsTheStatus) {
   for (const auto& [k, v] : st.devices[0].details)
     calibrated = calibrated || (k == "calibration" && v.find(c.with_rect) != std::string::npos);
   EXPECT_TRUE(calibrated);
+  EXPECT_EQ(st.devices[0].last_error, "");
   const auto snap = runner.Latest();
   ASSERT_TRUE(snap);
   const StereoRig expected = RectifiedStereoRig(c.calib);
   EXPECT_DOUBLE_EQ(snap->fx_px, expected.camera.fx_px);
   EXPECT_DOUBLE_EQ(snap->baseline_m, expected.baseline_m);
   EXPECT_FALSE(snap->attitude.valid);  // no attitude: level assumed
-  EXPECT_EQ(st.devices[0].last_error, "");
 
-  // A caller that forgets the rectified rig gets a loud status, not a silently wrong height.
-  StationRunner forgot(registry, config, spec, PipelineOptions{}, /*threaded=*/false);
-  forgot.Pump();
-  const RunnerStatus bad = forgot.status();
+  // The source's rig is the helper's, in the config's mount.
+  auto source = registry.Make(spec, config);
+  const std::optional<StereoRig> rig = source->stereo_rig();
+  const std::optional<StereoRig> helper = StereoRigForSource(spec, config);
+  ASSERT_TRUE(rig && helper);
+  EXPECT_DOUBLE_EQ(rig->camera.cy_px, helper->camera.cy_px);
+  EXPECT_TRUE(rig->X_BS.translation().isApprox(config.MakeStereoRig().X_BS.translation()));
+  EXPECT_TRUE(rig->X_BS.translation().isApprox(Eigen::Vector3d(0.05, 0.0, -0.02)));
+
+  // Another rig forced on the pipeline: a loud status, not a silently wrong height.
+  PipelineOptions forced = options;
+  forced.stereo_rig = config.MakeStereoRig();
+  StationRunner wrong(registry, config, spec, forced, /*threaded=*/false);
+  wrong.Pump();
+  const RunnerStatus bad = wrong.status();
   ASSERT_EQ(bad.devices.size(), 1u);
   EXPECT_NE(bad.devices[0].last_error.find("not the calibration's rectified fx"), std::string::npos)
       << bad.devices[0].last_error;
-  EXPECT_NE(bad.devices[0].last_error.find("PipelineOptions::stereo_rig"), std::string::npos);
 }
 
 // Two videos of the chessboard pairs through the calibrated "videos" source: rectified too.

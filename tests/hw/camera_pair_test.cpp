@@ -136,6 +136,7 @@ TEST(CameraPairSource, TwoVideosPairWithTheKnownSkewAndRejectBeyondTheLimit) {
   auto* reporter = dynamic_cast<DeviceReporter*>(source.get());
   ASSERT_NE(reporter, nullptr);
   EXPECT_EQ(source->rig(), RigKind::kStereo);
+  EXPECT_FALSE(source->stereo_rig());  // uncalibrated: the config's rig
   std::vector<FramePair> pairs;
   std::vector<double> pacing;
   while (std::optional<FramePair> p = source->Next()) {
