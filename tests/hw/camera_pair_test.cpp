@@ -364,6 +364,8 @@ class FakeCamera : public Camera {
     std::condition_variable cv;
     std::deque<CameraFrame> frames;
     bool plugged = true, cancelled = false;
+    cv::Size size{64, 48};   // what size() reports (0x0: unknown before a frame)
+    cv::Size frame{64, 48};  // what the frames are
     int failed_opens = 0;
   };
   FakeCamera(std::string name, std::shared_ptr<Control> c)
@@ -390,7 +392,10 @@ class FakeCamera : public Camera {
     return CameraRead::kFrame;
   }
   double fps() const override { return 30.0; }
-  cv::Size size() const override { return {64, 48}; }
+  cv::Size size() const override {
+    std::lock_guard<std::mutex> lock(c_->mutex);
+    return c_->size;
+  }
   void Cancel() override {
     std::lock_guard<std::mutex> lock(c_->mutex);
     c_->cancelled = true;
@@ -399,9 +404,9 @@ class FakeCamera : public Camera {
 
   static void Push(Control* c, std::int64_t t_ns) {
     CameraFrame f;
-    f.image = cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(static_cast<double>(t_ns / kMs % 200)));
-    f.t_ns = t_ns;
     std::lock_guard<std::mutex> lock(c->mutex);
+    f.image = cv::Mat(c->frame, CV_8UC3, cv::Scalar::all(static_cast<double>(t_ns / kMs % 200)));
+    f.t_ns = t_ns;
     c->frames.push_back(f);
     c->cv.notify_all();
   }
@@ -507,6 +512,52 @@ TEST(CameraPairSource, ASlowConsumerGetsTheNewestFramesAndTheDropsAreCounted) {
   EXPECT_EQ(st[0].dropped, 4);  // superseded before the consumer took them
   EXPECT_EQ(st[1].dropped, 4);
   EXPECT_EQ(st[2].frames, 1);
+}
+
+// Webcams report their size only with the first frame: the rectification is built for the size
+// asked of them (its rig known at once, for the runner), and a camera that delivers another size
+// stops the source with both sizes named.
+TEST(CameraPairSource, ACalibratedPairIsRectifiedForTheAskedSizeAndRefusesAnother) {
+  StereoCalibration calib;
+  calib.left = calib.right = CameraIntrinsics::FromFov(640, 480, 60.0);
+  calib.p_CrCl = Eigen::Vector3d(-0.12, 0.0, 0.0);
+  auto lc = std::make_shared<FakeCamera::Control>(), rc = std::make_shared<FakeCamera::Control>();
+  for (FakeCamera::Control* c : {lc.get(), rc.get()}) {
+    c->size = cv::Size();
+    c->frame = cv::Size(320, 240);
+  }
+  CameraPairOptions o;
+  o.name = "cameras:fake";
+  o.timeout_s = 0.2;
+  o.calibration = calib;
+  o.calibration_label = "stereo.yml";
+  o.expected_size = cv::Size(640, 480);
+  CameraPairSource source(std::make_unique<FakeCamera>("fakeL", lc),
+                          std::make_unique<FakeCamera>("fakeR", rc), o);
+  ASSERT_TRUE(source.stereo_rig());
+  EXPECT_NEAR(source.stereo_rig()->baseline_m, 0.12, 1e-12);
+  EXPECT_EQ(source.stereo_rig()->camera.width_px, 640);
+  FakeCamera::Push(lc.get(), 100 * kMs);
+  FakeCamera::Push(rc.get(), 101 * kMs);
+  try {
+    NextPair(&source);
+    ADD_FAILURE() << "320x240 frames rectified with a 640x480 calibration";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("640x480"), std::string::npos) << m;
+    EXPECT_NE(m.find("320x240"), std::string::npos) << m;
+  }
+  // Asked for another size than the calibration's: refused at once.
+  o.expected_size = cv::Size(1280, 720);
+  try {
+    CameraPairSource other(std::make_unique<FakeCamera>("fakeL", lc),
+                           std::make_unique<FakeCamera>("fakeR", rc), o);
+    ADD_FAILURE() << "a 640x480 calibration accepted for 1280x720 cameras";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("640x480"), std::string::npos) << m;
+    EXPECT_NE(m.find("1280x720"), std::string::npos) << m;
+  }
 }
 
 }  // namespace
