@@ -117,8 +117,9 @@ CameraRead VideoCamera::Read(CameraFrame* frame, std::string* error) {
     *error = path_ + ": not open";
     return CameraRead::kFailed;
   }
-  cv::Mat image;
-  if (!capture_.read(image) || image.empty()) return CameraRead::kEnd;
+  // grab (demux) first, decode after the wait: a paced file then delivers a frame after its
+  // time, as a webcam does after the exposure, and waits for the next one without working.
+  if (!capture_.grab()) return CameraRead::kEnd;
   std::int64_t t_ns = 0;
   if (!times_.empty()) {
     if (index_ >= static_cast<std::int64_t>(times_.size())) {
@@ -138,19 +139,21 @@ CameraRead VideoCamera::Read(CameraFrame* frame, std::string* error) {
   }
   ++index_;
   last_t_ns_ = t_ns;
-  if (half_ == VideoHalf::kLeft) image = image.colRange(0, image.cols / 2).clone();
-  if (half_ == VideoHalf::kRight)
-    image = image.colRange(image.cols / 2, image.cols / 2 * 2).clone();
-  if (image.type() != CV_8UC3) {
-    *error = path_ + ": expected 8-bit colour frames";
-    return CameraRead::kFailed;
-  }
   if (paced_) {
     const std::int64_t due_ns = paced_->epoch_ns + (t_ns - paced_->t_ref_ns);
     std::unique_lock<std::mutex> lock(cancel_mutex_);
     const auto due = std::chrono::steady_clock::time_point(std::chrono::nanoseconds(due_ns));
     if (cancel_cv_.wait_until(lock, due, [&] { return cancelled_; })) return CameraRead::kEnd;
     t_ns = due_ns;
+  }
+  cv::Mat image;
+  if (!capture_.retrieve(image) || image.empty()) return CameraRead::kEnd;
+  if (half_ == VideoHalf::kLeft) image = image.colRange(0, image.cols / 2).clone();
+  if (half_ == VideoHalf::kRight)
+    image = image.colRange(image.cols / 2, image.cols / 2 * 2).clone();
+  if (image.type() != CV_8UC3) {
+    *error = path_ + ": expected 8-bit colour frames";
+    return CameraRead::kFailed;
   }
   frame->image = image;
   frame->t_ns = t_ns;

@@ -12,7 +12,8 @@
 //     frame index / nominal frame rate where the reader gives none that increases.
 // Paced (PacedClock): Read sleeps until epoch_ns + (t - t_ref_ns) of steady_clock and returns
 // that steady time as t_ns, so the file plays as a live camera at its own rate (the live-path
-// benchmark and a rehearsal of the live source); Cancel() wakes it.
+// benchmark and a rehearsal of the live source); Cancel() wakes it. It decodes the frame after
+// the wait, as a webcam delivers a frame after its exposure, and so waits for the next idle.
 //
 // Errors: LoadFrameTimes throws std::invalid_argument "FILE:LINE: expected ..., got ...";
 // Open returns why the file cannot be read; a times file shorter than the video is an error at
