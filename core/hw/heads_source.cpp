@@ -143,7 +143,8 @@ void RegisterHeadsSource(SourceRegistry* registry, HeadsHooks hooks) {
         std::string passed;
         {
           // Options not ours, in ToString's sorted order (a value holds no ';').
-          const std::string text = o.ToString();
+          // (The heads' argument has no items: every segment of ToString is an option.)
+          const std::string text = ";" + o.ToString();
           std::size_t start = text.find(';');
           while (start != std::string::npos) {
             const std::size_t end = text.find(';', start + 1);
@@ -160,6 +161,12 @@ void RegisterHeadsSource(SourceRegistry* registry, HeadsHooks hooks) {
           throw std::invalid_argument(
               "source 'heads': calib= is for a stereo pair; the heads' geometry is the config's vergence rig");
         if (cameras.find(':') == std::string::npos) cameras = "cameras:" + cameras;
+        // Recorded footage plays through the live path (paced, stamped with the host's clock), so
+        // its frames and the controller's encoder samples share one clock.
+        const std::string camera_kind = cameras.substr(0, cameras.find(':'));
+        if ((camera_kind == "videos" || camera_kind == "video") && passed.find(";live=") == std::string::npos &&
+            cameras.find(";live=") == std::string::npos)
+          passed += ";live=1";
         // The two head cameras are a camera pair like any other (the kinds of hw_sources.h refuse a
         // vergence spec: that is this kind); the pairs go out as the vergence rig's.
         const SourceSpec camera_spec = SourceSpec::Parse(cameras + passed, RigKind::kStereo);

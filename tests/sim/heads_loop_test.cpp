@@ -226,5 +226,37 @@ TEST(HeadsLoop, BadHeadsSpecificationsSayWhatWasExpected) {
   EXPECT_NE(message("heads:hid=sim;cameras=nosuch:a,b").find("nosuch"), std::string::npos);
 }
 
+
+// The heads' own options stay with the heads; every other option goes on to the camera pair's
+// specification, whatever its place in the order (attitude sorts before cameras); footage plays
+// through the live path so that its frames and the encoder samples share the host's clock.
+TEST(HeadsLoop, OtherOptionsGoToTheCameraPair) {
+  SourceRegistry registry;
+  RegisterSimulatedSources(&registry, "");
+  std::vector<std::string> made;
+  for (const char* kind : {"rec", "videos"})
+    registry.Register(kind, [&made](const SourceSpec& spec, const Config&) -> std::unique_ptr<FrameSource> {
+      made.push_back(spec.ToString());
+      throw std::invalid_argument("recorded");
+    });
+  const Config config;
+  auto message = [&](const std::string& spec) -> std::string {
+    try {
+      registry.Make(SourceSpec::Parse(spec), config);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(message("heads:hid=sim;cameras=rec:a,b;attitude=1,2,3;fps=30;profile=ax12"), "recorded");
+  ASSERT_EQ(made.size(), 1u);
+  EXPECT_EQ(made[0], "rec:a,b;attitude=1,2,3;fps=30");
+  EXPECT_EQ(message("heads:hid=sim;cameras=videos:l.avi,r.avi;times=tl,tr"), "recorded");
+  ASSERT_EQ(made.size(), 2u);
+  EXPECT_EQ(made[1], "videos:l.avi,r.avi;times=tl,tr;live=1");
+  EXPECT_NE(message("heads:hid=sim;cameras=rec:a,b;calib=s.yml").find("calib= is for a stereo pair"), std::string::npos);
+  EXPECT_EQ(made.size(), 2u) << "a refused spec makes no camera pair";
+}
+
 }  // namespace
 }  // namespace qs
