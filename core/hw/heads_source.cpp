@@ -1,5 +1,7 @@
 #include "core/hw/heads_source.h"
 
+#include <algorithm>
+#include <array>
 #include <stdexcept>
 
 namespace qs {
@@ -61,7 +63,18 @@ void HeadsSource::OnSnapshot(const PipelineSnapshot& snapshot) {
                                       measured.head1, dt_s, options_.tracking);
   const auto o2 = StepPanTiltTracking(&p2_, rig_.head2, camera, b.found, b.landmark.centroid_px,
                                       measured.head2, dt_s, options_.tracking);
-  device_->SetTargets(HeadAngles{o1.command, o2.command});
+  HeadAngles targets{o1.command, o2.command};
+  // The controller's joint limits (its identify reply) bound the servo: a target past a limit is
+  // held at it, and the servo goes on from there (no wind-up while the landmark is out of reach).
+  if (const std::optional<pantilt::Identify> id = device_->identify()) {
+    std::array<double, 4> q = JointArray(targets);
+    for (std::size_t i = 0; i < 4; ++i)
+      q[i] = std::clamp(q[i], static_cast<double>(id->min_urad[i]) * 1e-6, static_cast<double>(id->max_urad[i]) * 1e-6);
+    targets = HeadAnglesFromArray(q);
+    p1_.command = targets.head1;
+    p2_.command = targets.head2;
+  }
+  device_->SetTargets(targets);
 }
 
 std::vector<DeviceStatus> HeadsSource::device_status() const {

@@ -6,6 +6,8 @@
 // through the device. Deterministic: a manual clock and a non-threaded client.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -256,6 +258,77 @@ TEST(HeadsLoop, OtherOptionsGoToTheCameraPair) {
   EXPECT_EQ(made[1], "videos:l.avi,r.avi;times=tl,tr;live=1");
   EXPECT_NE(message("heads:hid=sim;cameras=rec:a,b;calib=s.yml").find("calib= is for a stereo pair"), std::string::npos);
   EXPECT_EQ(made.size(), 2u) << "a refused spec makes no camera pair";
+}
+
+
+// Footage that does not follow the heads (a frozen pair: the landmark never comes to the centre)
+// drives the visual servo to the controller's travel limits and holds it there: no target, and
+// no servo command, ever past the limits the controller identified.
+class FrozenCameras : public FrameSource {
+ public:
+  FrozenCameras(std::unique_ptr<SimulatedHeadCameras> cameras, std::shared_ptr<SimulatedPanTilt> sim)
+      : cameras_(std::move(cameras)), sim_(std::move(sim)) {}
+  std::string name() const override { return "frozen"; }
+  RigKind rig() const override { return RigKind::kVergence; }
+  double frame_period_s() const override { return cameras_->frame_period_s(); }
+  std::optional<FramePair> Next() override {
+    if (!first_) first_ = cameras_->Next();  // advances the controller's clock by a frame
+    else sim_->Advance(frame_period_s());
+    FramePair pair = *first_;
+    pair.t_ns = pair.t_left_ns = pair.t_right_ns = sim_->now_ns();
+    return pair;
+  }
+
+ private:
+  std::unique_ptr<SimulatedHeadCameras> cameras_;
+  std::shared_ptr<SimulatedPanTilt> sim_;
+  std::optional<FramePair> first_;
+};
+
+TEST(HeadsLoop, FootageThatDoesNotFollowTheHeadsHoldsTheServoAtTheLimits) {
+  Config config;
+  config.vergence.servo_profile = "ax12";
+  SimulatedPanTiltOptions so;
+  so.profile = "ax12";
+  auto probe = SimulatedPanTilt::Create(so);
+  HeadAngles q = SimulatedHeadCameras(config, probe).FixationAt(0.0);
+  q.head1.pan_rad += 0.08;  // the landmark well off the centre of head 1's view, for good
+  so.initial = q;
+  auto sim = SimulatedPanTilt::Create(so);
+  PanTiltDeviceOptions o;
+  o.threaded = false;
+  o.clock_ns = [sim] { return sim->now_ns(); };
+  auto device = std::make_shared<PanTiltDevice>(std::make_unique<SimulatedPanTiltConnector>(sim), o);
+  device->Pump();
+  ASSERT_TRUE(device->identify());
+  const pantilt::Identify id = *device->identify();
+  PipelineOptions po;
+  po.dense_disparity = false;
+  po.poc_surface = false;
+  Pipeline pipeline(config, po);
+  HeadsSource source(std::make_unique<FrozenCameras>(std::make_unique<SimulatedHeadCameras>(config, sim), sim), device,
+                     pipeline.vergence_rig(), true);
+  PipelineState state;
+  bool reached = false;
+  for (int k = 0; k < 450; ++k) {
+    std::optional<FramePair> pair = source.Next();
+    ASSERT_TRUE(pair);
+    const PipelineSnapshot snap = pipeline.Step(WithoutTruth(*pair), &state);
+    source.OnSnapshot(snap);
+    const std::array<double, 4> c =
+        JointArray(HeadAngles{source.tracking(1).command, source.tracking(2).command});
+    for (std::size_t i = 0; i < 4; ++i) {
+      const double lo = id.min_urad[i] * 1e-6, hi = id.max_urad[i] * 1e-6;
+      ASSERT_GE(c[i], lo - 1e-9) << "joint " << i << " frame " << k;
+      ASSERT_LE(c[i], hi + 1e-9) << "joint " << i << " frame " << k;
+      reached = reached || std::abs(c[i] - lo) < 1e-6 || std::abs(c[i] - hi) < 1e-6;
+    }
+    if (const std::optional<HeadAngles> t = device->status().targets) {
+      const std::array<double, 4> a = JointArray(*t);
+      for (std::size_t i = 0; i < 4; ++i) ASSERT_LE(std::abs(a[i]), std::max(std::abs(id.min_urad[i]), std::abs(id.max_urad[i])) * 1e-6 + 1e-6);
+    }
+  }
+  EXPECT_TRUE(reached) << "the frozen landmark should have driven a joint to its limit in 15 s";
 }
 
 }  // namespace
