@@ -96,7 +96,8 @@ qs_layer(io DEPS pipeline config frames estimation vision geometry base
   io/truth_json.cpp
   io/image_height.cpp
   io/height_report.cpp
-  io/plot.cpp)
+  io/plot.cpp
+  io/pair_files.cpp)
 # Live devices (issue 17): the pan-tilt HID protocol (a pure codec), camera-pair and heads
 # sources. The hidapi and V4L2 transports are targets of their own outside core (hw/).
 qs_layer(hw DEPS pipeline io control config frames estimation vision geometry base SOURCES

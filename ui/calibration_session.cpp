@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "core/io/calibration_opencv.h"
+#include "core/io/pair_files.h"
 #include "core/io/rectification.h"
 
 namespace qs::ui {
@@ -184,29 +185,11 @@ std::vector<FolderPair> ListPairFolder(const std::string& dir) {
   std::error_code ec;
   if (dir.empty() || !fs::is_directory(dir, ec))
     throw std::invalid_argument("folder '" + dir + "': " + (fs::exists(dir, ec) ? "not a folder" : "no such folder"));
-  std::map<std::string, FolderPair> by_key;
+  std::vector<FolderPair> pairs;
   try {
-    for (const auto& entry : fs::directory_iterator(dir)) {
-      if (!entry.is_regular_file()) continue;
-      const std::string ext = Lower(entry.path().extension().string());
-      if (ext != ".png" && ext != ".jpg" && ext != ".jpeg") continue;
-      const std::string stem = entry.path().stem().string(), lower = Lower(stem);
-      if (lower.rfind("left", 0) == 0) {
-        FolderPair& p = by_key[stem.substr(4)];
-        p.key = stem.substr(4);
-        p.left_path = entry.path().string();
-      } else if (lower.rfind("right", 0) == 0) {
-        FolderPair& p = by_key[stem.substr(5)];
-        p.key = stem.substr(5);
-        p.right_path = entry.path().string();
-      }
-    }
+    for (const NamedImagePair& p : FindLeftRightPairs(dir)) pairs.push_back(FolderPair{p.key, p.left, p.right});
   } catch (const fs::filesystem_error& e) {
     throw std::invalid_argument("folder '" + dir + "': cannot list it: " + e.code().message());
-  }
-  std::vector<FolderPair> pairs;
-  for (auto& [key, p] : by_key) {
-    if (!p.left_path.empty() && !p.right_path.empty()) pairs.push_back(p);
   }
   if (pairs.empty())
     throw std::invalid_argument("folder '" + dir + "': expected leftNN/rightNN .png or .jpg images with matching names, found none");

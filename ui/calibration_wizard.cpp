@@ -74,6 +74,16 @@ void CalibrationWizard::Capture(const PairView& view, const char* how) {
   }
 }
 
+void CalibrationWizard::BeginCalibration() {
+  const std::string why = session_.StartCalibration();
+  if (why.empty()) {
+    calibrate_started_ = Clock::now();
+  } else {
+    message_ = why;
+    message_is_error_ = true;
+  }
+}
+
 void CalibrationWizard::SubmitFolderPair() {
   while (folder_pending_ && folder_index_ < static_cast<int>(folder_.size())) {
     try {
@@ -129,13 +139,7 @@ void CalibrationWizard::Update(const PipelineSnapshot* snapshot) {
   // The automatic run calibrates once every pair was looked at.
   if (auto_calibrate_ && !auto_run_ && !detector_.busy()) {
     auto_calibrate_ = false;
-    const std::string why = session_.StartCalibration();
-    if (why.empty()) {
-      calibrate_started_ = Clock::now();
-    } else {
-      message_ = why;
-      message_is_error_ = true;
-    }
+    BeginCalibration();
   }
   if (session_.Poll()) {
     if (session_.error().empty()) {
@@ -410,13 +414,7 @@ void CalibrationWizard::DrawCaptureTab(bool keys) {
   } else {
     ImGui::BeginDisabled(caps.size() < 3 || auto_run_);
     if (ImGui::Button("Calibrate", ImVec2(140, 0))) {
-      const std::string why = session_.StartCalibration();
-      if (why.empty()) {
-        calibrate_started_ = Clock::now();
-      } else {
-        message_ = why;
-        message_is_error_ = true;
-      }
+      BeginCalibration();
     }
     ImGui::EndDisabled();
     if (caps.size() < 3) {

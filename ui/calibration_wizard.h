@@ -53,6 +53,7 @@ class CalibrationWizard {
  private:
   void Update(const PipelineSnapshot* snapshot);
   void SubmitFolderPair();
+  void BeginCalibration();  // starts the session's calibration, or shows why it cannot
   void OnDetection(PairView view);
   void Capture(const PairView& view, const char* how);
   void DrawHeader();

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "app/cli/command.h"
+#include "core/io/pair_files.h"
 #include "core/io/calibration_opencv.h"
 #include "core/io/chessboard_calibration.h"
 
@@ -72,34 +73,6 @@ bool ParseSquare(const std::string& text, double* square_m) {
   }
 }
 
-struct NamedPair {
-  std::string key;
-  fs::path left, right;
-};
-
-// left<KEY>.png|jpg|jpeg and right<KEY>.(same set), case-insensitive, paired by KEY.
-std::vector<NamedPair> FindPairs(const fs::path& dir) {
-  std::map<std::string, NamedPair> by_key;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (!entry.is_regular_file()) continue;
-    const std::string ext = Lower(entry.path().extension().string());
-    if (ext != ".png" && ext != ".jpg" && ext != ".jpeg") continue;
-    const std::string stem = entry.path().stem().string(), lower = Lower(stem);
-    if (lower.rfind("left", 0) == 0) {
-      by_key[stem.substr(4)].key = stem.substr(4);
-      by_key[stem.substr(4)].left = entry.path();
-    } else if (lower.rfind("right", 0) == 0) {
-      by_key[stem.substr(5)].key = stem.substr(5);
-      by_key[stem.substr(5)].right = entry.path();
-    }
-  }
-  std::vector<NamedPair> pairs;
-  for (auto& [key, p] : by_key) {
-    if (!p.left.empty() && !p.right.empty()) pairs.push_back(p);
-  }
-  return pairs;
-}
-
 int RunCalibrate(const CalibrateOptions& o) {
   cv::Size board;
   if (!ParseBoard(o.board, &board)) {
@@ -128,9 +101,9 @@ int RunCalibrate(const CalibrateOptions& o) {
                 ")");
   }
 
-  std::vector<NamedPair> names;
+  std::vector<NamedImagePair> names;
   try {
-    names = FindPairs(o.pairs_dir);
+    names = FindLeftRightPairs(o.pairs_dir);
   } catch (const fs::filesystem_error& e) {
     return Fail("--pairs: cannot list '" + o.pairs_dir + "': " + e.code().message());
   }
@@ -140,10 +113,10 @@ int RunCalibrate(const CalibrateOptions& o) {
   }
   std::vector<std::pair<cv::Mat, cv::Mat>> images;
   for (const auto& p : names) {
-    images.emplace_back(cv::imread(p.left.string(), cv::IMREAD_GRAYSCALE),
-                        cv::imread(p.right.string(), cv::IMREAD_GRAYSCALE));
-    if (images.back().first.empty()) return Fail("cannot read image " + p.left.string());
-    if (images.back().second.empty()) return Fail("cannot read image " + p.right.string());
+    images.emplace_back(cv::imread(p.left, cv::IMREAD_GRAYSCALE),
+                        cv::imread(p.right, cv::IMREAD_GRAYSCALE));
+    if (images.back().first.empty()) return Fail("cannot read image " + p.left);
+    if (images.back().second.empty()) return Fail("cannot read image " + p.right);
   }
 
   StereoCalibrationResult r;

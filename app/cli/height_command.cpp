@@ -24,6 +24,7 @@
 #include "app/cli/source_loop.h"
 #include "core/pipeline/pipeline.h"
 #include "core/io/image_height.h"
+#include "core/io/pair_files.h"
 #include "core/geometry/rotation.h"
 #include "core/io/calibration_opencv.h"
 #include "core/io/calibration_ros.h"
@@ -148,25 +149,13 @@ void PrintOne(const HeightOptions& o, const ImageHeightResult& r) {
   std::printf("\n");
 }
 
-// Splits one CSV line (no quoting in the list files: paths with commas are not supported).
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> f;
-  std::stringstream ss(line);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    while (!item.empty() && (item.back() == '\r' || item.back() == ' ')) item.pop_back();
-    while (!item.empty() && item.front() == ' ') item.erase(item.begin());
-    f.push_back(item);
-  }
-  return f;
-}
 
 int RunList(const HeightOptions& o, const Setup& s) {
   std::ifstream in(o.list_path);
   if (!in) return Fail(o.list_path + ": cannot read the list");
   std::string line;
   if (!std::getline(in, line)) return Fail(o.list_path + ": empty list (expected a header: left,right[,a1,a2,a3])");
-  const std::vector<std::string> header = SplitCsv(line);
+  const std::vector<std::string> header = SplitCsvLine(line);
   auto column = [&](const std::string& name) -> int {
     for (std::size_t i = 0; i < header.size(); ++i)
       if (header[i] == name) return static_cast<int>(i);
@@ -194,7 +183,7 @@ int RunList(const HeightOptions& o, const Setup& s) {
   while (std::getline(in, line)) {
     ++row;
     if (line.find_first_not_of(" \r\t") == std::string::npos) continue;
-    const std::vector<std::string> f = SplitCsv(line);
+    const std::vector<std::string> f = SplitCsvLine(line);
     auto field = [&](int c) { return c >= 0 && c < static_cast<int>(f.size()) ? f[static_cast<std::size_t>(c)] : std::string(); };
     const std::string where = o.list_path + ":" + std::to_string(row) + ": ";
     std::optional<HeadAngles> angles;

@@ -153,23 +153,8 @@ void RegisterHeadsSource(SourceRegistry* registry, HeadsHooks hooks) {
         std::string cameras = o.Text("cameras");
         if (cameras.empty())
           throw std::invalid_argument("source heads: cameras= is empty; " + expected);
-        std::string passed;
-        {
-          // Options not ours, in ToString's sorted order (a value holds no ';').
-          // (The heads' argument has no items: every segment of ToString is an option.)
-          const std::string text = ";" + o.ToString();
-          std::size_t start = text.find(';');
-          while (start != std::string::npos) {
-            const std::size_t end = text.find(';', start + 1);
-            const std::string kv = text.substr(
-                start + 1, end == std::string::npos ? std::string::npos : end - start - 1);
-            const std::string key = kv.substr(0, kv.find('='));
-            bool ours = false;
-            for (const auto& k : HeadsOptionKeys()) ours = ours || k == key;
-            if (!ours && !kv.empty()) passed += ";" + kv;
-            start = end;
-          }
-        }
+        // Options not ours, in key order, go on to the camera pair.
+        std::string passed = o.OptionsExcept(HeadsOptionKeys());
         if (passed.find(";calib=") != std::string::npos)
           throw std::invalid_argument(
               "source 'heads': calib= is for a stereo pair; the heads' geometry is the config's vergence rig");

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "core/hw/camera_calibration.h"
+#include "core/io/pair_files.h"
 #include "core/hw/camera_pair_source.h"
 
 namespace fs = std::filesystem;
@@ -17,25 +18,6 @@ namespace fs = std::filesystem;
 namespace qs {
 namespace {
 
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> f;
-  std::stringstream ss(line);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    while (!item.empty() && (item.back() == '\r' || item.back() == ' ')) item.pop_back();
-    while (!item.empty() && item.front() == ' ') item.erase(item.begin());
-    f.push_back(item);
-  }
-  return f;
-}
-
-bool IsImage(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".tif" || e == ".tiff" ||
-         e == ".ppm" || e == ".pgm";
-}
 
 std::vector<std::pair<std::string, std::string>> FromList(const fs::path& list) {
   std::ifstream in(list);
@@ -43,7 +25,7 @@ std::vector<std::pair<std::string, std::string>> FromList(const fs::path& list) 
   std::string line;
   if (!std::getline(in, line))
     throw std::invalid_argument(list.string() + ": empty list (expected a header: left,right)");
-  const std::vector<std::string> header = SplitCsv(line);
+  const std::vector<std::string> header = SplitCsvLine(line);
   int cl = -1, cr = -1;
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "left") cl = static_cast<int>(i);
@@ -62,7 +44,7 @@ std::vector<std::pair<std::string, std::string>> FromList(const fs::path& list) 
   while (std::getline(in, line)) {
     ++row;
     if (line.find_first_not_of(" \r\t") == std::string::npos) continue;
-    const std::vector<std::string> f = SplitCsv(line);
+    const std::vector<std::string> f = SplitCsvLine(line);
     const auto need = static_cast<std::size_t>(std::max(cl, cr));
     if (f.size() <= need || f[static_cast<std::size_t>(cl)].empty() ||
         f[static_cast<std::size_t>(cr)].empty())
@@ -88,33 +70,21 @@ std::vector<std::pair<std::string, std::string>> FindImagePairs(const std::strin
   }
   if (!fs::is_directory(path, ec))
     throw std::invalid_argument("images:" + dir_or_list + ": no such folder");
-  std::vector<fs::path> csvs, files;
+  std::vector<fs::path> csvs;
   for (const fs::directory_entry& e : fs::directory_iterator(path, ec)) {
     if (!e.is_regular_file(ec)) continue;
-    if (e.path().extension() == ".csv")
-      csvs.push_back(e.path());
-    else if (IsImage(e.path()))
-      files.push_back(e.path());
+    if (e.path().extension() == ".csv") csvs.push_back(e.path());
   }
   std::sort(csvs.begin(), csvs.end());
-  std::sort(files.begin(), files.end());
   if (fs::is_regular_file(path / "pairs.csv", ec)) return FromList(path / "pairs.csv");
   if (csvs.size() == 1) return FromList(csvs.front());
   if (csvs.size() > 1)
     throw std::invalid_argument("images:" + dir_or_list +
                                 ": several .csv files and no pairs.csv: name the list itself");
   std::vector<std::pair<std::string, std::string>> out;
-  for (const fs::path& f : files) {
-    const std::string stem = f.stem().string();
-    if (stem.rfind("left", 0) != 0) continue;
-    const std::string tag = stem.substr(4);
-    for (const fs::path& g : files) {
-      if (g.stem().string() == "right" + tag) {
-        out.emplace_back(f.string(), g.string());
-        break;
-      }
-    }
-  }
+  for (const NamedImagePair& p :
+       FindLeftRightPairs(path.string(), {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm"}))
+    out.emplace_back(p.left, p.right);
   if (out.empty())
     throw std::invalid_argument(
         "images:" + dir_or_list +

@@ -1,5 +1,6 @@
 #include "core/hw/spec_options.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -125,6 +126,13 @@ void SpecOptions::RejectUnknown(const std::vector<std::string>& known) const {
                                   (list.empty() ? "none" : list) + ")");
     }
   }
+}
+
+std::string SpecOptions::OptionsExcept(const std::vector<std::string>& except) const {
+  std::string s;
+  for (const auto& [key, value] : options_)
+    if (std::find(except.begin(), except.end(), key) == except.end()) s += ";" + key + "=" + value;
+  return s;
 }
 
 std::string SpecOptions::ToString() const {

@@ -35,6 +35,9 @@ class SpecOptions {
   bool Size(const std::string& key, int* width, int* height) const;
   // Every key not in `known` is an error (a typo must not be ignored).
   void RejectUnknown(const std::vector<std::string>& known) const;
+  // The options whose keys are not in `except`, as ";key=value" segments in key order (to pass
+  // them on to another source's argument).
+  std::string OptionsExcept(const std::vector<std::string>& except) const;
   // Back to text, options sorted: Parse(k, ToString()) == *this.
   std::string ToString() const;
   void set(const std::string& key, const std::string& value) { options_[key] = value; }

@@ -204,18 +204,21 @@ TEST(HeadsLoop, TheRegistryMakesTheSimulatedRigAndItDeliversMeasuredPairs) {
   EXPECT_NE(heads->SetControl("nothing", "torque", 1), "");
 }
 
+// What registry.Make says of `spec` ("" when it makes a source).
+std::string MakeError(const SourceRegistry& registry, const std::string& spec, const Config& config) {
+  try {
+    registry.Make(SourceSpec::Parse(spec), config);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(HeadsLoop, BadHeadsSpecificationsSayWhatWasExpected) {
   SourceRegistry registry;
   RegisterSimulatedSources(&registry, "");
   const Config config;
-  auto message = [&](const std::string& spec) -> std::string {
-    try {
-      registry.Make(SourceSpec::Parse(spec), config);
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  auto message = [&](const std::string& spec) { return MakeError(registry, spec, config); };
   EXPECT_NE(message("heads:").find("no controller"), std::string::npos);
   EXPECT_NE(message("heads:hid=sim;colour=red").find("colour"), std::string::npos);
   EXPECT_NE(message("heads:hid=/dev/hidraw3").find("needs cameras="), std::string::npos);
@@ -242,14 +245,7 @@ TEST(HeadsLoop, OtherOptionsGoToTheCameraPair) {
       throw std::invalid_argument("recorded");
     });
   const Config config;
-  auto message = [&](const std::string& spec) -> std::string {
-    try {
-      registry.Make(SourceSpec::Parse(spec), config);
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  auto message = [&](const std::string& spec) { return MakeError(registry, spec, config); };
   EXPECT_EQ(message("heads:hid=sim;cameras=rec:a,b;attitude=1,2,3;fps=30;profile=ax12"), "recorded");
   ASSERT_EQ(made.size(), 1u);
   EXPECT_EQ(made[0], "rec:a,b;attitude=1,2,3;fps=30");
