@@ -42,7 +42,9 @@ endfunction()
 # Lowest first. A layer lists only what it includes directly; the check allows the closure.
 qs_layer(base SOURCES
   base/field_spec.cpp
-  base/number_format.cpp)
+  base/number_format.cpp
+  base/file_read.cpp
+  base/atomic_file.cpp)
 qs_layer(geometry DEPS base SOURCES
   geometry/rotation.cpp
   geometry/rigid_transform.cpp

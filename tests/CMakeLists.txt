@@ -12,6 +12,8 @@ if(QS_BUILD_TESTS)
     geometry/camera_test.cpp
     geometry/rigs_test.cpp
     base/number_format_test.cpp
+    base/file_read_test.cpp
+    base/atomic_file_test.cpp
     config/config_test.cpp
     io/calibration_test.cpp
     vision/hsv_thresholds_test.cpp
@@ -173,6 +175,29 @@ if(QS_BUILD_TESTS)
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_contract.cmake)
   set_tests_properties(cli_contract PROPERTIES ENVIRONMENT "QS_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
+
+  # Hostile inputs (issue 19): one script per area, tests/cli/hostile_<area>.cmake, each a ctest
+  # cli_hostile_<area> with the helpers of tests/cli/hostile_common.cmake.
+  file(GLOB hostile_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_*.cmake)
+  list(REMOVE_ITEM hostile_scripts ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_common.cmake)
+  set(hostile_gui "")
+  if(TARGET quadsight)
+    set(hostile_gui "-DGUI=$<TARGET_FILE:quadsight>")
+  endif()
+  foreach(script IN LISTS hostile_scripts)
+    get_filename_component(area "${script}" NAME_WE)
+    string(REPLACE "hostile_" "" area "${area}")
+    add_test(NAME cli_hostile_${area}
+             COMMAND ${CMAKE_COMMAND}
+                     -DCLI=$<TARGET_FILE:quadsight-cli>
+                     ${hostile_gui}
+                     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     -DDATA_DIR=${QS_DATA_DIR}
+                     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/hostile_${area}
+                     -P ${script})
+    set_tests_properties(cli_hostile_${area} PROPERTIES
+                         ENVIRONMENT "QS_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
+  endforeach()
 endif()
 
 if(QS_BUILD_BENCH)

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "app/cli/command.h"
+#include "core/base/input_error.h"
 #include "app/frame_allocator.h"
 
 int main(int argc, char** argv) {
@@ -54,6 +55,10 @@ int main(int argc, char** argv) {
   }
   try {
     return action();
+  } catch (const qs::InputError& e) {
+    // A command that did not catch its own input's error: still the input's fault, exit 2.
+    std::cerr << "quadsight-cli: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "quadsight-cli: internal error: " << e.what() << "\n";
     return 1;

@@ -1,5 +1,7 @@
 #include "core/config/config.h"
 
+#include "core/base/file_read.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
@@ -255,7 +257,7 @@ Config ParseNode(const YAML::Node& root, const std::string& source) {
 
 ConfigError::ConfigError(std::string source, int line, int column, std::string field,
                          std::string message)
-    : std::runtime_error([&] {
+    : InputError([&] {
         std::string s;
         if (!source.empty()) {
           s += source;
@@ -330,12 +332,16 @@ Config ParseConfig(const std::string& yaml_text, const std::string& source) {
 }
 
 Config LoadConfig(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, 0, 0, "", std::string("cannot open file: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ConfigError(path, 0, 0, "", "cannot read file");
-  return ParseConfig(text.str(), path);
+  std::string text;
+  try {
+    text = ReadInputFile(path, kMaxTextFileBytes, "");
+  } catch (const InputError& e) {
+    // "<path>: expected a regular file, got a directory" -> the ConfigError form "<path>: ..."
+    const std::string what = e.what();
+    const std::string prefix = path + ": ";
+    throw ConfigError(path, 0, 0, "", what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+  }
+  return ParseConfig(text, path);
 }
 
 std::string ConfigToYaml(const Config& config) {

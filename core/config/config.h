@@ -10,6 +10,8 @@
 // Keys that a file leaves out keep their defaults, so a config file may hold only overrides.
 #pragma once
 
+#include "core/base/input_error.h"
+
 #include <array>
 #include <cstdint>
 #include <stdexcept>
@@ -24,7 +26,7 @@
 
 namespace qs {
 
-class ConfigError : public std::runtime_error {
+class ConfigError : public InputError {
  public:
   // field: dotted path ("camera.fov_x_deg"); may be empty for file-level errors.
   ConfigError(std::string source, int line, int column, std::string field, std::string message);

@@ -27,7 +27,7 @@ std::string SizeText(int width, int height) {
 }  // namespace
 
 CalibrationError::CalibrationError(std::string source, std::string field, std::string message)
-    : std::runtime_error([&] {
+    : InputError([&] {
         std::string s;
         if (!source.empty()) s += source + ": ";
         if (!field.empty()) s += field + ": ";

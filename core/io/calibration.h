@@ -38,6 +38,8 @@
 // rectification functions throw std::invalid_argument naming the field ("p_CrCl: expected ...").
 #pragma once
 
+#include "core/base/input_error.h"
+
 #include <Eigen/Core>
 #include <opencv2/core/matx.hpp>
 #include <optional>
@@ -49,7 +51,7 @@
 
 namespace qs {
 
-class CalibrationError : public std::runtime_error {
+class CalibrationError : public InputError {
  public:
   // source: the file (may be empty); field: its key ("K1", "camera_matrix.data"; may be empty
   // for file-level errors); message: "expected ..., got ...".

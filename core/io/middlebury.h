@@ -22,15 +22,17 @@
 // that is not CV_32FC1 of the pair's size.
 #pragma once
 
+#include "core/base/input_error.h"
+
 #include <opencv2/core/mat.hpp>
 #include <stdexcept>
 #include <string>
 
 namespace qs {
 
-class MiddleburyError : public std::runtime_error {
+class MiddleburyError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 struct MiddleburyPair {

@@ -13,15 +13,17 @@
 // Colour PFMs ("PF") are rejected: nothing in quadsight stores three float channels.
 #pragma once
 
+#include "core/base/input_error.h"
+
 #include <opencv2/core/mat.hpp>
 #include <stdexcept>
 #include <string>
 
 namespace qs {
 
-class PfmError : public std::runtime_error {
+class PfmError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 cv::Mat ReadPfm(const std::string& path);

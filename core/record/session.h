@@ -31,6 +31,8 @@
 // Times: t_ns of the source's clock (the FramePair's), the same for every message of one frame.
 #pragma once
 
+#include "core/base/input_error.h"
+
 #include <Eigen/Core>
 #include <cstdint>
 #include <optional>
@@ -49,9 +51,9 @@ namespace qs {
 constexpr int kSessionSchemaVersion = 1;
 
 // A session that cannot be opened, read or written; the message names the file and what is wrong.
-class SessionError : public std::runtime_error {
+class SessionError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 namespace channel {

@@ -70,7 +70,7 @@ run(2 config check "${WORK_DIR}/bad_yaml.yaml")
 expect_one_line_error("invalid YAML" "bad_yaml.yaml;invalid YAML")
 
 run(2 config check "${WORK_DIR}/does_not_exist.yaml")
-expect_one_line_error("missing file" "does_not_exist.yaml;cannot open")
+expect_one_line_error("missing file" "does_not_exist.yaml;no such file")
 
 run(0 config dump --config "${WORK_DIR}/bad_key.yaml" --help)
 run(2 config dump --config "${WORK_DIR}/bad_key.yaml")

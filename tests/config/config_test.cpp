@@ -137,7 +137,7 @@ TEST(Config, RejectsBrokenYamlAndMissingFiles) {
     LoadConfig("/nonexistent/quadsight.yaml");
     FAIL();
   } catch (const ConfigError& err) {
-    EXPECT_EQ(std::string(err.what()).rfind("/nonexistent/quadsight.yaml: cannot open file", 0), 0u)
+    EXPECT_EQ(std::string(err.what()).rfind("/nonexistent/quadsight.yaml: no such file", 0), 0u)
         << err.what();
   }
 }
