@@ -13,7 +13,8 @@ find_package(SQLite3 REQUIRED)  # the session file (record/)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # lossless frames (record/frame_codec.cpp)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
-find_package(JPEG REQUIRED)  # strict JPEG decoding of recorded frames (record/frame_codec.cpp)
+find_package(JPEG REQUIRED)  # strict JPEG decoding of images and recorded frames (io/image_file.cpp)
+find_package(PNG REQUIRED)  # strict PNG decoding of images (io/image_file.cpp)
 
 function(qs_layer name)
   cmake_parse_arguments(L "" "" "DEPS;SOURCES;PRIVATE_LIBS" ${ARGN})
@@ -86,7 +87,10 @@ qs_layer(control DEPS dynamics estimation vision geometry SOURCES
   control/visual_hover.cpp
   control/pantilt_tracking.cpp)
 qs_layer(io DEPS pipeline config frames estimation vision geometry base
-  PRIVATE_LIBS yaml-cpp nlohmann_json::nlohmann_json SOURCES
+  PRIVATE_LIBS yaml-cpp nlohmann_json::nlohmann_json JPEG::JPEG PNG::PNG SOURCES
+  io/image_header.cpp
+  io/image_file.cpp
+  io/video_file.cpp
   io/calibration.cpp
   io/calibration_detail.cpp
   io/calibration_opencv.cpp

@@ -53,6 +53,9 @@ if(QS_BUILD_TESTS)
     control/pantilt_tracking_test.cpp
     # height from the user's images (issue 10)
     io/image_height_test.cpp
+    # images as hostile input (issue 19)
+    io/image_header_test.cpp
+    io/image_file_test.cpp
     # sweep and plots (issue 8)
     sim/hover_sweep_test.cpp
     io/plot_test.cpp

@@ -14,6 +14,7 @@
 #include "core/io/calibration_opencv.h"
 #include "core/io/pair_files.h"
 #include "core/io/rectification.h"
+#include "core/io/image_file.h"
 
 namespace qs::ui {
 namespace {
@@ -198,10 +199,12 @@ std::vector<FolderPair> ListPairFolder(const std::string& dir) {
 
 PairView LoadFolderPair(const FolderPair& pair) {
   PairView v;
-  v.left = cv::imread(pair.left_path, cv::IMREAD_COLOR);
-  if (v.left.empty()) throw std::invalid_argument("cannot read image " + pair.left_path);
-  v.right = cv::imread(pair.right_path, cv::IMREAD_COLOR);
-  if (v.right.empty()) throw std::invalid_argument("cannot read image " + pair.right_path);
+  try {
+    v.left = ReadImage(pair.left_path, ImageMode::kColour, "left image");
+    v.right = ReadImage(pair.right_path, ImageMode::kColour, "right image");
+  } catch (const InputError& e) {
+    throw std::invalid_argument(e.what());
+  }
   if (v.left.size() != v.right.size())
     throw std::invalid_argument(pair.right_path + ": expected the size of " + pair.left_path + " (" + SizeText(v.left.size()) +
                                 "), got " + SizeText(v.right.size()));

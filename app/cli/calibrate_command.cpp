@@ -20,6 +20,7 @@
 #include "core/io/pair_files.h"
 #include "core/io/calibration_opencv.h"
 #include "core/io/chessboard_calibration.h"
+#include "core/io/image_file.h"
 
 namespace qs::cli {
 namespace {
@@ -113,10 +114,12 @@ int RunCalibrate(const CalibrateOptions& o) {
   }
   std::vector<std::pair<cv::Mat, cv::Mat>> images;
   for (const auto& p : names) {
-    images.emplace_back(cv::imread(p.left, cv::IMREAD_GRAYSCALE),
-                        cv::imread(p.right, cv::IMREAD_GRAYSCALE));
-    if (images.back().first.empty()) return Fail("cannot read image " + p.left);
-    if (images.back().second.empty()) return Fail("cannot read image " + p.right);
+    try {
+      cv::Mat left = ReadImage(p.left, ImageMode::kGrey, "left image");  // left first: its error first
+      images.emplace_back(std::move(left), ReadImage(p.right, ImageMode::kGrey, "right image"));
+    } catch (const InputError& e) {
+      return Fail(e.what());
+    }
   }
 
   StereoCalibrationResult r;

@@ -17,6 +17,7 @@
 #include "app/cli/command.h"
 #include "core/io/pfm.h"
 #include "core/vision/disparity.h"
+#include "core/io/image_file.h"
 
 namespace qs::cli {
 namespace {
@@ -51,10 +52,11 @@ int RunDisparity(const DisparityCommandOptions& c) {
   cv::Mat images[2];
   const std::string* paths[2] = {&c.left, &c.right};
   for (int i = 0; i < 2; ++i) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(*paths[i], ec)) return Fail(*paths[i] + ": no such file");
-    images[i] = cv::imread(*paths[i], cv::IMREAD_COLOR);
-    if (images[i].empty()) return Fail(*paths[i] + ": cannot read the image");
+    try {
+      images[i] = ReadImage(*paths[i], ImageMode::kColour, i == 0 ? "LEFT image" : "RIGHT image");
+    } catch (const InputError& e) {
+      return Fail(e.what());
+    }
   }
   if (images[0].size() != images[1].size()) {
     return Fail("LEFT and RIGHT differ in size (" + std::to_string(images[0].cols) + "x" +

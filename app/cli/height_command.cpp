@@ -31,6 +31,7 @@
 #include "core/io/height_report.h"
 #include "core/io/rectification.h"
 #include "core/sim/servo.h"
+#include "core/io/image_file.h"
 
 namespace qs::cli {
 namespace {
@@ -67,10 +68,11 @@ struct Setup {
 
 // Reads one image; "" on success, else the one-line error.
 std::string ReadImage(const std::string& path, cv::Mat* image) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return path + ": no such file";
-  *image = cv::imread(path, cv::IMREAD_COLOR);
-  if (image->empty()) return path + ": cannot read the image";
+  try {
+    *image = qs::ReadImage(path, ImageMode::kColour, "image");
+  } catch (const InputError& e) {
+    return e.what();
+  }
   return "";
 }
 

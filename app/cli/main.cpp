@@ -1,19 +1,18 @@
 // quadsight-cli: the headless command line of quadsight (DESIGN.md, Command-line contract).
 // Exit codes: 0 success, 2 bad usage or bad input (one line on stderr), 1 internal error.
 #include <CLI/CLI.hpp>
-#include <opencv2/core/utils/logger.hpp>
 #include <exception>
 #include <iostream>
 
 #include "app/cli/command.h"
 #include "core/base/input_error.h"
+#include "core/io/video_file.h"
 #include "app/frame_allocator.h"
 
 int main(int argc, char** argv) {
   qs::app::KeepFrameBuffersInHeap();
-  // Our errors are one line each; OpenCV's own warnings (e.g. imread on a missing file) would
-  // add more.
-  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+  // Our errors are one line each; OpenCV's and FFmpeg's own logs would add more (io/video_file.h).
+  qs::QuietVideoLogs();
   CLI::App app{"quadsight-cli: camera-only height estimation, headless"};
   app.set_version_flag("--version", std::string("quadsight-cli ") + QS_VERSION);
   app.require_subcommand(1);

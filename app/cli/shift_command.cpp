@@ -9,6 +9,7 @@
 
 #include "app/cli/command.h"
 #include "core/vision/phase_correlation.h"
+#include "core/io/image_file.h"
 
 namespace qs::cli {
 namespace {
@@ -27,13 +28,13 @@ int Fail(const std::string& message) {
 }
 
 int RunShift(const ShiftOptions& o) {
-  for (const std::string* path : {&o.a, &o.b}) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(*path, ec)) return Fail(*path + ": no such file");
+  cv::Mat a, b;
+  try {
+    a = ReadImage(o.a, ImageMode::kGrey, "image A");
+    b = ReadImage(o.b, ImageMode::kGrey, "image B");
+  } catch (const InputError& e) {
+    return Fail(e.what());
   }
-  const cv::Mat a = cv::imread(o.a, cv::IMREAD_GRAYSCALE), b = cv::imread(o.b, cv::IMREAD_GRAYSCALE);
-  if (a.empty()) return Fail(o.a + ": cannot read the image");
-  if (b.empty()) return Fail(o.b + ": cannot read the image");
   if (a.size() != b.size()) {
     return Fail("A and B differ in size (" + std::to_string(a.cols) + "x" + std::to_string(a.rows) + " and " +
                 std::to_string(b.cols) + "x" + std::to_string(b.rows) + ")");

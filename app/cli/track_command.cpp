@@ -19,6 +19,8 @@
 #include "app/cli/source_loop.h"
 #include "core/config/config.h"
 #include "core/vision/tracker.h"
+#include "core/io/image_file.h"
+#include "core/io/video_file.h"
 
 namespace qs::cli {
 namespace {
@@ -170,13 +172,18 @@ int RunTrack(const TrackOptions& o) {
   };
   for (const std::string& src : sources) {
     if (IsImageName(src)) {
-      cv::Mat image = cv::imread(src, cv::IMREAD_COLOR);
-      if (image.empty()) return Fail(src + ": cannot read the image");
+      cv::Mat image;
+      try {
+        image = ReadImage(src, ImageMode::kColour, "image");
+      } catch (const InputError& e) {
+        return Fail(e.what());
+      }
       step(image);
       continue;
     }
-    cv::VideoCapture video(src);
-    if (!video.isOpened()) return Fail(src + ": neither an image nor a video this build can read");
+    cv::VideoCapture video;
+    const std::string open_error = OpenVideoFile(src, "video", &video);
+    if (!open_error.empty()) return Fail(open_error);
     cv::Mat image;
     long long read = 0;
     while (video.read(image)) {

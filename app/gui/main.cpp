@@ -8,6 +8,7 @@
 
 #include "app/frame_allocator.h"
 #include "core/config/config.h"
+#include "core/io/video_file.h"
 #include "ui/calibration_session.h"
 #include "ui/device_choices.h"
 #include "hw/station_sources.h"
@@ -54,6 +55,8 @@ std::string LiveSourceSpec(const std::string& kind, const std::string& cameras, 
 
 int main(int argc, char** argv) {
   qs::app::KeepFrameBuffersInHeap();
+  // Nothing raw on the terminal: OpenCV's and FFmpeg's logs off (io/video_file.h).
+  qs::QuietVideoLogs();
   CLI::App app{"quadsight: ground station for camera-only height estimation of an indoor quadrotor"};
   app.set_version_flag("--version", std::string("quadsight ") + QS_VERSION);
   qs::ui::GroundStationOptions options;

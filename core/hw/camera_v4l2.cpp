@@ -10,6 +10,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/io/image_file.h"
+
 namespace qs {
 namespace {
 
@@ -151,36 +153,48 @@ CameraRead V4l2Camera::Read(CameraFrame* frame, std::string* error) {
     *error = device_ + ": not open";
     return CameraRead::kFailed;
   }
-  errno = 0;
+  // A corrupt MJPG frame (a USB glitch) is dropped and counted, and the next one read; only a
+  // run of them, or a failed read, is a failure of the camera.
+  constexpr int kMaxCorruptInRow = 30;
   cv::Mat raw;
-  std::string text;
-  bool ok = false;
-  try {
-    ok = capture_.grab() && capture_.retrieve(raw);
-  } catch (const cv::Exception& e) {
-    text = e.what();
-  }
-  const int err = errno;
-  const std::int64_t now_ns = SteadyNs();
-  if (!ok || raw.empty()) {
-    *error = first_
-                 ? DescribeCameraFailure(
-                       device_, err, text.empty() ? "no first frame (stream did not start)" : text)
-                 : DescribeCameraFailure(
-                       device_, err, text.empty() ? "read failed or timed out (unplugged?)" : text);
-    return CameraRead::kFailed;
-  }
-  frame->jpeg.reset();
-  if (raw_ && raw.type() == CV_8UC1 && (raw.rows == 1 || raw.cols == 1)) {
-    const std::uint8_t* p = raw.ptr<std::uint8_t>();
-    auto bytes = std::make_shared<std::vector<std::uint8_t>>(p, p + raw.total());
-    frame->image = cv::imdecode(*bytes, cv::IMREAD_COLOR);
-    if (frame->image.empty()) {
-      *error = device_ + ": a corrupt MJPG frame";
+  std::int64_t now_ns = 0;
+  for (int corrupt_in_row = 0;;) {
+    errno = 0;
+    std::string text;
+    bool ok = false;
+    try {
+      ok = capture_.grab() && capture_.retrieve(raw);
+    } catch (const cv::Exception& e) {
+      text = e.what();
+    }
+    const int err = errno;
+    now_ns = SteadyNs();
+    if (!ok || raw.empty()) {
+      *error = first_
+                   ? DescribeCameraFailure(
+                         device_, err, text.empty() ? "no first frame (stream did not start)" : text)
+                   : DescribeCameraFailure(
+                         device_, err, text.empty() ? "read failed or timed out (unplugged?)" : text);
       return CameraRead::kFailed;
     }
-    frame->jpeg = std::move(bytes);
-  } else {
+    frame->jpeg.reset();
+    if (!(raw_ && raw.type() == CV_8UC1 && (raw.rows == 1 || raw.cols == 1))) break;
+    const std::uint8_t* p = raw.ptr<std::uint8_t>();
+    auto bytes = std::make_shared<std::vector<std::uint8_t>>(p, p + raw.total());
+    // Strict: a frame libjpeg warns about (cut short, corrupt data) is not measured.
+    const std::string bad =
+        DecodeStrictJpeg(bytes->data(), bytes->size(), ImageMode::kColour, 0, 0, &frame->image);
+    if (bad.empty()) {
+      frame->jpeg = std::move(bytes);
+      break;
+    }
+    ++corrupt_frames_;
+    if (++corrupt_in_row >= kMaxCorruptInRow) {
+      *error = device_ + ": " + std::to_string(corrupt_in_row) + " corrupt MJPG frames in a row (" + bad + ")";
+      return CameraRead::kFailed;
+    }
+  }
+  if (!frame->jpeg) {
     raw_ = false;  // the backend decoded it after all
     if (raw.type() == CV_8UC3) {
       frame->image = raw;
@@ -215,6 +229,7 @@ std::vector<std::pair<std::string, std::string>> V4l2Camera::details() const {
   d.emplace_back("timestamps", host_clock_ ? "host clock at read (the driver's were not monotonic)"
                                            : "V4L2 buffer (monotonic)");
   if (!refused_.empty()) d.emplace_back("refused", refused_);
+  if (corrupt_frames_ > 0) d.emplace_back("corrupt MJPG frames dropped", std::to_string(corrupt_frames_));
   return d;
 }
 

@@ -62,6 +62,7 @@ class V4l2Camera : public Camera {
   std::string fourcc_actual_;
   std::string refused_;
   bool raw_ = false, host_clock_ = false, first_ = true;
+  long long corrupt_frames_ = 0;  // MJPG frames dropped because they did not decode strictly
 };
 
 }  // namespace qs

@@ -13,6 +13,9 @@
 #include "core/hw/image_folder_source.h"
 #include "core/hw/spec_options.h"
 #include "core/hw/video_camera.h"
+#include "core/io/image_file.h"
+#include "core/base/file_read.h"
+#include "core/io/video_file.h"
 
 namespace qs {
 namespace {
@@ -175,12 +178,18 @@ cv::Size GuessSize(const SourceSpec& spec, const SpecOptions& o) {
   if (spec.kind == "cameras" && o.Size("size", &w, &h)) return {w, h};
   if (spec.kind == "images") {
     const auto pairs = FindImagePairs(o.items()[0]);
-    const cv::Mat m = cv::imread(pairs.front().first, cv::IMREAD_COLOR);
-    if (!m.empty()) return m.size();
+    // From the header alone; a bad image is reported when the source reads it.
+    try {
+      const std::string bytes = ReadInputFile(pairs.front().first, kDefaultImageBudget.max_file_bytes, "image");
+      const ImageHeader header = ParseImageHeader(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+      if (header.ok() && CheckImageBudget(header, kDefaultImageBudget).empty())
+        return {static_cast<int>(header.width), static_cast<int>(header.height)};
+    } catch (const InputError&) {
+    }
   }
   if (spec.kind == "videos" || spec.kind == "video") {
-    cv::VideoCapture c(o.items()[0]);
-    if (c.isOpened()) {
+    cv::VideoCapture c;
+    if (OpenVideoFile(o.items()[0], "video", &c).empty()) {
       w = static_cast<int>(c.get(cv::CAP_PROP_FRAME_WIDTH));
       h = static_cast<int>(c.get(cv::CAP_PROP_FRAME_HEIGHT));
       if (spec.kind == "video") w /= 2;

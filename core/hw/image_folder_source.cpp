@@ -12,6 +12,7 @@
 #include "core/hw/camera_calibration.h"
 #include "core/io/pair_files.h"
 #include "core/hw/camera_pair_source.h"
+#include "core/io/image_file.h"
 
 namespace fs = std::filesystem;
 
@@ -101,9 +102,12 @@ ImageFolderSource::ImageFolderSource(const std::string& dir_or_list, ImageFolder
   for (const auto& [l, r] : files_) {
     std::pair<cv::Mat, cv::Mat> pair;
     for (const std::string* p : {&l, &r}) {
-      cv::Mat m = cv::imread(*p, cv::IMREAD_COLOR);
-      if (m.empty())
-        throw std::invalid_argument("images:" + path_ + ": " + *p + ": cannot read the image");
+      cv::Mat m;
+      try {
+        m = ReadImage(*p, ImageMode::kColour, p == &l ? "left image" : "right image");
+      } catch (const InputError& e) {
+        throw std::invalid_argument("images:" + path_ + ": " + e.what());
+      }
       if (size.width == 0) size = m.size();
       if (m.size() != size)
         throw std::invalid_argument("images:" + path_ + ": " + *p + " is " +

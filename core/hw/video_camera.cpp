@@ -1,4 +1,5 @@
 #include "core/hw/video_camera.h"
+#include "core/io/video_file.h"
 
 #include <cerrno>
 #include <chrono>
@@ -82,9 +83,8 @@ std::string VideoCamera::name() const {
 
 std::string VideoCamera::Open() {
   Close();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path_, ec)) return path_ + ": no such file";
-  if (!capture_.open(path_) || !capture_.isOpened()) return path_ + ": cannot read it as a video";
+  const std::string open_error = OpenVideoFile(path_, "video", &capture_);
+  if (!open_error.empty()) return open_error;
   const int w = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH));
   const int h = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT));
   if (half_ != VideoHalf::kWhole && w % 2 != 0)

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/io/pfm.h"
+#include "core/io/image_file.h"
 
 namespace qs {
 namespace {
@@ -20,16 +21,18 @@ bool Exists(const std::filesystem::path& p) {
   return std::filesystem::is_regular_file(p, ec);
 }
 
-cv::Mat ReadImage(const std::filesystem::path& p, int flags) {
+cv::Mat ReadView(const std::filesystem::path& p, ImageMode mode) {
   if (!Exists(p)) throw MiddleburyError(p.string() + ": no such file");
-  cv::Mat m = cv::imread(p.string(), flags);
-  if (m.empty()) throw MiddleburyError(p.string() + ": cannot read the image");
-  return m;
+  try {
+    return ReadImage(p.string(), mode, "Middlebury image");
+  } catch (const InputError& e) {
+    throw MiddleburyError(e.what());
+  }
 }
 
 // 8-bit disparity image / scale, 0 = unknown when zero_unknown.
 cv::Mat ReadScaledDisparity(const std::filesystem::path& p, double scale, bool zero_unknown) {
-  const cv::Mat raw = ReadImage(p, cv::IMREAD_GRAYSCALE);
+  const cv::Mat raw = ReadView(p, ImageMode::kGrey);
   cv::Mat d;
   raw.convertTo(d, CV_32F, 1.0 / scale);
   if (zero_unknown) d.setTo(kUnknown, raw == 0);
@@ -110,23 +113,23 @@ MiddleburyPair LoadMiddleburyPair(const std::string& dir_name) {
   if (pair.name.empty()) pair.name = dir.parent_path().filename().string();
 
   if (Exists(dir / "im0.png") && Exists(dir / "disp0GT.pfm")) {  // MiddEval3
-    pair.left = ReadImage(dir / "im0.png", cv::IMREAD_COLOR);
-    pair.right = ReadImage(dir / "im1.png", cv::IMREAD_COLOR);
+    pair.left = ReadView(dir / "im0.png", ImageMode::kColour);
+    pair.right = ReadView(dir / "im1.png", ImageMode::kColour);
     try {
       pair.gt_disparity_px = ReadPfm((dir / "disp0GT.pfm").string());
     } catch (const PfmError& e) {
       throw MiddleburyError(e.what());
     }
-    const cv::Mat mask = ReadImage(dir / "mask0nocc.png", cv::IMREAD_GRAYSCALE);
+    const cv::Mat mask = ReadView(dir / "mask0nocc.png", ImageMode::kGrey);
     pair.nonocc_mask = mask == 255;
     pair.mask_source = "mask0nocc.png";
     pair.max_disparity_px = ReadNdisp(dir / "calib.txt");
   } else if (Exists(dir / "imL.png")) {  // v2, quarter-size scenes
-    pair.left = ReadImage(dir / "imL.png", cv::IMREAD_COLOR);
-    pair.right = ReadImage(dir / "imR.png", cv::IMREAD_COLOR);
+    pair.left = ReadView(dir / "imL.png", ImageMode::kColour);
+    pair.right = ReadView(dir / "imR.png", ImageMode::kColour);
     if (Exists(dir / "truedisp.pgm")) {  // Tsukuba
       pair.gt_disparity_px = ReadScaledDisparity(dir / "truedisp.pgm", 16.0, true);
-      pair.nonocc_mask = ReadImage(dir / "nonocc.png", cv::IMREAD_GRAYSCALE) > 0;
+      pair.nonocc_mask = ReadView(dir / "nonocc.png", ImageMode::kGrey) > 0;
       pair.mask_source = "nonocc.png";
     } else if (Exists(dir / "disp2.pgm")) {  // Venus: no unknown pixels
       pair.gt_disparity_px = ReadScaledDisparity(dir / "disp2.pgm", 8.0, false);
@@ -144,8 +147,8 @@ MiddleburyPair LoadMiddleburyPair(const std::string& dir_name) {
     }
     pair.max_disparity_px = RangeFromTruth(pair.gt_disparity_px);
   } else if (Exists(dir / "view1.png")) {  // v2 2005/2006 scenes, third size
-    pair.left = ReadImage(dir / "view1.png", cv::IMREAD_COLOR);
-    pair.right = ReadImage(dir / "view5.png", cv::IMREAD_COLOR);
+    pair.left = ReadView(dir / "view1.png", ImageMode::kColour);
+    pair.right = ReadView(dir / "view5.png", ImageMode::kColour);
     pair.gt_disparity_px = ReadScaledDisparity(dir / "disp1.png", 3.0, true);
     if (Exists(dir / "disp5.png")) {
       pair.nonocc_mask = CrossCheckMask(pair.gt_disparity_px,

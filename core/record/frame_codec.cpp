@@ -1,17 +1,17 @@
 #include "core/record/frame_codec.h"
 
-#include <jpeglib.h>
 #include <lz4.h>
 #include <zstd.h>
 
 #include <algorithm>
-#include <csetjmp>
 #include <cstdio>
 #include <cstring>
 #include <limits>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
+
+#include "core/io/image_file.h"
 
 namespace qs {
 namespace {
@@ -354,106 +354,6 @@ cv::Mat DecodeWithMethod(const EncodedImage& image, const LosslessMethod& m) {
   return bgr;
 }
 
-// ---------------------------------------------------------------------------------------------
-// JPEG through libjpeg(-turbo), strictly: every warning is an error, the size is read from the
-// header and compared before any pixel memory is allocated by the library, and the number of
-// progressive scans is bounded (a garbage file of many tiny scans would otherwise take seconds;
-// libjpeg-turbo's own fuzzers use the same limit).
-
-constexpr int kMaxJpegScans = 500;
-
-struct JpegErrors {
-  jpeg_error_mgr pub;
-  jpeg_progress_mgr progress;
-  std::jmp_buf jump;
-  char message[JMSG_LENGTH_MAX];
-};
-
-void JpegErrorExit(j_common_ptr cinfo) {
-  auto* e = reinterpret_cast<JpegErrors*>(cinfo->err);
-  (*cinfo->err->format_message)(cinfo, e->message);
-  std::longjmp(e->jump, 1);
-}
-void JpegEmitMessage(j_common_ptr cinfo, int level) {
-  if (level < 0) JpegErrorExit(cinfo);  // a warning: corrupt data, premature end, ...
-}
-void JpegProgress(j_common_ptr cinfo) {
-  auto* d = reinterpret_cast<j_decompress_ptr>(cinfo);
-  if (d->is_decompressor && d->input_scan_number > kMaxJpegScans) {
-    auto* e = reinterpret_cast<JpegErrors*>(cinfo->err);
-    std::snprintf(e->message, sizeof(e->message), "more than %d progressive scans", kMaxJpegScans);
-    std::longjmp(e->jump, 2);
-  }
-}
-
-// Reads the header and, when `out` is given, decodes into it (CV_8UC3, already width x height).
-// Returns an empty string on success, else what went wrong. No C++ object with a destructor is
-// created between setjmp and a longjmp.
-std::string JpegDecode(const std::vector<std::uint8_t>& bytes, int width, int height,
-                       cv::Mat* out) {
-  if (bytes.size() < 4 || bytes[0] != 0xFF || bytes[1] != 0xD8)
-    return "no JPEG start-of-image marker";
-  if (bytes.size() > std::numeric_limits<unsigned long>::max()) return "too large";
-  jpeg_decompress_struct cinfo;
-  JpegErrors err;
-  std::memset(&cinfo, 0, sizeof(cinfo));
-  cinfo.err = jpeg_std_error(&err.pub);
-  err.pub.error_exit = JpegErrorExit;
-  err.pub.emit_message = JpegEmitMessage;
-  err.message[0] = '\0';
-  int size_error = 0;  // 1: header size differs, 2: unsupported colour space
-  if (setjmp(err.jump) != 0) {
-    jpeg_destroy_decompress(&cinfo);
-    return err.message[0] != '\0' ? err.message : "libjpeg error";
-  }
-  jpeg_create_decompress(&cinfo);
-  err.progress.progress_monitor = JpegProgress;
-  cinfo.progress = &err.progress;
-  jpeg_mem_src(&cinfo, bytes.data(), static_cast<unsigned long>(bytes.size()));
-  jpeg_read_header(&cinfo, TRUE);
-  if (static_cast<int>(cinfo.image_width) != width ||
-      static_cast<int>(cinfo.image_height) != height) {
-    size_error = 1;
-  } else if (cinfo.jpeg_color_space != JCS_GRAYSCALE && cinfo.jpeg_color_space != JCS_YCbCr &&
-             cinfo.jpeg_color_space != JCS_RGB) {
-    size_error = 2;
-  } else if (out != nullptr) {
-    cinfo.out_color_space = JCS_EXT_BGR;
-    jpeg_start_decompress(&cinfo);
-    while (cinfo.output_scanline < cinfo.output_height) {
-      JSAMPROW row = out->ptr<JSAMPLE>(static_cast<int>(cinfo.output_scanline));
-      jpeg_read_scanlines(&cinfo, &row, 1);
-    }
-    jpeg_finish_decompress(&cinfo);
-  }
-  const unsigned w = cinfo.image_width, h = cinfo.image_height;
-  jpeg_destroy_decompress(&cinfo);
-  if (size_error == 1)
-    return "the JPEG is " + std::to_string(w) + "x" + std::to_string(h) + ", expected " +
-           std::to_string(width) + "x" + std::to_string(height);
-  if (size_error == 2) return "unsupported JPEG colour space (CMYK or YCCK)";
-  return {};
-}
-
-// PNG's IHDR: width and height, read before OpenCV allocates anything.
-bool PngSize(const std::vector<std::uint8_t>& b, int* width, int* height) {
-  static const std::uint8_t kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  if (b.size() < 33 || std::memcmp(b.data(), kSig, 8) != 0 ||
-      std::memcmp(b.data() + 12, "IHDR", 4) != 0)
-    return false;
-  auto be32 = [&](std::size_t i) {
-    return (std::uint32_t{b[i]} << 24) | (std::uint32_t{b[i + 1]} << 16) |
-           (std::uint32_t{b[i + 2]} << 8) | std::uint32_t{b[i + 3]};
-  };
-  const std::uint32_t w = be32(16), h = be32(20);
-  if (w > static_cast<std::uint32_t>(kMaxImageSide) ||
-      h > static_cast<std::uint32_t>(kMaxImageSide))
-    return false;
-  *width = static_cast<int>(w);
-  *height = static_cast<int>(h);
-  return true;
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -543,7 +443,8 @@ EncodedImage EncodeImage(const cv::Mat& bgr, const FrameEncoding& encoding) {
 EncodedImage StoreJpeg(const std::vector<std::uint8_t>& jpeg, int width, int height) {
   EncodedImage out{"jpeg", width, height, {}};
   CheckedPixelBytes(out);
-  const std::string error = JpegDecode(jpeg, width, height, nullptr);
+  const std::string error =
+      DecodeStrictJpeg(jpeg.data(), jpeg.size(), ImageMode::kColour, width, height, nullptr);
   if (!error.empty()) Fail("jpeg", error);
   out.bytes = jpeg;
   return out;
@@ -562,21 +463,24 @@ cv::Mat DecodeImage(const EncodedImage& image) {
     return bgr;
   }
   if (image.codec == "jpeg") {
-    cv::Mat bgr(image.height, image.width, CV_8UC3);
-    const std::string error = JpegDecode(image.bytes, image.width, image.height, &bgr);
+    cv::Mat bgr;
+    const std::string error = DecodeStrictJpeg(image.bytes.data(), image.bytes.size(),
+                                               ImageMode::kColour, image.width, image.height, &bgr);
     if (!error.empty()) Fail(image.codec, error);
     return bgr;
   }
   if (image.codec == "png") {
-    int w = 0, h = 0;
-    if (!PngSize(image.bytes, &w, &h)) Fail(image.codec, "no PNG header");
-    if (w != image.width || h != image.height)
-      Fail(image.codec, "the PNG is " + std::to_string(w) + "x" + std::to_string(h) +
+    const ImageHeader h = ParseImageHeader(image.bytes.data(), image.bytes.size());
+    if (h.format != ImageFormat::kPng) Fail(image.codec, "no PNG header");
+    if (h.width != image.width || h.height != image.height)
+      Fail(image.codec, "the PNG is " + std::to_string(h.width) + "x" + std::to_string(h.height) +
                             ", expected " + std::to_string(image.width) + "x" +
                             std::to_string(image.height));
-    cv::Mat bgr = cv::imdecode(image.bytes, cv::IMREAD_COLOR);
-    if (bgr.empty() || bgr.cols != image.width || bgr.rows != image.height)
-      Fail(image.codec, "corrupt PNG");
+    if (!h.ok()) Fail(image.codec, h.error);
+    cv::Mat bgr;
+    const std::string error =
+        DecodeStrictPng(image.bytes.data(), image.bytes.size(), ImageMode::kColour, &bgr);
+    if (!error.empty()) Fail(image.codec, "corrupt PNG (" + error + ")");
     return bgr;
   }
   LosslessMethod m;

@@ -95,7 +95,7 @@ TEST(CalibrationSession, BadFoldersAreOneLineNamingThem) {
     LoadFolderPair(pairs[0]);
     ADD_FAILURE() << "an unreadable image was loaded";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot read image " + pairs[0].right_path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("right image " + pairs[0].right_path + ": not an image"), std::string::npos) << e.what();
   }
   cv::Mat small;
   cv::resize(cv::imread(kPairs + "/right01.jpg"), small, cv::Size(320, 240));
