@@ -43,6 +43,6 @@ hostile(EXPECT 2 CONTAINS "notes.avi;expected a video FFmpeg can decode" ARGS tr
 hostile(EXPECT 2 CONTAINS "notes.avi;expected a video FFmpeg can decode"
         ARGS height --source "videos:${WORK_DIR}/notes.avi,${WORK_DIR}/notes.avi" --frames 1)
 hostile(EXPECT 2 CONTAINS "/dev/zero;expected a regular file" TIMEOUT 20 ARGS track /dev/zero)
-hostile_gui(EXPECT 2 CONTAINS "notes.avi;expected a video FFmpeg can decode"
-            ARGS --source "videos:${WORK_DIR}/notes.avi,${WORK_DIR}/notes.avi" --frames 1)
-hostile_gui(EXPECT 2 CONTAINS "left01.png;exceeds the budget" TIMEOUT 20 ARGS --source "images:${WORK_DIR}/pairs" --frames 1)
+# The GUI reads images and videos through the same two functions (its sources are the ones above),
+# but it reports a source that fails in its window, not on stderr, and needs a display for that;
+# only its command line is checked here (tests/cli/hostile_files.cmake).

@@ -92,6 +92,10 @@ qs_fuzz_target(NAME spec_options SOURCE spec_options_fuzz.cpp CORE hw/spec_optio
 # seeds in tests/fuzz/corpus/pantilt/).
 qs_fuzz_target(NAME pantilt_codec SOURCE pantilt_codec_fuzz.cpp CORE hw/pantilt_protocol.cpp
                CORPUS pantilt)
+# The image header parser (issue 19, helper wt-img): seeds are small real images, truncated and
+# corrupted variants (tests/fuzz/corpus/image_header/).
+qs_fuzz_target(NAME image_header SOURCE image_header_fuzz.cpp CORE io/image_header.cpp
+               CORPUS image_header)
 
 get_property(_qs_fuzz_manifest GLOBAL PROPERTY QS_FUZZ_MANIFEST)
 if(QS_FUZZ)
