@@ -177,8 +177,8 @@ int RunReplay(const ReplayArgs& a) {
                 << mm(s.rmse_recorded_vs_truth_m) << "), vs recorded " << mm(s.rmse_rerun_vs_recorded_m) << "\n";
     }
     if (c.skipped_frames > 0 || c.corrupt_messages > 0)
-      std::cerr << "quadsight-cli replay: " << a.path << ": skipped " << c.skipped_frames << " frames without images, "
-                << c.corrupt_messages << " damaged messages\n";
+      std::cerr << "quadsight-cli replay: " << a.path << ": skipped " << c.skipped_frames
+                << " frames without images or damaged, " << c.corrupt_messages << " damaged messages\n";
   } catch (const SessionError& e) {
     return Fail("replay", e.what());
   } catch (const std::invalid_argument& e) {

@@ -170,6 +170,8 @@ ImageHeader ParseJpeg(const Bytes& b) {
       h.channels = b.data[pos + 7];
       if (len < 8 + 3 * static_cast<std::uint32_t>(h.channels))
         return Fail(h, "corrupt: a JPEG frame header (SOF) too short for its components");
+      if (h.bit_depth < 2 || h.bit_depth > 16)
+        return Fail(h, "JPEG sample precision " + std::to_string(h.bit_depth) + "; expected 8, 12 or 16");
       if (h.width == 0) return Fail(h, "zero width in the JPEG header");
       if (h.height == 0) return Fail(h, "zero height in the JPEG header (DNL is not supported)");
       if (h.channels != 1 && h.channels != 3 && h.channels != 4)

@@ -66,6 +66,7 @@ ReplaySource::ReplaySource(const std::string& path, const ReplayOptions& options
       }
       lock.lock();
       skipped_ += skipped;
+      ahead_corrupt_ = ahead_reader->corrupt_messages();  // read under this thread, kept under mutex_
       if (gen != generation_) continue;  // a seek came meanwhile
       if (p.frame) {
         ahead_from_ = p.t_ns;
@@ -232,7 +233,8 @@ std::int64_t ReplaySource::skipped_frames() const {
 }
 std::int64_t ReplaySource::corrupt_messages() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return reader_->corrupt_messages();
+  // Frames are read by the read-ahead thread's connection: its damaged messages count too.
+  return reader_->corrupt_messages() + ahead_corrupt_;
 }
 
 void RegisterReplaySource(SourceRegistry* registry) {

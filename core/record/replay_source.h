@@ -91,6 +91,7 @@ class ReplaySource : public FrameSource, public Playback {
   std::deque<Prefetched> recent_;              // the last frames Next() returned, newest last
   std::int64_t generation_ = 0;                // changes at each seek
   std::int64_t skipped_ = 0;
+  std::int64_t ahead_corrupt_ = 0;  // damaged messages the read-ahead thread's connection met
   bool stop_ = false;
   RecordedOutputs last_recorded_;
   bool has_last_ = false;

@@ -98,6 +98,19 @@ TEST(ImageHeader, JpegSizeZeroIsRefused) {
   EXPECT_NE(Parse(j).error.find("zero height"), std::string::npos);
 }
 
+// Found by the fuzzer (tests/fuzz/corpus/image_header/found_jpeg_precision_0): a SOF with
+// precision 0 was a usable header with a bit depth of 0.
+TEST(ImageHeader, JpegSamplePrecisionIsChecked) {
+  std::vector<std::uint8_t> j = Encode(".jpg", TestPattern());
+  const std::size_t at = test::JpegSofSizeAt(j);
+  ASSERT_GT(at, 0U);
+  j[at - 1] = 0;
+  EXPECT_NE(Parse(j).error.find("JPEG sample precision 0"), std::string::npos) << Parse(j).error;
+  j[at - 1] = 12;
+  EXPECT_TRUE(Parse(j).ok());
+  EXPECT_EQ(Parse(j).bit_depth, 12);
+}
+
 TEST(ImageHeader, PnmAndBmpSizes) {
   const std::string pgm = "P5\n# comment\n4 3\n255\n";
   std::vector<std::uint8_t> b(pgm.begin(), pgm.end());

@@ -452,7 +452,48 @@ TEST(Session, BadFilesGetOneClearLine) {
   std::int64_t played = 0;
   while (replay.Next()) ++played;
   EXPECT_EQ(played, frames - 1);
-  EXPECT_GE(replay.corrupt_messages() + replay.skipped_frames(), 1);
+  // Counted where it was met: the read-ahead thread's connection (was 0: only the main one's).
+  EXPECT_EQ(replay.corrupt_messages(), 1);
+  EXPECT_EQ(replay.skipped_frames(), 1);
+
+  // A frame whose image bytes are garbage under a correct CRC (written so by a broken recorder):
+  // the strict decoder refuses it, it is left out and counted like a CRC failure.
+  for (const std::string codec : {"jpeg:80", "lossless"}) {
+    const fs::path garbage_dir = dir / ("garbage_" + codec.substr(0, 4));
+    fs::create_directories(garbage_dir);
+    const fs::path garbage = RecordKinematic(garbage_dir, codec, 1.0);
+    std::int64_t garbage_frames = 0;
+    {
+      SessionReader r(garbage.string());
+      garbage_frames = r.frame_count();
+    }
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(garbage.string().c_str(), &db), SQLITE_OK);
+    sqlite3_stmt* q = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT id, data FROM messages WHERE channel = 1 ORDER BY t_ns LIMIT 1 OFFSET 2",
+                                 -1, &q, nullptr),
+              SQLITE_OK);
+    ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
+    const std::int64_t id = sqlite3_column_int64(q, 0);
+    const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(q, 1));
+    std::vector<std::uint8_t> data(p, p + sqlite3_column_bytes(q, 1));
+    sqlite3_finalize(q);
+    const std::uint32_t header = data[4] | (data[5] << 8) | (data[6] << 16) | (std::uint32_t{data[7]} << 24);
+    std::mt19937 rng(7);
+    for (std::size_t i = 8 + header + 700; i + 4 < data.size(); ++i) data[i] = static_cast<std::uint8_t>(rng());
+    ASSERT_EQ(sqlite3_prepare_v2(db, "UPDATE messages SET data = ?1, crc32 = ?2 WHERE id = ?3", -1, &q, nullptr), SQLITE_OK);
+    sqlite3_bind_blob(q, 1, data.data(), static_cast<int>(data.size()), SQLITE_TRANSIENT);
+    sqlite3_bind_int64(q, 2, MessageCrc(data.data(), data.size()));
+    sqlite3_bind_int64(q, 3, id);
+    ASSERT_EQ(sqlite3_step(q), SQLITE_DONE);
+    sqlite3_finalize(q);
+    sqlite3_close(db);
+    ReplaySource garbage_replay(garbage.string());
+    std::int64_t garbage_played = 0;
+    while (garbage_replay.Next()) ++garbage_played;
+    EXPECT_EQ(garbage_played, garbage_frames - 1) << codec;
+    EXPECT_EQ(garbage_replay.corrupt_messages(), 1) << codec;
+  }
 
   // A session without images: info reads it, replay says why it cannot.
   const fs::path none_dir = dir / "none";
