@@ -12,6 +12,8 @@
 // Defaults (kDefaultImageBudget): 50 Mpx and 16384 px a side, 256 MiB a file. The largest image
 // any command reads in earnest is a Middlebury full-size view, about 3000 x 2000 (6 Mpx).
 //
+// Pixels are returned as stored: unlike cv::imread, a JPEG's EXIF orientation is not applied
+// (a calibration refers to the sensor's rows and columns, not to how a phone held it).
 // Modes: kColour gives CV_8UC3 BGR; kGrey CV_8UC1; kUnchanged keeps the stored channels (1: grey,
 // 3: BGR, 4: BGRA; grey + alpha gives BGRA) and depth (CV_8U, or CV_16U for 16-bit PNG and PNM).
 //

@@ -291,6 +291,7 @@ ImageHeader ParseBmp(const Bytes& b) {
   if (w == 0) return Fail(h, "zero width in the BMP header");
   if (hh == 0) return Fail(h, "zero height in the BMP header");
   if (w < 0) return Fail(h, "negative width in the BMP header");
+  if (hh < -0x7FFFFFFF) return Fail(h, "height -2^31 in the BMP header");
   if (hh < 0) hh = -hh;  // top-down rows
   h.width = w;
   h.height = hh;

@@ -130,6 +130,12 @@ TEST(ImageHeader, PnmAndBmpSizes) {
   bmp = Encode(".bmp", TestPattern());
   bmp[21] = 0x80;  // width < 0
   EXPECT_NE(Parse(bmp).error.find("negative width"), std::string::npos);
+  // Found by the fuzzer (corpus/image_header/found_bmp_height_min): -2^31 rows, negated, was a
+  // height beyond 2^31-1.
+  bmp = Encode(".bmp", TestPattern());
+  bmp[22] = bmp[23] = bmp[24] = 0;
+  bmp[25] = 0x80;
+  EXPECT_NE(Parse(bmp).error.find("height -2^31"), std::string::npos) << Parse(bmp).error;
 }
 
 TEST(ImageHeader, OtherFormatsAreNamedAndUnsupported) {
