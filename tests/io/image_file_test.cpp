@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -70,14 +69,12 @@ TEST_F(ImageFileTest, DecodesEveryFormatLikeOpenCv) {
 // The case: a small PNG that claims 20000x20000 px. Refused from the header, at once.
 TEST_F(ImageFileTest, HugeHeaderIsRefusedBeforeAnyDecode) {
   const std::vector<std::uint8_t> png = test::PngWithSize(Encode(".png", TestPattern()), 20000, 20000);
-  const auto t0 = std::chrono::steady_clock::now();
   const std::string m = Message(png);
   EXPECT_NE(m.find("left image x.png: 20000x20000 px exceeds the budget of 16384 px a side"),
             std::string::npos)
       << m;
-  // Not a timing assertion on the decoder: a decode of 400 Mpx would take tens of seconds and
-  // allocate 1.2 GB; the check is from 300 bytes of header.
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  // The message comes from the header check (a decode would have failed differently on the
+  // partial pixel data); how fast is the soak's and the benches' business, not a test's.
   ImageBudget small;
   small.max_pixels = 1000;
   EXPECT_THROW(DecodeImageBytes(Encode(".png", TestPattern()).data(), Encode(".png", TestPattern()).size(),
