@@ -13,6 +13,7 @@ add_executable(quadsight-cli
   cli/fly_command.cpp
   cli/session_commands.cpp
   cli/source_loop.cpp
+  cli/interrupt.cpp
   cli/devices_command.cpp
 )
 target_link_libraries(quadsight-cli PRIVATE quadsight_core quadsight_station_sources CLI11::CLI11 nlohmann_json::nlohmann_json quadsight_warnings)

@@ -43,6 +43,7 @@ endfunction()
 qs_layer(base SOURCES
   base/field_spec.cpp
   base/number_format.cpp
+  base/number_option.cpp
   base/file_read.cpp
   base/atomic_file.cpp)
 qs_layer(geometry DEPS base SOURCES

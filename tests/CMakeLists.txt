@@ -12,6 +12,7 @@ if(QS_BUILD_TESTS)
     geometry/camera_test.cpp
     geometry/rigs_test.cpp
     base/number_format_test.cpp
+    base/number_option_test.cpp
     base/file_read_test.cpp
     base/atomic_file_test.cpp
     config/config_test.cpp
@@ -50,6 +51,7 @@ if(QS_BUILD_TESTS)
     estimation/vergence_calibration_test.cpp
     estimation/monocular_test.cpp
     estimation/fusion_test.cpp
+    estimation/height_estimate_test.cpp
     control/pantilt_tracking_test.cpp
     # height from the user's images (issue 10)
     io/image_height_test.cpp

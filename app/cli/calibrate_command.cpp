@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "app/cli/command.h"
+#include "app/number_options.h"
 #include "core/io/pair_files.h"
 #include "core/io/calibration_opencv.h"
 #include "core/io/chessboard_calibration.h"
@@ -29,7 +30,7 @@ namespace fs = std::filesystem;
 struct CalibrateOptions {
   std::string pairs_dir;
   std::string board;  // required: a wrong board or square size gives a wrong rig, not an error
-  std::string square;
+  double square_m = 0.0;
   std::string out_path;
 };
 
@@ -61,16 +62,10 @@ bool ParseBoard(const std::string& text, cv::Size* board) {
   }
 }
 
-bool ParseSquare(const std::string& text, double* square_m) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used != text.size() || !std::isfinite(v) || v <= 0) return false;
-    *square_m = v;
-    return true;
-  } catch (const std::exception&) {
-    return false;
-  }
+NumberRange SquareRange() {
+  NumberRange r = NumberRange::Between(0.0, 1.0, "m");
+  r.min_inclusive = false;
+  return r;
 }
 
 int RunCalibrate(const CalibrateOptions& o) {
@@ -80,11 +75,7 @@ int RunCalibrate(const CalibrateOptions& o) {
         "--board: expected inner corners per row x per column, e.g. 9x6 (each >= 2), got '" +
         o.board + "'");
   }
-  double square_m = 0.0;
-  if (!ParseSquare(o.square, &square_m)) {
-    return Fail("--square: expected the side of a chessboard square in metres (> 0), got '" +
-                o.square + "'");
-  }
+  const double square_m = o.square_m;
   std::error_code ec;
   if (!fs::is_directory(o.pairs_dir, ec)) {
     return Fail("--pairs: expected a folder of leftNN/rightNN images, got '" + o.pairs_dir + "' (" +
@@ -162,7 +153,7 @@ void RegisterCalibrateCommand(CLI::App& app, Action& action) {
                   "folder of left*/right* .png or .jpg images, paired by the rest of the name")
       ->required();
   cmd->add_option("--board", o->board, "inner corners per row x per column, e.g. 9x6")->required();
-  cmd->add_option("--square", o->square, "side of a chessboard square (m), e.g. 0.025")->required();
+  app::AddNumber(cmd, "--square", &o->square_m, SquareRange(), "side of a chessboard square, e.g. 0.025")->required();
   cmd->add_option("--out", o->out_path, "calibration file to write (.yml, .xml or .json)")
       ->required();
   cmd->callback([&action, o] { action = [o] { return RunCalibrate(*o); }; });

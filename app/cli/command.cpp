@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/base/atomic_file.h"
+
 namespace qs::cli {
 
 std::optional<Config> LoadConfigOrReport(const std::string& path) {
@@ -15,6 +17,28 @@ std::optional<Config> LoadConfigOrReport(const std::string& path) {
   } catch (const ConfigError& e) {
     std::cerr << e.what() << "\n";
     return std::nullopt;
+  }
+}
+
+TableOutput::TableOutput(const std::string& option, const std::string& path) {
+  if (path.empty()) return;
+  try {
+    file_ = std::make_unique<AtomicFile>(path);
+  } catch (const OutputError& e) {
+    throw OutputError(option + ": " + e.what());
+  }
+}
+
+TableOutput::~TableOutput() = default;
+
+std::ostream& TableOutput::stream() { return file_ ? file_->stream() : std::cout; }
+
+void TableOutput::Commit() {
+  if (file_) {
+    file_->Commit();
+  } else {
+    std::cout.flush();
+    if (!std::cout) throw OutputError("standard output: write failed");
   }
 }
 

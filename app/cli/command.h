@@ -4,6 +4,8 @@
 #pragma once
 
 #include <functional>
+#include <iosfwd>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,7 +16,28 @@ namespace CLI {
 class App;
 }
 
+namespace qs {
+class AtomicFile;
+}
+
 namespace qs::cli {
+
+// Where a command writes a table: the file named by an option (an AtomicFile: it replaces an
+// earlier file only on Commit(), after a complete run; a failed or interrupted run leaves the
+// earlier file as it was), or standard output when no file is named.
+class TableOutput {
+ public:
+  // Throws OutputError "<option> <path>: ..." when the file cannot be written.
+  TableOutput(const std::string& option, const std::string& path);
+  ~TableOutput();
+  std::ostream& stream();
+  bool to_file() const { return file_ != nullptr; }
+  // Flushes; for a file, renames it over the final name. Throws OutputError.
+  void Commit();
+
+ private:
+  std::unique_ptr<AtomicFile> file_;
+};
 
 using Action = std::function<int()>;
 

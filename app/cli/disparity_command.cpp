@@ -15,6 +15,7 @@
 #include <string>
 
 #include "app/cli/command.h"
+#include "app/number_options.h"
 #include "core/io/pfm.h"
 #include "core/vision/disparity.h"
 
@@ -104,7 +105,8 @@ void RegisterDisparityCommand(CLI::App& app, Action& action) {
   cmd->add_option("--method", o->method,
                   "poc (hierarchical phase-only correlation), bm (OpenCV StereoBM) or sgbm (OpenCV "
                   "StereoSGBM); default poc");
-  cmd->add_option("--max-disp", o->max_disp, "largest disparity searched, px (default 64)");
+  app::AddInteger(cmd, "--max-disp", &o->max_disp, NumberRange::Integer(1, 1024, "px"),
+                  "largest disparity searched (default 64)");
   cmd->add_flag("--no-lr-check", o->no_lr_check,
                 "keep estimates that fail the left-right consistency check");
   cmd->callback([&action, o] { action = [o] { return RunDisparity(*o); }; });

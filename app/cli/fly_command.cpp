@@ -18,8 +18,12 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "app/cli/command.h"
+#include "app/cli/interrupt.h"
+#include "app/number_options.h"
+#include "core/base/atomic_file.h"
 #include "core/dynamics/quad_params.h"
 #include "core/geometry/rotation.h"
 #include "core/base/number_format.h"
@@ -34,8 +38,8 @@ struct FlyOptions {
   std::string scenario, vision = "fused", params, config_path, out_dir;
   std::string record_path, record_frames = "lossless";
   double duration_s = 0.0;
-  double period_s = 0.0;  // 0: the scenario's default cycle
-  std::int64_t seed = -1;
+  std::optional<double> period_s;  // not given: the scenario's default cycle
+  std::optional<std::int64_t> seed;  // not given: the config's
 };
 
 int Fail(const std::string& message) {
@@ -66,7 +70,7 @@ int RunFly(const FlyOptions& o) {
   WorldOptions wo;
   wo.scenario = o.scenario;
   wo.duration_s = o.duration_s;
-  wo.scenario_period_s = o.period_s;
+  wo.scenario_period_s = o.period_s.value_or(0.0);
   if (!ParseVisionMode(o.vision, &wo.vision))
     return Fail("--vision: expected stereo, vergence, fused or truth, got '" + o.vision + "'");
   try {
@@ -76,7 +80,7 @@ int RunFly(const FlyOptions& o) {
   }
   std::optional<Config> config = LoadConfigOrReport(o.config_path);
   if (!config) return 2;
-  if (o.seed >= 0) config->simulation.seed = o.seed;
+  if (o.seed) config->simulation.seed = static_cast<std::uint64_t>(*o.seed);
   const std::string params_name = o.params.empty() ? config->quadrotor.params : o.params;
   QuadParams params;
   try {
@@ -124,8 +128,14 @@ int RunFly(const FlyOptions& o) {
     }
   }
 
-  std::ofstream traj(dir / "trajectory.csv"), est(dir / "estimates.csv");
-  if (!traj || !est) return Fail("--out: cannot write in " + o.out_dir);
+  // trajectory.csv, estimates.csv, summary.json and the figures are one group: they replace an
+  // earlier run's together, once complete (also after Ctrl-C), or not at all.
+  InterruptScope interrupt;
+  AtomicFile traj_file((dir / "trajectory.csv").string()), est_file((dir / "estimates.csv").string()),
+      js_file((dir / "summary.json").string());
+  for (const AtomicFile* f : {&traj_file, &est_file, &js_file}) interrupt.Track(*f);
+  std::ostream& traj = traj_file.stream();
+  std::ostream& est = est_file.stream();
   traj << "t_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,roll_rad,pitch_rad,yaw_rad,wx_radps,wy_radps,wz_radps";
   for (std::size_t i = 0; i < params.rotors.size(); ++i) traj << ",rotor" << i + 1 << "_radps";
   traj << "\n";
@@ -138,7 +148,7 @@ int RunFly(const FlyOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
   int frames = 0, last_pct = -1;
-  while (!world->done()) {
+  while (!world->done() && !InterruptScope::Requested()) {
     const WorldFrame& f = world->StepFrame();
     ++frames;
     if (recorder) {
@@ -191,8 +201,6 @@ int RunFly(const FlyOptions& o) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;  // both threads: one core's worth
-  traj.close();
-  est.close();
 
   // The flight: true height against the command, after each command change has had 2 s to
   // settle; settling time: from a change until the error stays within 5 cm (to the next change).
@@ -222,25 +230,35 @@ int RunFly(const FlyOptions& o) {
     }
   }
   const double sim_s = world->time_s();
-  std::ofstream js(dir / "summary.json");
+  const bool interrupted = InterruptScope::Requested();
+  std::ostream& js = js_file.stream();
   js << "{\n  \"scenario\": \"" << o.scenario << "\",\n  \"vision\": \"" << o.vision << "\",\n  \"params\": \"" << params_name
-     << "\",\n  \"duration_s\": " << Num(sim_s) << ",\n  \"frames\": " << frames << ",\n  \"wall_s\": " << Num(wall)
-     << ",\n  \"real_time_factor\": " << Num(sim_s / wall) << ",\n  \"cpu_s\": " << Num(cpu)
-     << ",\n  \"real_time_factor_one_core\": " << Num(sim_s / cpu) << ",\n  \"flight\": {\"height_rmse_m\": "
-     << (n ? Num(std::sqrt(se / n)) : "null") << ", \"max_error_m\": " << Num(max_err) << ", \"settling_times_s\": [";
+     << "\",\n  \"duration_s\": " << Num(sim_s) << ",\n  \"interrupted\": " << (interrupted ? "true" : "false")
+     << ",\n  \"frames\": " << frames << ",\n  \"wall_s\": " << Num(wall)
+     << ",\n  \"real_time_factor\": " << (wall > 0 ? Num(sim_s / wall) : "null") << ",\n  \"cpu_s\": " << Num(cpu)
+     << ",\n  \"real_time_factor_one_core\": " << (cpu > 0 ? Num(sim_s / cpu) : "null") << ",\n  \"flight\": {\"height_rmse_m\": "
+     << (n ? Num(std::sqrt(se / n)) : "null") << ", \"max_error_m\": " << (n ? Num(max_err) : "null")
+     << ", \"scored_frames\": " << n << ", \"settling_times_s\": [";
   for (std::size_t i = 0; i < settling.size(); ++i) js << (i ? ", " : "") << (std::isfinite(settling[i]) ? Num(settling[i]) : "null");
   js << "]},\n  \"estimates\": {";
   bool first = true;
   for (const auto& [name, s] : stats) {
     js << (first ? "\n" : ",\n") << "    \"" << name << "\": {\"n\": " << s.n << ", \"n_valid\": " << s.valid
-       << ", \"rmse_m\": " << (s.valid ? Num(std::sqrt(s.se / s.valid)) : "null") << ", \"max_error_m\": " << Num(s.max_abs) << "}";
+       << ", \"rmse_m\": " << (s.valid ? Num(std::sqrt(s.se / s.valid)) : "null") << ", \"max_error_m\": " << (s.valid ? Num(s.max_abs) : "null") << "}";
     first = false;
   }
   js << "\n  }\n}\n";
-  js.close();
-  if (!js) return Fail("cannot write " + (dir / "summary.json").string());
 
-  // Figures.
+  // The figures join the group: rendered into temporaries that a second Ctrl-C removes, committed
+  // with the tables and the summary.
+  std::vector<std::unique_ptr<AtomicFile>> figures;
+  auto figure = [&](const std::string& name, const std::vector<PlotSeries>& series, const PlotOptions& options) {
+    figures.push_back(std::make_unique<AtomicFile>((dir / name).string()));
+    interrupt.Track(*figures.back());
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", RenderPlot(series, options), png)) throw OutputError((dir / name).string() + ": cannot encode the PNG");
+    figures.back()->stream().write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  };
   try {
     PlotSeries path, mark;
     path.label = "flown (true position of the body)";
@@ -259,7 +277,7 @@ int RunFly(const FlyOptions& o) {
     po.y_label = "y (m)";
     po.equal_aspect = true;
     po.legend_position = "upper right";
-    WritePlotPng((dir / "trajectory_xy.png").string(), {path, mark}, po);
+    figure("trajectory_xy.png", {path, mark}, po);
 
     PlotSeries ht, hc;
     ht.label = "true height";
@@ -275,7 +293,7 @@ int RunFly(const FlyOptions& o) {
     ph.x_label = "t (s)";
     ph.y_label = "height of the rig (m)";
     ph.legend_position = "lower right";
-    WritePlotPng((dir / "height.png").string(), {ht, hc}, ph);
+    figure("height.png", {ht, hc}, ph);
 
     std::vector<PlotSeries> es;
     const std::map<std::string, cv::Scalar> colors{{"stereo", {200, 100, 30}},
@@ -297,15 +315,29 @@ int RunFly(const FlyOptions& o) {
     pe.y_label = "height error (m)";
     pe.legend_position = "outside right";
     pe.width_px = 1200;
-    WritePlotPng((dir / "estimates.png").string(), es, pe);
+    figure("estimates.png", es, pe);
   } catch (const std::exception& e) {
     return Fail(e.what());
   }
+  std::vector<AtomicFile*> group{&traj_file, &est_file, &js_file};
+  for (const auto& f : figures) group.push_back(f.get());
+  CommitAll(group);
+  // Never "nan": a flight too short to score, or with no valid estimate, says so.
+  char rmse[64], fused[64];
+  if (n) std::snprintf(rmse, sizeof rmse, "%.3f m", std::sqrt(se / n));
+  else std::snprintf(rmse, sizeof rmse, "n/a (no frame 2 s after a command)");
+  const ErrorStats& fs = stats["fused"];
+  if (fs.valid) std::snprintf(fused, sizeof fused, "%.4f m (%d of %d frames valid)", std::sqrt(fs.se / fs.valid), fs.valid, fs.n);
+  else std::snprintf(fused, sizeof fused, "n/a (no valid estimate in %d frames)", fs.n);
   std::printf("fly %s, vision %s, %s: %.1f s simulated in %.1f s (x%.1f real time, x%.1f on one core); height RMSE "
-              "%.3f m; fused estimate RMSE %.4f m -> %s\n",
-              o.scenario.c_str(), o.vision.c_str(), params_name.c_str(), sim_s, wall, sim_s / wall, sim_s / cpu,
-              n ? std::sqrt(se / n) : NAN, stats["fused"].valid ? std::sqrt(stats["fused"].se / stats["fused"].valid) : NAN,
-              o.out_dir.c_str());
+              "%s; fused estimate RMSE %s -> %s\n",
+              o.scenario.c_str(), o.vision.c_str(), params_name.c_str(), sim_s, wall, wall > 0 ? sim_s / wall : 0.0,
+              cpu > 0 ? sim_s / cpu : 0.0, rmse, fused, o.out_dir.c_str());
+  if (interrupted) {
+    std::fprintf(stderr, "quadsight-cli fly: interrupted after %d frames (%.2f s of %.2f s simulated); wrote complete files for them\n",
+                 frames, sim_s, o.duration_s);
+    return kInterruptedExit;
+  }
   return 0;
 }
 
@@ -316,14 +348,19 @@ void RegisterFlyCommand(CLI::App& app, Action& action) {
   CLI::App* cmd = app.add_subcommand("fly", "Closed-loop flight in simulation: trajectory.csv, estimates.csv, "
                                             "summary.json and flight figures in --out");
   cmd->add_option("--scenario", o->scenario, "hover, staircase, step or figure17")->required();
-  cmd->add_option("--duration", o->duration_s, "simulated time (s)")->required();
-  cmd->add_option("--period", o->period_s,
-                  "cycle of the scenario (s), after which it repeats; default 36: the staircase climbs 0.5 to "
+  NumberRange duration = NumberRange::Between(0.0, 86400.0, "s");
+  duration.min_inclusive = false;
+  app::AddNumber(cmd, "--duration", &o->duration_s, duration, "simulated time")->required();
+  NumberRange period = NumberRange::Between(0.0, 86400.0, "s");
+  period.min_inclusive = false;
+  app::AddNumber(cmd, "--period", &o->period_s, period,
+                  "cycle of the scenario, after which it repeats; default 36: the staircase climbs 0.5 to "
                   "4.5 m in 4 s steps, the step is up from 12 s to 36 s (the ground station flies the same)");
   cmd->add_option("--params", o->params, "quadrotor parameter set: paper, cf2x, hummingbird (default: the config's)");
   cmd->add_option("--vision", o->vision, "what the controller flies on: stereo, vergence, fused (default) or truth");
   cmd->add_option("--config", o->config_path, "configuration (default built-in)");
-  cmd->add_option("--seed", o->seed, "seed of the sensor noise (default: the config's)");
+  app::AddInteger(cmd, "--seed", &o->seed, NumberRange::Integer(0, std::nullopt),
+                  "seed of the sensor noise (default: the config's)");
   cmd->add_option("--out", o->out_dir, "folder for the outputs")->required();
   cmd->add_option("--record", o->record_path, "also record the flight as a session file (.qsdb)");
   cmd->add_option("--frames", o->record_frames, "with --record: lossless (default), jpeg[:Q] or none");

@@ -21,7 +21,9 @@
 #include <vector>
 
 #include "app/cli/command.h"
+#include "app/cli/interrupt.h"
 #include "app/cli/source_loop.h"
+#include "app/number_options.h"
 #include "core/pipeline/pipeline.h"
 #include "core/io/image_height.h"
 #include "core/io/pair_files.h"
@@ -39,14 +41,14 @@ struct HeightOptions {
   std::string rig = "stereo";
   std::string left, right;
   std::string calib;
-  double fx_px = 0.0, baseline_m = 0.0;
+  std::optional<double> fx_px, baseline_m;  // not given: the config's (or the calibration's)
   std::string hsv, attitude, angles, method = "refined";
   std::string config_path, list_path, out_path;
   bool json = false;
   // --source: the pipeline over a frame source.
   std::string source, cameras, hid;
-  std::int64_t frames = 0;
-  double duration_s = 0.0;
+  std::optional<std::int64_t> frames;
+  std::optional<double> duration_s;
 };
 
 int Fail(const std::string& message) {
@@ -92,7 +94,7 @@ CameraIntrinsics CameraFor(const HeightOptions& o, const Setup& s, const cv::Mat
   CameraIntrinsics k = (image.cols == c.width_px && image.rows == c.height_px)
                            ? c.ToIntrinsics()
                            : CameraIntrinsics::FromFov(image.cols, image.rows, c.fov_x_deg);
-  if (o.fx_px > 0) k.fx_px = k.fy_px = o.fx_px;
+  if (o.fx_px) k.fx_px = k.fy_px = *o.fx_px;
   return k;
 }
 
@@ -116,7 +118,7 @@ ImageHeightResult RunPair(const HeightOptions& o, const Setup& s, const std::str
     } else {
       rig.camera = CameraFor(o, s, left);
       if (s.calib) rig.baseline_m = s.calib->baseline_m();
-      if (o.baseline_m > 0) rig.baseline_m = o.baseline_m;
+      if (o.baseline_m) rig.baseline_m = *o.baseline_m;
     }
     StereoHeightOptions so;
     so.landmark_radius_m = s.config.landmark.radius_m;
@@ -166,12 +168,8 @@ int RunList(const HeightOptions& o, const Setup& s) {
   if (cl < 0 || cr < 0) return Fail(o.list_path + ":1: expected a header with columns left,right (got '" + line + "')");
   if (o.rig == "vergence" && (a1 < 0 || a2 < 0 || a3 < 0))
     return Fail(o.list_path + ":1: --rig vergence needs columns a1,a2,a3 (joint angles, rad)");
-  std::ofstream file;
-  if (!o.out_path.empty()) {
-    file.open(o.out_path);
-    if (!file) return Fail("--out: cannot write " + o.out_path);
-  }
-  std::ostream& out = o.out_path.empty() ? std::cout : file;
+  TableOutput table("--out", o.out_path);
+  std::ostream& out = table.stream();
   out << ImageHeightCsvHeader() << "\n";
   const std::filesystem::path base = std::filesystem::path(o.list_path).parent_path();
   auto resolve = [&](const std::string& p) {
@@ -211,7 +209,7 @@ int RunList(const HeightOptions& o, const Setup& s) {
     ++pairs;
     valid += r.valid ? 1 : 0;
   }
-  out.flush();
+  table.Commit();
   std::cerr << "height: " << pairs << " pairs, " << valid << " with a height"
             << (o.out_path.empty() ? "" : " -> " + o.out_path) << "\n";
   return first_error.empty() ? 0 : 2;
@@ -239,11 +237,9 @@ int RunSource(const HeightOptions& o) {
   RigKind rig;
   if (!ParseRigName(o.rig, &rig)) return Fail("--rig: expected stereo or vergence, got '" + o.rig + "'");
   if (!o.left.empty() || !o.right.empty() || !o.list_path.empty()) return Fail("give LEFT RIGHT, --list or --source, not two");
-  if (o.fx_px > 0 || o.baseline_m > 0 || !o.angles.empty() || !o.attitude.empty())
+  if (o.fx_px || o.baseline_m || !o.angles.empty() || !o.attitude.empty())
     return Fail("--fx, --baseline, --angles and --attitude are for LEFT RIGHT images; a source brings its own "
                 "(--calib, the encoders, attitude=R,P,Y in the source's options)");
-  if (o.frames < 0) return Fail("--frames: expected a count >= 0");
-  if (!(o.duration_s >= 0.0 && o.duration_s <= 86400.0)) return Fail("--duration: expected seconds in [0, 86400]");
   std::optional<Config> config = LoadConfigOrReport(o.config_path);
   if (!config) return 2;
   std::string error;
@@ -262,18 +258,15 @@ int RunSource(const HeightOptions& o) {
     options.stereo_rig = source.stereo_rig();
     pipeline = std::make_unique<Pipeline>(*config, options);
   };
-  std::ofstream file;
-  if (!o.out_path.empty()) {
-    file.open(o.out_path);
-    if (!file) return Fail("--out: cannot write " + o.out_path);
-  }
-  std::ostream& out = o.out_path.empty() ? std::cout : file;
+  TableOutput table("--out", o.out_path);
+  std::ostream& out = table.stream();
   if (!o.json) out << "frame,t_s,estimator,valid,h_m,sigma_m,reason\n";
   PipelineState state;
   long long frames = 0, valid = 0;
   SourceLoopLimits limits;
-  limits.frames = o.frames;
-  limits.duration_s = o.duration_s;
+  limits.frames = o.frames.value_or(0);
+  limits.duration_s = o.duration_s.value_or(0.0);
+  bool interrupted = false;
   const int rc = ForEachPair("height", spec, *config, limits, [&](const FramePair& pair) {
     const PipelineSnapshot snap = pipeline->Step(WithoutTruth(pair), &state);
     const double t_s = static_cast<double>(pair.t_ns) * 1e-9;
@@ -308,10 +301,15 @@ int RunSource(const HeightOptions& o) {
     }
     ++frames;
     return static_cast<bool>(out);
-  }, open);
-  out.flush();
+  }, open, &interrupted);
   if (rc != 0) return rc;
   if (!out) return Fail("cannot write the output");
+  table.Commit();  // the rows of every frame that was finished, also after Ctrl-C
+  if (interrupted) {
+    std::cerr << "quadsight-cli height: interrupted after " << frames << " frames from " << spec.ToString()
+              << (o.out_path.empty() ? "" : "; wrote them to " + o.out_path) << "\n";
+    return kInterruptedExit;
+  }
   std::cerr << "height: " << frames << " frames from " << spec.ToString() << ", " << valid << " with a fused height"
             << (o.out_path.empty() ? "" : " -> " + o.out_path) << "\n";
   return 0;
@@ -319,16 +317,15 @@ int RunSource(const HeightOptions& o) {
 
 int RunHeight(const HeightOptions& o) {
   if (!o.source.empty()) return RunSource(o);
-  if (!o.cameras.empty() || !o.hid.empty() || o.frames != 0 || o.duration_s != 0.0)
+  if (!o.cameras.empty() || !o.hid.empty() || o.frames || o.duration_s)
     return Fail("--cameras, --hid, --frames and --duration are for --source");
   if (o.rig != "stereo" && o.rig != "vergence") return Fail("--rig: expected stereo or vergence, got '" + o.rig + "'");
   const bool list = !o.list_path.empty();
   if (list && (!o.left.empty() || !o.right.empty())) return Fail("give LEFT RIGHT or --list, not both");
   if (!list && (o.left.empty() || o.right.empty())) return Fail("expected LEFT and RIGHT images (or --list FILE.csv)");
-  if (!o.calib.empty() && (o.fx_px > 0 || o.baseline_m > 0)) return Fail("--calib and --fx/--baseline exclude each other");
-  if (o.rig == "vergence" && (!o.calib.empty() || o.baseline_m > 0))
+  if (!o.calib.empty() && (o.fx_px || o.baseline_m)) return Fail("--calib and --fx/--baseline exclude each other");
+  if (o.rig == "vergence" && (!o.calib.empty() || o.baseline_m))
     return Fail("--calib and --baseline are for --rig stereo (the vergence rig comes from --config)");
-  if (o.fx_px < 0 || o.baseline_m < 0) return Fail("--fx and --baseline: expected positive values");
   const std::optional<Config> config = LoadConfigOrReport(o.config_path);
   if (!config) return 2;
   Setup s;
@@ -388,8 +385,10 @@ void RegisterHeightCommand(CLI::App& app, Action& action) {
                   "stereo calibration: an OpenCV file (K1 D1 K2 D2 R T [R1 R2 P1 P2 Q]) or two ROS camera_info "
                   "files LEFT.yaml,RIGHT.yaml; with a rectification (R1..P2) the pair is rectified first, "
                   "otherwise it is taken as rectified");
-  cmd->add_option("--fx", o->fx_px, "focal length (px) instead of the config's 60 deg field of view");
-  cmd->add_option("--baseline", o->baseline_m, "stereo baseline (m), default the config's 0.15");
+  app::AddNumber(cmd, "--fx", &o->fx_px, NumberRange::Between(1.0, 1e6, "px"),
+                 "focal length instead of the config's 60 deg field of view");
+  app::AddNumber(cmd, "--baseline", &o->baseline_m, NumberRange::Between(1e-3, 100.0, "m"),
+                 "stereo baseline, default the config's 0.15");
   cmd->add_option("--hsv", o->hsv, "thresholds H0,H1,S0,S1,V0,V1 (OpenCV 8-bit scale); default the config's");
   cmd->add_option("--attitude", o->attitude, "craft attitude ROLL,PITCH,YAW (rad, Z-Y-X); default level");
   cmd->add_option("--angles", o->angles,
@@ -408,8 +407,10 @@ void RegisterHeightCommand(CLI::App& app, Action& action) {
                   "--cameras A,B --calib F), heads (with --hid and --cameras), videos:L,R, video:SIDE_BY_SIDE, "
                   "images:DIR, replay:F.qsdb, sim; one row per estimate and frame");
   AddLiveSourceFlags(cmd, &o->cameras, nullptr, &o->hid);  // --calib above serves both
-  cmd->add_option("--frames", o->frames, "--source: stop after N frames (default: the source's end or Ctrl-C)");
-  cmd->add_option("--duration", o->duration_s, "--source: stop after S seconds of source time");
+  app::AddInteger(cmd, "--frames", &o->frames, NumberRange::Integer(0, std::nullopt),
+                  "--source: stop after N frames (default: the source's end or Ctrl-C)");
+  app::AddNumber(cmd, "--duration", &o->duration_s, NumberRange::Between(0.0, 86400.0, "s"),
+                 "--source: stop after S seconds of source time");
   cmd->callback([&action, o] { action = [o] { return RunHeight(*o); }; });
 }
 

@@ -9,6 +9,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/cli/command.h"
+#include "app/number_options.h"
+#include "core/base/atomic_file.h"
 #include "core/config/config.h"
 #include "core/io/truth_json.h"
 #include "core/sim/pair_simulator.h"
@@ -23,7 +25,7 @@ struct RenderOptions {
   double x_m = 0.0, y_m = 0.0, roll_rad = 0.0, pitch_rad = 0.0, yaw_rad = 0.0;
   std::string rig = "stereo";
   std::string out_dir;
-  long long seed = -1;  // -1: the config's simulation.seed
+  std::optional<long long> seed;  // not given: the config's simulation.seed
 };
 
 int Fail(const std::string& message) {
@@ -31,24 +33,24 @@ int Fail(const std::string& message) {
   return 2;
 }
 
-bool WritePng(const std::string& path, const cv::Mat& image, std::string* error) {
+// The PNG bytes of image, written to a temporary beside path (committed with the others).
+void WritePng(AtomicFile* file, const cv::Mat& image) {
+  std::vector<uchar> bytes;
+  bool ok = false;
   try {
-    if (cv::imwrite(path, image)) return true;
-  } catch (const cv::Exception& e) {
-    *error = e.what();
+    ok = cv::imencode(".png", image, bytes);
+  } catch (const cv::Exception&) {
+    ok = false;
   }
-  if (error->empty()) *error = "cannot write " + path;
-  return false;
+  if (!ok) throw OutputError(file->path() + ": cannot encode the image as PNG");
+  file->stream().write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
 
 int RunRender(const RenderOptions& o) {
   const std::optional<Config> loaded = LoadConfigOrReport(o.config_path);
   if (!loaded) return 2;
   const Config& config = *loaded;
-  if (!std::isfinite(o.height_m) || o.height_m <= 0.0) {
-    return Fail("--height: expected the rig's height above the floor in metres (> 0), got " + std::to_string(o.height_m));
-  }
-  const std::uint64_t seed = static_cast<std::uint64_t>(o.seed >= 0 ? o.seed : config.simulation.seed);
+  const std::uint64_t seed = o.seed ? static_cast<std::uint64_t>(*o.seed) : config.simulation.seed;
   try {
     std::filesystem::create_directories(o.out_dir);
   } catch (const std::filesystem::filesystem_error& e) {
@@ -88,15 +90,14 @@ int RunRender(const RenderOptions& o) {
     return Fail(e.what());
   }
 
-  std::string error;
+  // left.png, right.png and truth.json are one group: all three replace earlier ones, or none.
   const std::filesystem::path dir(o.out_dir);
-  if (!WritePng((dir / "left.png").string(), pair.left, &error) ||
-      !WritePng((dir / "right.png").string(), pair.right, &error)) {
-    return Fail(error);
-  }
-  std::ofstream json((dir / "truth.json").string());
-  json << FramePairToJson(pair, intrinsics, seed, config.landmark.radius_m);
-  if (!json) return Fail("cannot write " + (dir / "truth.json").string());
+  AtomicFile left((dir / "left.png").string()), right((dir / "right.png").string()),
+      json((dir / "truth.json").string());
+  WritePng(&left, pair.left);
+  WritePng(&right, pair.right);
+  json.stream() << FramePairToJson(pair, intrinsics, seed, config.landmark.radius_m);
+  CommitAll({&left, &right, &json});
   std::cout << "wrote " << (dir / "left.png").string() << ", right.png and truth.json (" << o.rig << " rig, "
             << o.height_m << " m)\n";
   return 0;
@@ -109,15 +110,17 @@ void RegisterRenderCommand(CLI::App& app, Action& action) {
   CLI::App* cmd = app.add_subcommand(
       "render", "Render the simulated rig at one pose: left.png, right.png and truth.json in --out");
   cmd->add_option("--config", o->config_path, "YAML configuration (default: the built-in defaults)");
-  cmd->add_option("--height", o->height_m, "height of the rig origin above the floor (m)")->required();
-  cmd->add_option("--x", o->x_m, "rig position over the floor, x_W (m)");
-  cmd->add_option("--y", o->y_m, "rig position over the floor, y_W (m)");
-  cmd->add_option("--roll", o->roll_rad, "body roll (rad)");
-  cmd->add_option("--pitch", o->pitch_rad, "body pitch (rad)");
-  cmd->add_option("--yaw", o->yaw_rad, "body yaw (rad)");
+  NumberRange height = NumberRange::Between(0.0, 1000.0, "m");
+  height.min_inclusive = false;
+  app::AddNumber(cmd, "--height", &o->height_m, height, "height of the rig origin above the floor")->required();
+  app::AddNumber(cmd, "--x", &o->x_m, NumberRange::Between(-1000.0, 1000.0, "m"), "rig position over the floor, x_W");
+  app::AddNumber(cmd, "--y", &o->y_m, NumberRange::Between(-1000.0, 1000.0, "m"), "rig position over the floor, y_W");
+  app::AddNumber(cmd, "--roll", &o->roll_rad, NumberRange::Between(-1.5, 1.5, "rad"), "body roll");
+  app::AddNumber(cmd, "--pitch", &o->pitch_rad, NumberRange::Between(-1.5, 1.5, "rad"), "body pitch");
+  app::AddNumber(cmd, "--yaw", &o->yaw_rad, NumberRange::Between(-6.3, 6.3, "rad"), "body yaw");
   cmd->add_option("--rig", o->rig, "stereo or vergence")->check(CLI::IsMember({"stereo", "vergence"}));
-  cmd->add_option("--seed", o->seed, "noise and texture seed (default: simulation.seed of the config)")
-      ->check(CLI::NonNegativeNumber);
+  app::AddInteger(cmd, "--seed", &o->seed, NumberRange::Integer(0, std::nullopt),
+                  "noise and texture seed (default: simulation.seed of the config)");
   cmd->add_option("--out", o->out_dir, "output directory (created if missing)")->required();
   cmd->callback([&action, o] { action = [o] { return RunRender(*o); }; });
 }

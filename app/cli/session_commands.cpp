@@ -18,6 +18,7 @@
 #include <opencv2/core.hpp>
 
 #include "app/cli/command.h"
+#include "app/number_options.h"
 #include "app/cli/source_loop.h"
 #include "app/cli/session_export.h"
 #include "core/base/number_format.h"
@@ -92,8 +93,6 @@ int RunRecord(const RecordArgs& a) {
   } catch (const std::invalid_argument& e) {
     return Fail("record", std::string("--frames: ") + e.what());
   }
-  if (!(a.duration_s > 0.0 && a.duration_s <= 86400.0)) return Fail("record", "--duration: expected seconds in (0, 86400]");
-  if (!(a.speed >= 0.0 && a.speed <= 100.0)) return Fail("record", "--speed: expected 0 (as fast as possible) to 100");
   o.duration_s = a.duration_s;
   o.speed = a.speed;
   o.writer.overwrite = a.overwrite;
@@ -144,7 +143,6 @@ int RunReplay(const ReplayArgs& a) {
   } catch (const SessionError& e) {
     return Fail("replay", e.what());
   }
-  if (!(a.speed >= 0.0 && a.speed <= 10.0)) return Fail("replay", "--speed: expected 0 (as fast as possible) or 0.1 to 10");
   if (a.speed > 0.0 && a.speed < 0.1) return Fail("replay", "--speed: expected 0 (as fast as possible) or 0.1 to 10");
   ReplayOptions ro;
   ro.from_s = a.from_s;
@@ -289,10 +287,13 @@ void RegisterSessionCommands(CLI::App& app, Action& action) {
                     "videos:L,R, video:SIDE_BY_SIDE, images:DIR");
     AddLiveSourceFlags(cmd, &a->cameras, &a->calib, &a->hid);
     cmd->add_option("--rig", a->rig, "stereo (default) or vergence");
-    cmd->add_option("--duration", a->duration_s, "seconds of source time (default 10)");
+    NumberRange duration = NumberRange::Between(0.0, 86400.0, "s");
+    duration.min_inclusive = false;
+    app::AddNumber(cmd, "--duration", &a->duration_s, duration, "seconds of source time (default 10)");
     cmd->add_option("--frames", a->frames, "lossless (default), jpeg[:Q] (Q 1-100, default 90) or none");
     cmd->add_option("--config", a->config_path, "configuration (default built-in)");
-    cmd->add_option("--speed", a->speed, "x real time; 0 (default): as fast as possible");
+    app::AddNumber(cmd, "--speed", &a->speed, NumberRange::Between(0.0, 100.0, ""),
+                   "x real time; 0 (default): as fast as possible");
     cmd->add_flag("--overwrite", a->overwrite, "replace an existing file");
     cmd->add_flag("--commit-log", a->commit_log, "print 'committed N' after each commit (for crash tests)");
     cmd->callback([&action, a] { action = [a] { return RunRecord(*a); }; });
@@ -303,9 +304,10 @@ void RegisterSessionCommands(CLI::App& app, Action& action) {
         "replay", "re-run a session's frames through the pipeline (the what-if) and compare with what was recorded");
     cmd->add_option("file", a->path, "the session file")->required();
     cmd->add_option("--config", a->config_path, "the config to re-run with (default: the recorded one)");
-    cmd->add_option("--speed", a->speed, "x real time, 0.1 to 10; 0 (default): as fast as possible");
-    cmd->add_option("--from", a->from_s, "start, s from the first frame");
-    cmd->add_option("--to", a->to_s, "end, s from the first frame");
+    app::AddNumber(cmd, "--speed", &a->speed, NumberRange::Between(0.0, 10.0, ""),
+                   "x real time, 0.1 to 10; 0 (default): as fast as possible");
+    app::AddNumber(cmd, "--from", &a->from_s, NumberRange::NonNegative("s"), "start, s from the first frame");
+    app::AddNumber(cmd, "--to", &a->to_s, NumberRange::NonNegative("s"), "end, s from the first frame");
     cmd->add_option("--out", a->out_dir, "folder for comparison.csv, summary.json and comparison.png");
     cmd->callback([&action, a] { action = [a] { return RunReplay(*a); }; });
   }

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/cli/command.h"
+#include "app/number_options.h"
 #include "core/vision/phase_correlation.h"
 
 namespace qs::cli {
@@ -15,11 +16,13 @@ namespace {
 
 struct ShiftOptions {
   std::string a, b;
-  int window = 0;
+  std::optional<int> window;
   bool json = false;
   bool whole_pixel = false;
   double band_limit = 1.0;
 };
+
+constexpr int kMinWindowPx = 8;
 
 int Fail(const std::string& message) {
   std::cerr << "quadsight-cli shift: " << message << "\n";
@@ -39,12 +42,20 @@ int RunShift(const ShiftOptions& o) {
                 std::to_string(b.cols) + "x" + std::to_string(b.rows) + ")");
   }
   cv::Rect roi(0, 0, a.cols, a.rows);
-  if (o.window > 0) {
-    if (o.window < 8 || o.window > std::min(a.cols, a.rows)) {
-      return Fail("--window: expected a size from 8 to " + std::to_string(std::min(a.cols, a.rows)) + " px");
-    }
-    roi = cv::Rect((a.cols - o.window) / 2, (a.rows - o.window) / 2, o.window, o.window);  // the centre
-  } else if (a.cols < 8 || a.rows < 8) {
+  if (o.window) {
+    // The range --window allows ends at the image's smaller side; say which side narrowed it.
+    const bool narrow = a.cols <= a.rows;
+    const int side = std::min(a.cols, a.rows);
+    const std::string side_text = "the image is " + std::to_string(side) + " px " + (narrow ? "wide" : "high");
+    if (side < kMinWindowPx)
+      return Fail(NarrowedRangeMessage("--window", std::to_string(*o.window),
+                                       side_text + ", smaller than the " + std::to_string(kMinWindowPx) + " px minimum"));
+    if (*o.window > side)
+      return Fail(NarrowedRangeMessage("--window", std::to_string(*o.window),
+                                       side_text + ": expected a window from " + std::to_string(kMinWindowPx) + " to " +
+                                           std::to_string(side) + " px"));
+    roi = cv::Rect((a.cols - *o.window) / 2, (a.rows - *o.window) / 2, *o.window, *o.window);  // the centre
+  } else if (a.cols < kMinWindowPx || a.rows < kMinWindowPx) {
     return Fail("images smaller than 8 x 8 px");
   }
   PocOptions options;
@@ -74,10 +85,13 @@ void RegisterShiftCommand(CLI::App& app, Action& action) {
   CLI::App* cmd = app.add_subcommand("shift", "Phase-correlation translation of B relative to A: dx, dy (moves A's content onto B) and the peak");
   cmd->add_option("A", o->a, "first image")->required();
   cmd->add_option("B", o->b, "second image, the same size")->required();
-  cmd->add_option("--window", o->window, "correlate the central N x N window instead of the whole images");
+  app::AddInteger(cmd, "--window", &o->window, NumberRange::Integer(kMinWindowPx, 1 << 16, "px"),
+                  "correlate the central N x N window instead of the whole images");
   cmd->add_flag("--json", o->json, "print {\"dx\", \"dy\", \"response\", ...} as JSON");
   cmd->add_flag("--whole-pixel", o->whole_pixel, "no sub-pixel peak fit");
-  cmd->add_option("--band-limit", o->band_limit, "fraction of the spectrum kept, (0, 1] (default 1)");
+  NumberRange band = NumberRange::Between(0.0, 1.0, "");
+  band.min_inclusive = false;
+  app::AddNumber(cmd, "--band-limit", &o->band_limit, band, "fraction of the spectrum kept (default 1)");
   cmd->callback([&action, o] { action = [o] { return RunShift(*o); }; });
 }
 

@@ -1,4 +1,5 @@
 #include "app/cli/source_loop.h"
+#include "app/cli/interrupt.h"
 
 #include <unistd.h>
 
@@ -18,9 +19,6 @@
 
 namespace qs::cli {
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void OnLoopSigint(int) { g_stop = 1; }
 
 }  // namespace
 
@@ -112,8 +110,7 @@ int ForEachPair(const std::string& command, const SourceSpec& spec, const Config
       return fail(source->name() + ": " + e.what());
     }
   }
-  g_stop = 0;
-  auto* previous = std::signal(SIGINT, OnLoopSigint);
+  InterruptScope interrupt;
   const bool progress = isatty(STDERR_FILENO) != 0;
   using Clock = std::chrono::steady_clock;
   Clock::time_point last_pair = Clock::now();
@@ -134,7 +131,7 @@ int ForEachPair(const std::string& command, const SourceSpec& spec, const Config
     }
   };
   int rc = 0;
-  while (!g_stop) {
+  while (!InterruptScope::Requested()) {
     std::optional<FramePair> pair;
     try {
       pair = source->Next();
@@ -165,8 +162,7 @@ int ForEachPair(const std::string& command, const SourceSpec& spec, const Config
     if (limits.frames > 0 && n >= limits.frames) break;
   }
   if (progress && n >= 30) std::fprintf(stderr, "\r");
-  if (interrupted) *interrupted = g_stop != 0;
-  std::signal(SIGINT, previous);
+  if (interrupted) *interrupted = InterruptScope::Requested();
   return rc;
 }
 

@@ -19,6 +19,9 @@
 #include <vector>
 
 #include "app/cli/command.h"
+#include "app/cli/interrupt.h"
+#include "app/number_options.h"
+#include "core/base/atomic_file.h"
 #include "core/io/plot.h"
 #include "core/sim/hover_sweep.h"
 
@@ -29,7 +32,7 @@ struct SweepCommandOptions {
   std::string system = "all", heights = "0.5:4.5:0.25", profile = "default", lighting, config_path, out_dir;
   int frames = 50;
   std::int64_t seed = 1;
-  int threads = 0;
+  int threads = 0;  // 0: all cores
 };
 
 int Fail(const std::string& message) {
@@ -82,9 +85,6 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   std::vector<double> heights;
   if (!ParseHeights(o.heights, &heights))
     return Fail("--heights: expected A:B:STEP with 0 < A <= B and STEP > 0 (m), got '" + o.heights + "'");
-  if (o.frames < 1 || o.frames > 100000) return Fail("--frames: expected 1 to 100000, got " + std::to_string(o.frames));
-  if (o.threads < 0 || o.threads > 256) return Fail("--threads: expected 1 to 256 (0: all cores)");
-  if (o.seed < 0) return Fail("--seed: expected a seed >= 0");
   std::optional<Config> config = LoadConfigOrReport(o.config_path);
   if (!config) return 2;
   if (!o.lighting.empty()) {
@@ -108,6 +108,10 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   so.frames = o.frames;
   so.seed = static_cast<std::uint64_t>(o.seed);
   so.camera_rate_hz = config->simulation.camera_rate_hz;
+  // Ctrl-C: the heights in progress finish, the rest are left out; sweep.csv and sweep.png then
+  // hold the finished ones, whole.
+  InterruptScope interrupt;
+  so.stop = [] { return InterruptScope::Requested(); };
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -120,20 +124,30 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   }
 
   const std::string csv_path = (dir / "sweep.csv").string();
-  std::ofstream csv(csv_path);
+  AtomicFile csv_file(csv_path);
+  interrupt.Track(csv_file);
+  std::ostream& csv = csv_file.stream();
   csv << "system,profile,h_true_m,n,n_valid,mean_m,bias_m,rmse_m,std_m,sigma_reported_m\n";
   std::map<std::string, std::vector<const SweepRow*>> by_system;
   for (const SweepRow& r : rows) by_system[r.system].push_back(&r);
   char line[512];
+  int no_estimate = 0;
+  // A statistic of no valid estimate is "n/a", never 0 (nor nan): n_valid says how many there were.
+  auto stat = [](const SweepRow& r, double x) {
+    if (r.n_valid == 0 || !std::isfinite(x)) return std::string("n/a");
+    char b[32];
+    std::snprintf(b, sizeof b, "%.9g", x);
+    return std::string(b);
+  };
   for (HeightSource s : systems) {
     for (const SweepRow* r : by_system[HeightSourceName(s)]) {
-      std::snprintf(line, sizeof line, "%s,%s,%.6g,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g\n", r->system.c_str(), profile.name.c_str(),
-                    r->h_true_m, r->n, r->n_valid, r->mean_m, r->bias_m, r->rmse_m, r->std_m, r->sigma_reported_m);
-      csv << line;
+      if (r->n_valid == 0) ++no_estimate;
+      std::snprintf(line, sizeof line, "%s,%s,%.6g,%d,%d,", r->system.c_str(), profile.name.c_str(), r->h_true_m, r->n,
+                    r->n_valid);
+      csv << line << stat(*r, r->mean_m) << "," << stat(*r, r->bias_m) << "," << stat(*r, r->rmse_m) << ","
+          << stat(*r, r->std_m) << "," << stat(*r, r->sigma_reported_m) << "\n";
     }
   }
-  csv.close();
-  if (!csv) return Fail("cannot write " + csv_path);
 
   std::vector<PlotSeries> series;
   for (HeightSource s : systems) {
@@ -145,7 +159,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     sigma.dashed = true;
     sigma.thickness = 1;
     for (const SweepRow* r : by_system[name]) {
-      if (r->n_valid == 0) continue;
+      if (r->n_valid == 0 || !std::isfinite(r->rmse_m) || !std::isfinite(r->sigma_reported_m)) continue;
       const double se = r->rmse_m / std::sqrt(2.0 * r->n_valid);  // of an RMSE from n samples
       rmse.x.push_back(r->h_true_m);
       rmse.y.push_back(r->rmse_m);
@@ -196,6 +210,14 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   } catch (const std::exception& e) {
     return Fail(e.what());
   }
+  csv_file.Commit();
+  if (no_estimate > 0)
+    std::fprintf(stderr, "sweep: %d of %zu rows had no valid estimate (n/a in sweep.csv)\n", no_estimate, rows.size());
+  if (InterruptScope::Requested()) {
+    std::fprintf(stderr, "quadsight-cli sweep: interrupted after %zu of %zu heights; wrote them to %s\n",
+                 systems.empty() ? 0 : rows.size() / systems.size(), heights.size(), csv_path.c_str());
+    return kInterruptedExit;
+  }
   std::printf("sweep %s profile: %zu heights x %zu systems, %d frames each, %d threads, %.1f s -> %s, %s\n",
               profile.name.c_str(), heights.size(), systems.size(), o.frames, threads, elapsed(), csv_path.c_str(),
               png_path.c_str());
@@ -210,12 +232,15 @@ void RegisterSweepCommand(CLI::App& app, Action& action) {
   cmd->add_option("--system", o->system,
                   "stereo, vergence, monocular, fused or all (default; with --profile paper: stereo and vergence)");
   cmd->add_option("--heights", o->heights, "A:B:STEP in m (default 0.5:4.5:0.25)");
-  cmd->add_option("--frames", o->frames, "scored frames per height at the camera rate (default 50)");
+  app::AddInteger(cmd, "--frames", &o->frames, NumberRange::Integer(1, 100000),
+                  "scored frames per height at the camera rate (default 50)");
   cmd->add_option("--profile", o->profile, "default (our methods) or paper (the paper's hardware and methods, "
                                            "docs/paper_profile.md)");
   cmd->add_option("--lighting", o->lighting, "indoor or outdoor (default: the config's)");
-  cmd->add_option("--seed", o->seed, "seed of the hover motion and the sensor noise (default 1)");
-  cmd->add_option("--threads", o->threads, "worker threads (default: all cores); the numbers do not depend on it");
+  app::AddInteger(cmd, "--seed", &o->seed, NumberRange::Integer(0, std::nullopt),
+                  "seed of the hover motion and the sensor noise (default 1)");
+  app::AddInteger(cmd, "--threads", &o->threads, NumberRange::Integer(0, 256),
+                  "worker threads (default 0: all cores); the numbers do not depend on it");
   cmd->add_option("--config", o->config_path, "configuration (default built-in)");
   cmd->add_option("--out", o->out_dir, "folder for sweep.csv and sweep.png")->required();
   cmd->callback([&action, o] { action = [o] { return RunSweepCommand(*o); }; });

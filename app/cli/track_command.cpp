@@ -16,7 +16,9 @@
 #include <sstream>
 
 #include "app/cli/command.h"
+#include "app/cli/interrupt.h"
 #include "app/cli/source_loop.h"
+#include "app/number_options.h"
 #include "core/config/config.h"
 #include "core/vision/tracker.h"
 
@@ -31,8 +33,8 @@ struct TrackOptions {
   double fps = 30.0;
   // --source: a frame source instead of INPUT files.
   std::string source, cameras, calib, hid, rig = "stereo";
-  std::int64_t frames = 0;
-  double duration_s = 0.0;
+  std::optional<std::int64_t> frames;
+  std::optional<double> duration_s;
 };
 
 int Fail(const std::string& message) {
@@ -52,27 +54,22 @@ bool IsImageName(const std::filesystem::path& p) {
 int RunTrackSource(const TrackOptions& o, const Config& config, const HsvThresholds& thresholds) {
   RigKind rig;
   if (!ParseRigName(o.rig, &rig)) return Fail("--rig: expected stereo or vergence, got '" + o.rig + "'");
-  if (o.frames < 0) return Fail("--frames: expected a count >= 0");
-  if (!(o.duration_s >= 0.0 && o.duration_s <= 86400.0)) return Fail("--duration: expected seconds in [0, 86400]");
   SourceSpec spec;
   try {
     spec = SourceSpec::Parse(ComposeSourceSpec(o.source, o.cameras, o.calib, o.hid), rig);
   } catch (const std::invalid_argument& e) {
     return Fail(e.what());
   }
-  std::ofstream file;
-  if (!o.csv_path.empty()) {
-    file.open(o.csv_path);
-    if (!file) return Fail("--csv: cannot write " + o.csv_path);
-  }
-  std::ostream& out = o.csv_path.empty() ? std::cout : file;
+  TableOutput table("--csv", o.csv_path);
+  std::ostream& out = table.stream();
   out << "frame,t_s,camera,found,cx_px,cy_px,radius_px,area_px,state\n";
   const LandmarkTracker tracker(thresholds);
   TrackerState states[2];
   long long frame = 0, found[2] = {0, 0};
   SourceLoopLimits limits;
-  limits.frames = o.frames;
-  limits.duration_s = o.duration_s;
+  limits.frames = o.frames.value_or(0);
+  limits.duration_s = o.duration_s.value_or(0.0);
+  bool interrupted = false;
   const int rc = ForEachPair("track", spec, config, limits, [&](const FramePair& pair) {
     const cv::Mat* images[2] = {&pair.left, &pair.right};
     const std::int64_t times[2] = {pair.t_left_ns, pair.t_right_ns};
@@ -97,10 +94,16 @@ int RunTrackSource(const TrackOptions& o, const Config& config, const HsvThresho
     }
     ++frame;
     return static_cast<bool>(out);
-  });
+  }, {}, &interrupted);
   out.flush();
   if (rc != 0) return rc;
   if (!out) return Fail("cannot write the CSV output");
+  table.Commit();  // the rows of every frame that was finished, also after Ctrl-C
+  if (interrupted) {
+    std::cerr << "quadsight-cli track: interrupted after " << frame << " frames from " << spec.ToString()
+              << (o.csv_path.empty() ? "" : "; wrote them to " + o.csv_path) << "\n";
+    return kInterruptedExit;
+  }
   std::cerr << "track: " << frame << " frames from " << spec.ToString() << ", landmark found in " << found[0]
             << " left and " << found[1] << " right\n";
   return 0;
@@ -113,13 +116,12 @@ int RunTrack(const TrackOptions& o) {
   HsvThresholds thresholds = config.hsv;
   std::string error;
   if (!o.hsv.empty() && !ParseHsv(o.hsv, &thresholds, &error)) return Fail(error);
-  if (!(o.fps > 0)) return Fail("--fps: expected a frame rate > 0");
   if (!o.source.empty()) {
     if (!o.inputs.empty()) return Fail("give INPUT files or --source, not both");
     return RunTrackSource(o, config, thresholds);
   }
   if (o.inputs.empty()) return Fail("expected INPUT images, folders or videos (or --source SPEC)");
-  if (!o.cameras.empty() || !o.calib.empty() || !o.hid.empty() || o.frames != 0 || o.duration_s != 0.0)
+  if (!o.cameras.empty() || !o.calib.empty() || !o.hid.empty() || o.frames || o.duration_s)
     return Fail("--cameras, --calib, --hid, --frames and --duration are for --source");
 
   // Expand folders into their images (sorted); anything else is an image or a video file.
@@ -141,12 +143,8 @@ int RunTrack(const TrackOptions& o) {
     }
   }
 
-  std::ofstream file;
-  if (!o.csv_path.empty()) {
-    file.open(o.csv_path);
-    if (!file) return Fail("--csv: cannot write " + o.csv_path);
-  }
-  std::ostream& out = o.csv_path.empty() ? std::cout : file;
+  TableOutput table("--csv", o.csv_path);
+  std::ostream& out = table.stream();
   out << "frame,found,cx_px,cy_px,radius_px,area_px,state\n";
 
   const LandmarkTracker tracker(thresholds);
@@ -188,6 +186,7 @@ int RunTrack(const TrackOptions& o) {
   }
   out.flush();
   if (!out) return Fail("cannot write the CSV output");
+  table.Commit();
   if (progress) std::fprintf(stderr, "\r");
   std::cerr << "track: " << frame << " frames, landmark found in " << found << "\n";
   return 0;
@@ -203,15 +202,20 @@ void RegisterTrackCommand(CLI::App& app, Action& action) {
   cmd->add_option("--hsv", o->hsv, "thresholds H0,H1,S0,S1,V0,V1 on OpenCV's 8-bit scale (H0 > H1 wraps through 0); default: the config's");
   cmd->add_option("--config", o->config_path, "YAML configuration (default: the built-in defaults)");
   cmd->add_option("--csv", o->csv_path, "write the CSV here instead of standard output");
-  cmd->add_option("--fps", o->fps, "frame rate of image sequences, for the tracker's motion prediction (default 30)");
+  NumberRange fps = NumberRange::Between(0.0, 10000.0, "Hz");
+  fps.min_inclusive = false;
+  app::AddNumber(cmd, "--fps", &o->fps, fps,
+                 "frame rate of image sequences, for the tracker's motion prediction (default 30)");
   cmd->add_option("--source", o->source,
                   "track both cameras of a frame source instead of INPUT: cameras (with --cameras A,B), heads (with "
                   "--hid), videos:L,R, video:SIDE_BY_SIDE, images:DIR, replay:F.qsdb, sim; CSV: "
                   "frame,t_s,camera,found,...");
   AddLiveSourceFlags(cmd, &o->cameras, &o->calib, &o->hid);
   cmd->add_option("--rig", o->rig, "--source sim: stereo (default) or vergence");
-  cmd->add_option("--frames", o->frames, "--source: stop after N frames (default: the source's end or Ctrl-C)");
-  cmd->add_option("--duration", o->duration_s, "--source: stop after S seconds of source time");
+  app::AddInteger(cmd, "--frames", &o->frames, NumberRange::Integer(0, std::nullopt),
+                  "--source: stop after N frames (default: the source's end or Ctrl-C)");
+  app::AddNumber(cmd, "--duration", &o->duration_s, NumberRange::Between(0.0, 86400.0, "s"),
+                 "--source: stop after S seconds of source time");
   cmd->callback([&action, o] { action = [o] { return RunTrack(*o); }; });
 }
 

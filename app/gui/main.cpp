@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "app/frame_allocator.h"
+#include "app/number_options.h"
 #include "core/config/config.h"
 #include "ui/calibration_session.h"
 #include "ui/device_choices.h"
@@ -76,21 +77,24 @@ int main(int argc, char** argv) {
   std::string board = "9x6";
   double square_m = 0.025;
   app.add_option("--board", board, "Calibration wizard: inner corners per row x per column (default 9x6)");
-  app.add_option("--square", square_m, "Calibration wizard: side of a chessboard square in m (default 0.025)");
+  qs::app::AddNumber(&app, "--square", &square_m, [] {
+    qs::NumberRange r = qs::NumberRange::Between(0.0, 1.0, "m");
+    r.min_inclusive = false;
+    return r;
+  }(),
+                     "Calibration wizard: side of a chessboard square (default 0.025)");
   std::string rig = "stereo";
   app.add_option("--rig", rig, "Camera rig of the simulated source: stereo or vergence")
       ->check(CLI::IsMember({"stereo", "vergence"}));
-  app.add_option("--frames", options.frames, "Quit after N frames (0: run until the window closes)")
-      ->check(CLI::NonNegativeNumber);
+  qs::app::AddInteger(&app, "--frames", &options.frames, qs::NumberRange::Integer(0, 1000000000),
+                      "Quit after N frames (0: run until the window closes)");
   app.add_option("--screenshot", options.screenshot_path, "Write the last frame as PNG (with --frames)");
   app.add_option("--record", options.record_path, "Record a session into this file (.qsdb) from the start");
-  double seek_s = -1.0;
-  app.add_option("--seek", seek_s, "A replayed source (--source replay:F.qsdb): start at S seconds from its first frame")
-      ->check(CLI::NonNegativeNumber);
+  qs::app::AddNumber(&app, "--seek", &options.seek_s, qs::NumberRange::NonNegative("s"),
+                     "A replayed source (--source replay:F.qsdb): start at S seconds from its first frame");
   app.add_flag("--stats", options.stats, "Print frame time median and p95 on exit");
-  app.add_option("--max-fps", options.max_fps,
-                 "Draw at most N frames per second, leaving the CPU to the pipeline (0: no limit)")
-      ->check(CLI::Range(0.0, 1000.0));
+  qs::app::AddNumber(&app, "--max-fps", &options.max_fps, qs::NumberRange::Between(0.0, 1000.0, "Hz"),
+                     "Draw at most N frames per second, leaving the CPU to the pipeline (0: no limit)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -102,7 +106,6 @@ int main(int argc, char** argv) {
     std::cerr << "quadsight: --screenshot needs --frames N (the screenshot is of the last frame)\n";
     return 2;
   }
-  if (seek_s >= 0.0) options.seek_s = seek_s;
   // The live devices: the V4L2 and HID lists and the live source kinds (hw/station_sources.h).
   options.enumerate_devices = [] {
     qs::ui::DeviceLists lists;
@@ -122,9 +125,6 @@ int main(int argc, char** argv) {
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("--") + e.what());  // "--board: expected ..."
     }
-    if (!(square_m > 0.0 && square_m <= 1.0))
-      throw std::invalid_argument("--square: expected the side of a chessboard square in metres, in (0, 1], got " +
-                                  std::to_string(square_m));
     options.calibration_board.square_m = square_m;
     const std::string kind = options.source.substr(0, options.source.find(':'));
     if (options.source == "cameras" || options.source == "heads") {

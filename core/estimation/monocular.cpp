@@ -83,6 +83,12 @@ MonocularMeasurement MonocularHeightEstimator::Estimate(bool found, const Landma
   const double sigma_A =
       std::hypot(std::hypot(l.sigma_area_px2, 2 * M_PI * l.radius_px * options_.edge_sigma_px), options_.area_floor_px2);
   const double rel = std::hypot(0.5 * sigma_A / l.area_px2, options_.radius_rel_sigma);
+  // What this camera can see of this landmark bounds the height it can report (height_estimate.h).
+  const std::string why = ImplausibleHeightReason(h, camera_height * rel, MaxVisibleHeightM(f, r));
+  if (!why.empty()) {
+    m.reason = why;
+    return m;
+  }
   m.valid = true;
   m.height_m = h;
   m.range_m = s;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/estimation/height_estimate.h"
 #include "core/geometry/disk_image.h"
 
 namespace qs {
@@ -148,6 +149,14 @@ StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv:
   if (!std::isfinite(h) || !(h > 0.0)) {
     m.reason = "height " + std::to_string(h) + " m: the landmark is not below the rig";
     return m;
+  }
+  {
+    const double max_h = MaxVisibleHeightM(fx, options_.landmark_radius_m > 0 ? options_.landmark_radius_m : 0.1);
+    const std::string why = ImplausibleHeightReason(h, h * sigma_d / d, max_h);
+    if (!why.empty()) {
+      m.reason = why;
+      return m;
+    }
   }
   m.disparity_px = d;
   m.sigma_disparity_px = sigma_d;

@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "core/estimation/height_estimate.h"
 #include "core/geometry/ray_triangulation.h"
 #include "core/geometry/disk_image.h"
 
@@ -37,6 +38,16 @@ Point RefinedPoint(const Inputs& x, const VergenceRig& rig, const PinholeCamera&
     if (!ray_C) return {false, "head " + std::to_string(i + 1) + ": the landmark pixel cannot be undistorted", {}, 0};
     rays[static_cast<std::size_t>(i)] = {X_SC.translation(), X_SC.rotation() * *ray_C, 1.0};
   }
+  // The closed form's degeneracy test, on the lines of sight this estimator intersects: their
+  // angles towards each other in the plane of the baseline (head 1 at -D/2 looks towards +x,
+  // head 2 towards -x). Nearly parallel or diverging lines of sight are degenerate here too,
+  // not a valid far estimate.
+  const Eigen::Vector3d& d1 = rays[0].direction;
+  const Eigen::Vector3d& d2 = rays[1].direction;
+  const ClosedFormVergence degeneracy =
+      VergenceClosedForm(std::atan2(d1.x(), d1.z()), std::atan2(-d2.x(), d2.z()),
+                         std::atan2(d2.y(), std::hypot(d2.x(), d2.z())), rig.separation_m());
+  if (!degeneracy.valid) return {false, std::string("degenerate geometry: ") + degeneracy.reason, {}, 0};
   const RayIntersection r = TriangulateRays(rays);
   if (!r.valid) return {false, r.reason, {}, 0};
   return {true, "", r.point, r.max_miss_m};
@@ -61,8 +72,10 @@ ClosedFormVergence VergenceClosedForm(double a1_rad, double a2_rad, double a3_ra
     return c;
   }
   const double sum = std::tan(a1_rad) + std::tan(a2_rad);
-  if (!(sum > 1e-12)) {
-    c.reason = "the lines of sight are parallel or diverge (tan a1 + tan a2 <= 0)";
+  // Nearly parallel lines of sight meet beyond any plausible height (height_estimate.h): that is
+  // degenerate too, not a valid far estimate. Both estimators share this test.
+  if (!(sum > D / kMaxPlausibleHeightM)) {
+    c.reason = "the lines of sight are parallel or diverge (tan a1 + tan a2 <= D / 1000 m)";
     return c;
   }
   c.depth_m = D / sum;
@@ -223,9 +236,13 @@ VergenceMeasurement VergenceHeightEstimator::Estimate(bool found1, const Landmar
     }
   }
   m.sigma_height_m = std::sqrt(var);
-  if (!std::isfinite(m.sigma_height_m)) {
-    m.reason = "non-finite uncertainty";
-    return m;
+  {
+    const std::string why = ImplausibleHeightReason(
+        h, m.sigma_height_m, MaxVisibleHeightM(rig_.camera.fx_px, options_.landmark_radius_m > 0 ? options_.landmark_radius_m : 0.1));
+    if (!why.empty()) {
+      m.reason = why;
+      return m;
+    }
   }
   m.valid = true;
   m.height_m = h;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/estimation/height_estimate.h"
 #include "core/pipeline/pipeline.h"
 
 namespace qs {
@@ -57,13 +58,14 @@ PipelineOptions ImageOptions() {
 }
 
 void Finish(bool valid, double h, double sigma, const std::string& reason, ImageHeightResult* out) {
-  if (valid && std::isfinite(h) && std::isfinite(sigma)) {
+  const std::string implausible = valid ? ImplausibleHeightReason(h, sigma) : "";
+  if (valid && implausible.empty()) {
     out->valid = true;
     out->h_m = h;
     out->sigma_m = sigma;
   } else {
     out->valid = false;
-    out->reason = valid ? "non-finite estimate" : reason;
+    out->reason = valid ? implausible : reason;
     out->disparity_px.reset();
   }
 }

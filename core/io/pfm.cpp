@@ -1,5 +1,7 @@
 #include "core/io/pfm.h"
 
+#include "core/base/atomic_file.h"
+
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -100,8 +102,15 @@ void WritePfm(const std::string& path, const cv::Mat& image) {
   if (image.empty() || image.type() != CV_32FC1) {
     throw std::invalid_argument("WritePfm: expected a non-empty CV_32FC1 image");
   }
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) Fail(path, "cannot open the file for writing");
+  // Whole or not at all: an earlier file is replaced only by a complete one.
+  AtomicFile file = [&] {
+    try {
+      return AtomicFile(path);
+    } catch (const OutputError& e) {
+      throw PfmError(e.what());
+    }
+  }();
+  std::ostream& out = file.stream();
   const std::string header =
       "Pf\n" + std::to_string(image.cols) + " " + std::to_string(image.rows) + "\n-1\n";
   out.write(header.data(), static_cast<std::streamsize>(header.size()));
@@ -115,8 +124,11 @@ void WritePfm(const std::string& path, const cv::Mat& image) {
     out.write(reinterpret_cast<const char*>(row.data()),
               static_cast<std::streamsize>(row.size() * sizeof(float)));
   }
-  out.flush();
-  if (!out) Fail(path, "write failed");
+  try {
+    file.Commit();
+  } catch (const OutputError& e) {
+    throw PfmError(e.what());
+  }
 }
 
 }  // namespace qs

@@ -1,5 +1,7 @@
 #include "core/io/plot.h"
 
+#include "core/base/atomic_file.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -237,13 +239,16 @@ cv::Mat RenderPlot(const std::vector<PlotSeries>& series, const PlotOptions& o) 
 
 void WritePlotPng(const std::string& path, const std::vector<PlotSeries>& series, const PlotOptions& options) {
   const cv::Mat img = RenderPlot(series, options);
+  std::vector<uchar> bytes;
   bool ok = false;
   try {
-    ok = cv::imwrite(path, img);
+    ok = cv::imencode(".png", img, bytes);
   } catch (const cv::Exception&) {
     ok = false;
   }
-  if (!ok) throw std::runtime_error(path + ": cannot write the PNG");
+  if (!ok) throw std::runtime_error(path + ": cannot encode the PNG");
+  // Whole or not at all: an earlier figure is replaced only by a complete one.
+  WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 
 }  // namespace qs

@@ -167,6 +167,14 @@ std::vector<SweepRow> RunSweep(const Config& config, const SweepProfile& profile
   std::exception_ptr error;
   auto worker = [&] {
     for (int i; (i = next++) < n;) {
+      if (options.stop && options.stop()) {  // left out: counted as done, no rows
+        {
+          const std::lock_guard<std::mutex> lock(m);
+          ++done;
+        }
+        cv.notify_one();
+        continue;
+      }
       try {
         per[static_cast<std::size_t>(i)] = RunSweepHeight(config, scene, profile, heights_m[static_cast<std::size_t>(i)], options);
       } catch (...) {

@@ -70,6 +70,10 @@ struct SweepOptions {
   int settle_frames = 20;  // before scoring: the heads lock on, the filter starts
   double camera_rate_hz = 30.0;
   std::uint64_t seed = 1;
+  // Checked before each height is started (from the worker threads): once it returns true, the
+  // heights not yet started are left out of RunSweep's rows (Ctrl-C: the heights in progress
+  // finish, and their rows are whole).
+  std::function<bool()> stop;
 };
 
 // One height: a row per system in options.systems (in that order). scene: Scene::FromConfig(config),

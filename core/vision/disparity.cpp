@@ -927,6 +927,24 @@ void DisparityMatcher::Compute(const cv::Mat& left, const cv::Mat& right, Dispar
   if (cv::countNonZero(out->disparity_px < kInf) == 0) {
     return SetInvalid(left, "no pixel could be matched (textureless or unrelated images?)", out);
   }
+  {
+    // A map with one disparity everywhere, at an end of the search range (all zeros: identical
+    // images, or a matcher stuck at 0 or at max_disparity_px), is not a measurement of the scene,
+    // however many pixels it fills. (A constant disparity inside the range is a fronto-parallel
+    // plane, and stays valid.)
+    double lo = 0.0, hi = 0.0;
+    cv::minMaxLoc(out->disparity_px, &lo, nullptr, nullptr, nullptr, out->disparity_px < kInf);
+    cv::minMaxLoc(out->disparity_px, nullptr, &hi, nullptr, nullptr, out->disparity_px < kInf);
+    const bool at_end = std::abs(lo) < 1e-3 || std::abs(hi - o.max_disparity_px) < 1e-3;
+    if (hi - lo < 1e-3 && at_end) {
+      char why[160];
+      std::snprintf(why, sizeof why,
+                    "constant disparity %.3f px, at the end of the search range, over every matched "
+                    "pixel (identical images?)",
+                    lo);
+      return SetInvalid(left, why, out);
+    }
+  }
   if (poc) {
     // Unrelated windows still give POC peaks of about 0.2 to 0.3 (the largest of the noise over the
     // search range), and a hierarchical search turns them into a smooth, self-consistent map; a

@@ -12,6 +12,8 @@
 namespace qs {
 namespace {
 
+constexpr int kMinConfidentWindowPx = 16;
+
 constexpr double kPi = 3.14159265358979323846;
 
 // D(x; L, N) = sin(pi L x / N) / (L sin(pi x / N)), 1 at x = 0 (and at multiples of N).
@@ -212,6 +214,29 @@ double PeakToSidelobe(cv::Mat& r, const cv::Point& peak, int exclude, double pea
   return side > 1e-12 ? peak_value / side : 1e6;
 }
 
+// Why a peak cannot be taken as a translation, or nullptr when it can. Beyond alpha and the
+// peak-to-sidelobe ratio (PocOptions), what the window itself cannot support:
+//  - a window under kMinConfidentWindowPx along an axis it measures leaves too few samples away
+//    from the peak for the sidelobe test to mean anything (an 8 px window "agrees" on a shift of
+//    unrelated content);
+//  - unrelated windows have a highest value of about 3.5 / sqrt(L1 L2) (measured, the comment in
+//    Correlate; for the 1-D POC, L2 is the number of rows averaged), so a smaller alpha is noise
+//    whatever min_peak says;
+//  - a peak within fit_radius + 1 of the wrap-around (|d| near N / 2) is as likely d - N: the
+//    content moved by more than the window can tell.
+const char* UnsupportedPeak(double alpha, double peak_to_sidelobe, const Eigen::Vector2d& d, cv::Size n, int l1, int l2,
+                            const PocOptions& o, bool along_x_only) {
+  if (n.width < kMinConfidentWindowPx || (!along_x_only && n.height < kMinConfidentWindowPx))
+    return "window too small for a confident peak (under 16 px)";
+  const double noise_floor = 3.5 / std::sqrt(static_cast<double>(l1) * l2);
+  if (!(alpha >= o.min_peak) || !(alpha >= noise_floor) || !(peak_to_sidelobe >= o.min_peak_to_sidelobe) || !d.allFinite())
+    return "weak peak: the windows do not agree on one translation";
+  const double margin = o.fit_radius + 1;
+  if (std::abs(d.x()) > 0.5 * n.width - margin || (!along_x_only && std::abs(d.y()) > 0.5 * n.height - margin))
+    return "shift too large for the window: the content moved by about half the window or more";
+  return nullptr;
+}
+
 }  // namespace
 
 void PocOptions::Validate() const {
@@ -370,8 +395,8 @@ PocResult PhaseCorrelator::Correlate(const cv::Mat& a, const cv::Mat& b, cv::Mat
   // Unrelated windows still have a highest POC value (about 3.5 / sqrt(L1 L2)), but it does not
   // stand out: the peak must also clear the largest value away from it.
   out.peak_to_sidelobe = PeakToSidelobe(r, best, options_.fit_radius + 1, max_value);
-  if (!(alpha >= options_.min_peak) || !(out.peak_to_sidelobe >= options_.min_peak_to_sidelobe) || !d.allFinite()) {
-    out.reason = "weak peak: the windows do not agree on one translation";
+  if (const char* why = UnsupportedPeak(alpha, out.peak_to_sidelobe, d, size_, band_l_[0], band_l_[1], options_, false)) {
+    out.reason = why;
     return out;
   }
   out.valid = true;
@@ -446,8 +471,8 @@ PocResult PhaseCorrelator::Correlate1D(const cv::Mat& a, const cv::Mat& b) const
   out.shift_px = {d, 0.0};
   out.peak = alpha;
   out.peak_to_sidelobe = PeakToSidelobe(r, best, options_.fit_radius + 1, max_value);
-  if (!(alpha >= options_.min_peak) || !(out.peak_to_sidelobe >= options_.min_peak_to_sidelobe)) {
-    out.reason = "weak peak: the windows do not agree on one translation";
+  if (const char* why = UnsupportedPeak(alpha, out.peak_to_sidelobe, Eigen::Vector2d(d, 0.0), size_, L, size_.height, options_, true)) {
+    out.reason = why;
     return out;
   }
   out.valid = true;

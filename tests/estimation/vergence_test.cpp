@@ -191,6 +191,28 @@ TEST(VergenceHeight, MissingLandmarkOrDegenerateGeometryIsInvalidWithAReason) {
   EXPECT_THROW(VergenceHeightEstimator(rig, neg), std::invalid_argument);
 }
 
+TEST(VergenceHeight, RefinedSharesTheClosedFormsDegeneracyTest) {
+  // Nearly parallel lines of sight (the closed form: degenerate): encoders at 1e-6 rad and the
+  // landmark a few thousandths of a pixel off centre, so the rays meet kilometres away. The
+  // refined estimator used to triangulate them into a valid height.
+  const VergenceRig rig = DefaultRig();
+  const VergenceHeightEstimator refined(rig, VergenceNoise::FromEncoder(EncoderSpec::Profile("14bit")));
+  const HeadAngles near_parallel{{1e-6, 0.0}, {1e-6, 0.0}};
+  EXPECT_FALSE(VergenceClosedForm(1e-6, 1e-6, 0.0, rig.separation_m()).valid);
+  for (const double dx : {0.0, 0.002, 0.01}) {
+    const VergenceMeasurement m = refined.Estimate(true, At(Principal(rig) + Eigen::Vector2d(dx, 0), 0.1), true,
+                                                   At(Principal(rig) - Eigen::Vector2d(dx, 0), 0.1), near_parallel,
+                                                   Eigen::Matrix3d::Identity());
+    EXPECT_FALSE(m.valid) << dx << ": h " << m.height_m;
+    EXPECT_NE(m.reason.find("parallel"), std::string::npos) << m.reason;
+  }
+  // The closed form's test is about heights, not exact zeros: lines of sight that meet beyond
+  // any plausible height are degenerate.
+  const double D = rig.separation_m();
+  EXPECT_FALSE(VergenceClosedForm(0.5 * D / 2000.0, 0.5 * D / 2000.0, 0.0, D).valid);
+  EXPECT_TRUE(VergenceClosedForm(0.5 * D / 500.0, 0.5 * D / 500.0, 0.0, D).valid);
+}
+
 TEST(VergenceHeight, RenderedHeadsGiveTheHeight) {
   Config config;
   const Scene scene = Scene::FromConfig(config);

@@ -159,9 +159,10 @@ TEST(Disparity, InvalidOptionsThrowNamingTheField) {
 TEST(Disparity, PocRecoversAConstantSubpixelDisparity) {
   const cv::Size size(320, 240);
   const cv::Rect inner(40, 16, 240, 208);  // away from the periodic wrap at the borders
-  // Search ranges 32 (three pyramid levels) and 12 (two).
+  // Search ranges 32 (three pyramid levels) and 12 (two). (Not 0 px: a map of zeros everywhere is
+  // identical images, not a measurement; IdenticalImagesAreNotAFullyValidMap.)
   for (const auto& [d, range] :
-       {std::pair(0.0, 32), std::pair(3.25, 32), std::pair(7.5, 32), std::pair(12.8, 32),
+       {std::pair(0.25, 32), std::pair(3.25, 32), std::pair(7.5, 32), std::pair(12.8, 32),
         std::pair(27.4, 32), std::pair(0.5, 12), std::pair(6.25, 12)}) {
     const Pair p = ConstantShift(size, d, 5);
     DisparityOptions o;
@@ -314,6 +315,24 @@ TEST(Disparity, DegenerateInputsGiveAnInvalidMapWithAReason) {
       }
     }
   }
+}
+
+TEST(Disparity, IdenticalImagesAreNotAFullyValidMap) {
+  // The same image twice: every matcher finds disparity 0 everywhere, which the disparity
+  // command reported as 100 % valid.
+  const Pair p = ConstantShift(cv::Size(160, 120), 4, 13);
+  for (const DisparityMethod m : {DisparityMethod::kPoc, DisparityMethod::kBm, DisparityMethod::kSgbm}) {
+    DisparityOptions o;
+    o.method = m;
+    const DisparityMap map = ComputeDisparity(p.left, p.left, o);
+    EXPECT_FALSE(map.valid) << DisparityMethodName(m);
+    EXPECT_NE(map.reason.find("constant disparity"), std::string::npos) << map.reason;
+    EXPECT_EQ(cv::countNonZero(map.disparity_px < std::numeric_limits<float>::infinity()), 0);
+  }
+  // A fronto-parallel plane (one disparity inside the range) is still a measurement.
+  DisparityOptions bm;
+  bm.method = DisparityMethod::kBm;
+  EXPECT_TRUE(ComputeDisparity(p.left, p.right, bm).valid);
 }
 
 TEST(Disparity, UnrelatedOrSwappedImagesAreNoMatch) {

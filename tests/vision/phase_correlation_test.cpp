@@ -90,5 +90,31 @@ TEST(PhaseCorrelation, DegenerateInputIsInvalidWithAReasonNeverNaN) {
   EXPECT_THROW(PhaseCorrelator(cv::Size(32, 32), bad), std::invalid_argument);
 }
 
+TEST(PhaseCorrelation, AShiftTheWindowCannotSupportIsInvalid) {
+  // shift --window 8 reported a 50 px shift as a valid one a few px long.
+  const cv::Mat base = Texture(256, 8);
+  const cv::Mat moved = testing_util::FourierShift(base, 50.0, 0.0);
+  const cv::Rect small(124, 124, 8, 8);
+  const PocResult r8 = PhaseCorrelator(small.size()).Correlate(base(small), moved(small));
+  EXPECT_FALSE(r8.valid) << r8.shift_px.transpose();
+  EXPECT_NE(std::string(r8.reason).find("window"), std::string::npos) << r8.reason;
+  EXPECT_FALSE(PhaseCorrelator(small.size()).Correlate1D(base(small), moved(small)).valid);
+  // A shift near half the window: as likely the other way round.
+  const cv::Rect win(96, 96, 64, 64);
+  const cv::Mat half = testing_util::FourierShift(base, 31.0, 0.0);
+  const PocResult rh = PhaseCorrelator(win.size()).Correlate(base(win), half(win));
+  EXPECT_FALSE(rh.valid) << rh.shift_px.transpose() << " peak " << rh.peak;
+  // Unrelated 16 px windows: under the noise floor.
+  for (int seed = 0; seed < 20; ++seed) {
+    const cv::Mat a = Texture(16, 100 + seed), b = Texture(16, 200 + seed);
+    EXPECT_FALSE(PhaseCorrelator(cv::Size(16, 16)).Correlate(a, b).valid) << seed;
+  }
+  // What the window supports stays valid.
+  const cv::Mat near = testing_util::FourierShift(base, 6.0, -3.0);
+  const PocResult ok = PhaseCorrelator(win.size()).Correlate(base(win), near(win));
+  ASSERT_TRUE(ok.valid) << ok.reason;
+  EXPECT_NEAR(ok.shift_px.x(), 6.0, 0.05);
+}
+
 }  // namespace
 }  // namespace qs
