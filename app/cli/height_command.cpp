@@ -99,8 +99,9 @@ CameraIntrinsics CameraFor(const HeightOptions& o, const Setup& s, const cv::Mat
 }
 
 // One pair. `error` gets the exit-2 cases (unreadable, different sizes); otherwise the result.
-ImageHeightResult RunPair(const HeightOptions& o, const Setup& s, const std::string& left_path,
-                          const std::string& right_path, const std::optional<HeadAngles>& angles, std::string* error) {
+ImageHeightResult RunPairOrThrow(const HeightOptions& o, const Setup& s, const std::string& left_path,
+                                 const std::string& right_path, const std::optional<HeadAngles>& angles,
+                                 std::string* error) {
   cv::Mat left, right;
   *error = ReadImage(left_path, &left);
   if (error->empty()) *error = ReadImage(right_path, &right);
@@ -127,6 +128,17 @@ ImageHeightResult RunPair(const HeightOptions& o, const Setup& s, const std::str
   VergenceRig rig = s.config.MakeVergenceRig();
   rig.camera = CameraFor(o, s, left);
   return VergenceHeightFromImages(left, right, rig, *angles, s.encoder, s.hsv, s.R_WB, s.vergence_options);
+}
+
+// The same; a rig that the options make invalid (the rig's own Validate) is the input's error.
+ImageHeightResult RunPair(const HeightOptions& o, const Setup& s, const std::string& left_path,
+                          const std::string& right_path, const std::optional<HeadAngles>& angles, std::string* error) {
+  try {
+    return RunPairOrThrow(o, s, left_path, right_path, angles, error);
+  } catch (const std::invalid_argument& e) {
+    *error = e.what();
+    return {};
+  }
 }
 
 // A1,A2,A3[,A4]: pans of heads 1 and 2, tilt of head 2 (the paper's a3), and optionally head 1's
@@ -387,7 +399,9 @@ void RegisterHeightCommand(CLI::App& app, Action& action) {
                   "otherwise it is taken as rectified");
   app::AddNumber(cmd, "--fx", &o->fx_px, NumberRange::Between(1.0, 1e6, "px"),
                  "focal length instead of the config's 60 deg field of view");
-  app::AddNumber(cmd, "--baseline", &o->baseline_m, NumberRange::Between(1e-3, 100.0, "m"),
+  NumberRange baseline = NumberRange::Between(0.0, 10.0, "m");  // the rig's own bound (core/geometry/rigs)
+  baseline.min_inclusive = false;
+  app::AddNumber(cmd, "--baseline", &o->baseline_m, baseline,
                  "stereo baseline, default the config's 0.15");
   cmd->add_option("--hsv", o->hsv, "thresholds H0,H1,S0,S1,V0,V1 (OpenCV 8-bit scale); default the config's");
   cmd->add_option("--attitude", o->attitude, "craft attitude ROLL,PITCH,YAW (rad, Z-Y-X); default level");

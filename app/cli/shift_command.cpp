@@ -22,7 +22,8 @@ struct ShiftOptions {
   double band_limit = 1.0;
 };
 
-constexpr int kMinWindowPx = 8;
+// The smallest window a phase correlation can be confident in (core/vision/phase_correlation.cpp).
+constexpr int kMinWindowPx = 16;
 
 int Fail(const std::string& message) {
   std::cerr << "quadsight-cli shift: " << message << "\n";
@@ -55,7 +56,7 @@ int RunShift(const ShiftOptions& o) {
                                        side_text + ": expected a window from " + std::to_string(kMinWindowPx) + " to " +
                                            std::to_string(side) + " px"));
     roi = cv::Rect((a.cols - *o.window) / 2, (a.rows - *o.window) / 2, *o.window, *o.window);  // the centre
-  } else if (a.cols < kMinWindowPx || a.rows < kMinWindowPx) {
+  } else if (a.cols < 8 || a.rows < 8) {  // what PhaseCorrelator takes (under 16 px: never confident)
     return Fail("images smaller than 8 x 8 px");
   }
   PocOptions options;

@@ -14,6 +14,7 @@ namespace {
 
 constexpr int kMinConfidentWindowPx = 16;
 
+
 constexpr double kPi = 3.14159265358979323846;
 
 // D(x; L, N) = sin(pi L x / N) / (L sin(pi x / N)), 1 at x = 0 (and at multiples of N).
@@ -216,9 +217,10 @@ double PeakToSidelobe(cv::Mat& r, const cv::Point& peak, int exclude, double pea
 
 // Why a peak cannot be taken as a translation, or nullptr when it can. Beyond alpha and the
 // peak-to-sidelobe ratio (PocOptions), what the window itself cannot support:
-//  - a window under kMinConfidentWindowPx along an axis it measures leaves too few samples away
-//    from the peak for the sidelobe test to mean anything (an 8 px window "agrees" on a shift of
-//    unrelated content);
+//  - a window under kMinConfidentWindowPx along an axis it measures leaves too few samples for
+//    either test: in 8 x 8 px the sidelobe test has almost nothing away from the peak, and
+//    unrelated content (a 50 px shift, or two unrelated 8 px textures in 3 of 20 seeds) clears
+//    both alpha >= 3.5 / sqrt(L1 L2) and the sidelobe ratio;
 //  - unrelated windows have a highest value of about 3.5 / sqrt(L1 L2) (measured, the comment in
 //    Correlate; for the 1-D POC, L2 is the number of rows averaged), so a smaller alpha is noise
 //    whatever min_peak says;

@@ -14,7 +14,7 @@ hostile(EXPECT 2 CONTAINS "--fx;got '-554'" ARGS height a.png b.png --fx -554)
 hostile(EXPECT 2 CONTAINS "--baseline: expected a finite number;(m), got '0'" ARGS height a.png b.png --baseline 0)
 hostile(EXPECT 2 CONTAINS "--duration;(s)" ARGS height --source sim --duration inf)
 # Integers that are not integers, and text that is not a number.
-hostile(EXPECT 2 CONTAINS "--window: expected an integer from 8;got '2.5'" ARGS shift a.png b.png --window 2.5)
+hostile(EXPECT 2 CONTAINS "--window: expected an integer from 16;got '2.5'" ARGS shift a.png b.png --window 2.5)
 hostile(EXPECT 2 CONTAINS "--frames: expected an integer from 1 to 100000, got '2.5'" ARGS sweep --frames 2.5 --out "${WORK_DIR}/s")
 hostile(EXPECT 2 CONTAINS "--threads;got '-1'" ARGS sweep --threads -1 --out "${WORK_DIR}/s")
 hostile(EXPECT 2 CONTAINS "--seed: expected an integer >= 0, got '1.5'" ARGS fly --scenario hover --duration 1 --seed 1.5 --out "${WORK_DIR}/f")
@@ -30,8 +30,11 @@ hostile(EXPECT 2 CONTAINS "--from;got '-1'" ARGS replay "${WORK_DIR}/x.qsdb" --f
 
 # A range that the input narrows says why: the image is smaller than the window allows.
 file(WRITE "${WORK_DIR}/thin.pgm" "P2\n1 16\n255\n0 10 20 30 40 50 60 70 80 90 100 110 120 130 140 150\n")
-hostile(EXPECT 2 CONTAINS "--window 8: the image is 1 px wide, smaller than the 8 px minimum"
-        ARGS shift "${WORK_DIR}/thin.pgm" "${WORK_DIR}/thin.pgm" --window 8)
+hostile(EXPECT 2 CONTAINS "--window 16: the image is 1 px wide, smaller than the 16 px minimum"
+        ARGS shift "${WORK_DIR}/thin.pgm" "${WORK_DIR}/thin.pgm" --window 16)
+# --window 8 is refused by the parser: under 16 px no phase correlation is confident (a 50 px
+# shift came back valid and a few px long from an 8 px window).
+hostile(EXPECT 2 CONTAINS "--window: expected an integer from 16 to 65536 (px), got '8'" ARGS shift a.png b.png --window 8)
 
 # The GUI's command line, the same parser.
 hostile_gui(EXPECT 2 CONTAINS "--max-fps;got 'nan'" ARGS --max-fps nan)

@@ -98,7 +98,9 @@ TEST(PhaseCorrelation, AShiftTheWindowCannotSupportIsInvalid) {
   const PocResult r8 = PhaseCorrelator(small.size()).Correlate(base(small), moved(small));
   EXPECT_FALSE(r8.valid) << r8.shift_px.transpose();
   EXPECT_NE(std::string(r8.reason).find("window"), std::string::npos) << r8.reason;
-  EXPECT_FALSE(PhaseCorrelator(small.size()).Correlate1D(base(small), moved(small)).valid);
+  // Under 16 px neither the noise floor nor the sidelobe test can be trusted: even identical
+  // content is no confident peak there (unrelated 8 px textures passed both in 3 of 20 seeds).
+  EXPECT_FALSE(PhaseCorrelator(small.size()).Correlate(base(small), base(small)).valid);
   // A shift near half the window: as likely the other way round.
   const cv::Rect win(96, 96, 64, 64);
   const cv::Mat half = testing_util::FourierShift(base, 31.0, 0.0);
