@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <string>
 
@@ -30,8 +31,14 @@ constexpr double kMaxPlausibleHeightM = 1000.0;
 // finite and > 0. max_h_m: what the rig can see (below kMaxPlausibleHeightM).
 inline std::string ImplausibleHeightReason(double h_m, double sigma_m, double max_h_m = kMaxPlausibleHeightM) {
   if (!std::isfinite(h_m) || !(h_m > 0.0)) return "height not finite and positive";
-  if (!(h_m <= max_h_m))
-    return "height " + std::to_string(h_m) + " m beyond the " + std::to_string(max_h_m) + " m this rig can measure";
+  if (!(h_m <= max_h_m)) {
+    const auto g = [](double x) {  // 6 significant digits: "180427", "4.5", "1e+305"
+      char b[32];
+      std::snprintf(b, sizeof b, "%.6g", x);
+      return std::string(b);
+    };
+    return "height " + g(h_m) + " m beyond the " + g(max_h_m) + " m this rig can measure";
+  }
   if (!std::isfinite(sigma_m) || !(sigma_m > 0.0)) return "sigma not finite and positive";
   return "";
 }
