@@ -130,6 +130,7 @@ qs_layer(sim DEPS hw pipeline control dynamics config frames estimation vision g
   sim/simulated_source.cpp
   sim/hover_sweep.cpp
   sim/world.cpp
+  sim/faults.cpp
   sim/sim_sources.cpp
   sim/simulated_pantilt.cpp
   sim/simulated_heads.cpp)

@@ -58,6 +58,7 @@ if(QS_BUILD_TESTS)
     io/plot_test.cpp
     # world stepping (issue 7)
     sim/world_test.cpp
+    sim/fault_scenarios_test.cpp
     # recording, replay, exports (issue 16)
     record/frame_codec_test.cpp
     record/mcap_writer_test.cpp

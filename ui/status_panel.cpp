@@ -37,6 +37,12 @@ SourceCommand StatusPanel::Draw(const PipelineSnapshot* s, const RunnerStatus& r
   if (ImGui::SliderFloat("speed", &speed, 0.1f, 4.0f, "%.2fx", ImGuiSliderFlags_Logarithmic)) cmd.speed = speed;
   ImGui::Separator();
 
+  if (s && !s->injected_faults.empty()) {
+    // The fault banner: what the simulator is doing to the rig now.
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.3f, 0.25f, 1.0f));
+    ImGui::TextWrapped("FAULT INJECTED: %s", s->injected_faults.c_str());
+    ImGui::PopStyleColor();
+  }
   if (!s) ImGui::TextUnformatted("no frame yet");
   ImGui::Text("source t %.2f s, %lld frames%s", runner.source_time_s, static_cast<long long>(runner.frames),
               runner.paused ? " (paused)" : "");
@@ -72,12 +78,33 @@ SourceCommand StatusPanel::Draw(const PipelineSnapshot* s, const RunnerStatus& r
                                                             : ImVec4(1, 0.85f, 0.3f, 1);
       ImGui::TextColored(color, "tracker %s: %s%s", names[i], TrackStateName(r.state), r.used_full_frame ? " (full frame)" : "");
     }
+    // Each source: its estimate, or why it has none; and whether the fusion used it.
+    auto fusion_note = [&](HeightSource src) -> std::string {
+      for (const SourceReport& r : s->fusion_sources) {
+        if (r.source != src) continue;
+        if (r.used) return "  [fused]";
+        if (r.valid) return "  [excluded: " + r.reason + "]";
+        return "  [excluded]";
+      }
+      return "";
+    };
     for (const HeightEstimate& e : s->estimates) {
       if (e.valid) {
-        ImGui::Text("%-9s h %.4f m  sigma %.4f m", HeightSourceName(e.source), e.h_m, e.sigma_m);
+        const std::string note = e.source == HeightSource::kFused ? std::string() : fusion_note(e.source);
+        const ImVec4 color = note.rfind("  [excluded", 0) == 0 ? ImVec4(1, 0.6f, 0.3f, 1) : ImVec4(0.9f, 0.9f, 0.9f, 1);
+        ImGui::TextColored(color, "%-9s h %.4f m  sigma %.4f m%s", HeightSourceName(e.source), e.h_m, e.sigma_m, note.c_str());
       } else {
-        ImGui::TextColored(ImVec4(1, 0.6f, 0.3f, 1), "%-9s invalid", HeightSourceName(e.source));
+        const std::string note = e.source == HeightSource::kFused ? std::string() : fusion_note(e.source);
+        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.6f, 0.3f, 1));
+        ImGui::TextWrapped("%-9s invalid: %s%s", HeightSourceName(e.source), e.reason.c_str(), note.c_str());
+        ImGui::PopStyleColor();
       }
+    }
+    if (!s->controller_status.empty()) {
+      const bool ok = s->controller_status == "tracking";
+      ImGui::TextColored(ok ? ImVec4(0.5f, 0.95f, 0.5f, 1) : ImVec4(1, 0.4f, 0.3f, 1), "controller: %s%s",
+                         s->controller_status.c_str(),
+                         ok ? "" : s->controller_status == "descending" ? " (height lost: slow descent)" : " (holding)");
     }
     if (s->truth) ImGui::Text("%-9s h %.4f m", "truth", s->truth->height_m);
     if (s->estimates.empty()) ImGui::TextDisabled("no height source for this rig yet");

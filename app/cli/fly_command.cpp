@@ -25,6 +25,7 @@
 #include "core/base/number_format.h"
 #include "core/io/plot.h"
 #include "core/record/recorder.h"
+#include "core/sim/faults.h"
 #include "core/sim/world.h"
 
 namespace qs::cli {
@@ -36,6 +37,7 @@ struct FlyOptions {
   double duration_s = 0.0;
   double period_s = 0.0;  // 0: the scenario's default cycle
   std::int64_t seed = -1;
+  std::vector<std::string> faults;  // --fault KIND@START[+DURATION][:TARGET][=MAGNITUDE] (core/sim/faults.h)
 };
 
 int Fail(const std::string& message) {
@@ -77,6 +79,14 @@ int RunFly(const FlyOptions& o) {
   std::optional<Config> config = LoadConfigOrReport(o.config_path);
   if (!config) return 2;
   if (o.seed >= 0) config->simulation.seed = o.seed;
+  for (const std::string& f : o.faults) {
+    try {
+      ParseFault(f);
+    } catch (const std::invalid_argument& e) {
+      return Fail(std::string("--fault: ") + e.what());
+    }
+    config->simulation.faults += (config->simulation.faults.empty() ? "" : ",") + f;
+  }
   const std::string params_name = o.params.empty() ? config->quadrotor.params : o.params;
   QuadParams params;
   try {
@@ -324,6 +334,8 @@ void RegisterFlyCommand(CLI::App& app, Action& action) {
   cmd->add_option("--vision", o->vision, "what the controller flies on: stereo, vergence, fused (default) or truth");
   cmd->add_option("--config", o->config_path, "configuration (default built-in)");
   cmd->add_option("--seed", o->seed, "seed of the sensor noise (default: the config's)");
+  cmd->add_option("--fault", o->faults,
+                  "inject a fault in flight, KIND@START[+DURATION][:TARGET][=MAGNITUDE] (repeatable; docs/faults.md)");
   cmd->add_option("--out", o->out_dir, "folder for the outputs")->required();
   cmd->add_option("--record", o->record_path, "also record the flight as a session file (.qsdb)");
   cmd->add_option("--frames", o->record_frames, "with --record: lossless (default), jpeg[:Q] or none");

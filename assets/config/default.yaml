@@ -50,3 +50,4 @@ simulation:
   seed: 1  # random seed of noise and textures
   vision_latency_s: 0.045  # exposure to estimate at the controller (s)
   imu: "default"  # simulated IMU the attitude comes from (ideal: no noise or bias); one of 'default', 'ideal'
+  faults: ""  # faults in flight, KIND@START[+DURATION][:TARGET][=MAGNITUDE], comma-separated (docs/faults.md)

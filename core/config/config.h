@@ -139,6 +139,9 @@ struct SimulationConfig {
   // see the README), rounded up.
   double vision_latency_s = 0.045;
   std::string imu = "default";  // the simulated AHRS (core/sim/ahrs.h)
+  // Faults injected in flight (core/sim/faults.h): "KIND@START[+DURATION][:TARGET][=MAGNITUDE]",
+  // comma-separated; "" none. Checked by the world (simulation.faults: ...).
+  std::string faults;
 
   template <class V>
   void Fields(V& v) {
@@ -150,6 +153,7 @@ struct SimulationConfig {
     v.Field("seed", seed, FieldSpec::Closed(0, 9007199254740992.0, "random seed of noise and textures"));
     v.Field("vision_latency_s", vision_latency_s, FieldSpec::Closed(0, 1, "exposure to estimate at the controller (s)"));
     v.Field("imu", imu, FieldSpec::OneOf({"default", "ideal"}, "simulated IMU the attitude comes from (ideal: no noise or bias)"));
+    v.Field("faults", faults, FieldSpec::Any("faults in flight, KIND@START[+DURATION][:TARGET][=MAGNITUDE], comma-separated (docs/faults.md)"));
   }
 };
 

@@ -59,6 +59,8 @@ const char* VisualHoverStatusName(VisualHoverStatus s) {
       return "height_lost";
     case VisualHoverStatus::kVisionLost:
       return "vision_lost";
+    case VisualHoverStatus::kDescending:
+      return "descending";
   }
   return "unknown";
 }
@@ -75,6 +77,8 @@ void VisualHoverOptions::Validate() const {
   positive("accel_noise_mps2", accel_noise_mps2);
   positive("min_sigma_m", min_sigma_m);
   positive("dead_reckoning_s", dead_reckoning_s);
+  positive("descend_after_s", descend_after_s);
+  positive("descent_rate_mps", descent_rate_mps);
   if (!std::isfinite(yaw_rad))
     throw std::invalid_argument("VisualHoverOptions.yaw_rad: not finite");
 }
@@ -152,7 +156,19 @@ VisualHoverOutput VisualHoverController::Step(const VisualHoverInput& in, double
     // dead-reckoned vertical velocity (attitude and thrust are known) still damps the climb or
     // descent the craft had when vision went; its weight fades as that prediction ages.
     double target = hover;
-    if (st->fz.initialised && imu_ok) {
+    const bool descend = st->height_age_s > opt_.descend_after_s;
+    if (descend) {
+      // The filter's vertical velocity is now its own prediction from the commanded thrust and
+      // the attitude: driving it to the descent rate flies that rate open loop.
+      out.status = VisualHoverStatus::kDescending;
+      const double v = st->fz.initialised ? st->fz.v : 0.0;
+      if (!st->fz.initialised) {
+        st->fz.initialised = true;
+        st->fz.v = 0.0;
+      }
+      const double push = -m * cascade_.gains().k_vel.z() * (v + opt_.descent_rate_mps);
+      target += std::clamp(push, -0.1 * hover, 0.1 * hover);
+    } else if (st->fz.initialised && imu_ok) {
       const double trust = std::exp(-st->height_age_s / opt_.dead_reckoning_s);
       const double damp = -m * cascade_.gains().k_vel.z() * st->fz.v * trust;
       target += std::clamp(damp, -0.3 * hover, 0.3 * hover);

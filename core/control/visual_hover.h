@@ -16,7 +16,11 @@
 // On lost vision (invalid or older than loss_timeout_s): without height it holds the attitude
 // level (yaw kept) and lets the thrust decay to hover thrust with thrust_decay_s, damping the
 // vertical velocity the filter predicts for the first dead_reckoning_s or so; without the offset
-// it holds level but keeps the height loop. The status says which.
+// it holds level but keeps the height loop. The status says which. Without height for longer
+// than descend_after_s it descends: level, with the thrust that brings the dead-reckoned
+// vertical velocity (attitude and thrust known, no vision) to -descent_rate_mps, so a craft
+// that lost its height source for good comes down slowly instead of hovering blind until the
+// battery ends (status "descending"); a valid height ends the descent at once.
 // Throws: the constructor validates the options (std::invalid_argument naming the field).
 // Step never throws and never returns non-finite values. The controller keeps a reference to
 // the CascadeController it is built with, which must outlive it.
@@ -49,14 +53,16 @@ struct VisualHoverInput {
   Eigen::Vector3d w_WB_B = Eigen::Vector3d::Zero();
 };
 
-enum class VisualHoverStatus { kTracking, kOffsetLost, kHeightLost, kVisionLost };
-// "tracking" | "offset_lost" | "height_lost" | "vision_lost"
+enum class VisualHoverStatus { kTracking, kOffsetLost, kHeightLost, kVisionLost, kDescending };
+// "tracking" | "offset_lost" | "height_lost" | "vision_lost" | "descending"
 const char* VisualHoverStatusName(VisualHoverStatus s);
 
 struct VisualHoverOptions {
   double loss_timeout_s = 0.2;    // a measurement older than this counts as lost
   double thrust_decay_s = 0.15;   // time constant of the decay to hover thrust when lost
   double dead_reckoning_s = 1.0;  // how long the predicted vertical velocity is trusted when lost
+  double descend_after_s = 3.0;   // without height this long: descend
+  double descent_rate_mps = 0.2;  // the blind descent's vertical speed (m/s)
   double accel_noise_mps2 = 0.5;  // filter process noise: unmodelled acceleration (1 sigma)
   double min_sigma_m = 0.002;     // floor on the measurement sigma the filter trusts
   double yaw_rad = 0.0;           // heading to hold

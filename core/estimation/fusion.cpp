@@ -52,6 +52,7 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     SourceReport r;
     r.source = e.source;
     r.valid = Usable(e);
+    if (!r.valid) r.reason = e.valid ? "not a finite height and sigma" : (e.reason.empty() ? "invalid" : e.reason);
     out.sources.push_back(r);
     if (r.valid) usable.push_back(&e);
   }
@@ -108,6 +109,8 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     for (std::size_t i = 0; i < measurements.size(); ++i) {
       const bool mono = measurements[i].source == HeightSource::kMonocular;
       out.sources[i].used = out.sources[i].valid && (!mono || !others);
+      if (out.sources[i].valid && !out.sources[i].used) out.sources[i].reason = "not used to start the filter";
+      if (out.sources[i].used) out.sources[i].reason.clear();
     }
     out.reset = true;
   };
@@ -148,7 +151,10 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
       const double S = (H * s.P * H.transpose())(0, 0) + R;
       const double y = e.h_m - (H * s.x)(0, 0);
       r.nis = y * y / S;
-      if (!(r.nis <= p.gate_sigma * p.gate_sigma)) continue;
+      if (!(r.nis <= p.gate_sigma * p.gate_sigma)) {
+        r.reason = Format("rejected: %.1f sigma from the prediction (gate %.1f)", std::sqrt(r.nis), p.gate_sigma);
+        continue;
+      }
       const Eigen::Vector3d K = s.P * H.transpose() / S;
       const Eigen::Matrix3d IKH = Eigen::Matrix3d::Identity() - K * H;
       const Eigen::Matrix3d P = IKH * s.P * IKH.transpose() + R * K * K.transpose();
@@ -183,8 +189,15 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     out.estimate.sigma_m = std::sqrt(s.P(0, 0));
     out.velocity_m_s = s.x(1);
   } else {
-    out.estimate.reason = s.initialized ? "no accepted height measurement for more than max_coast_s"
-                                        : "no valid height measurement yet";
+    std::string why;
+    for (const SourceReport& r : out.sources) {
+      if (r.used) continue;
+      why += std::string(why.empty() ? ": " : "; ") + HeightSourceName(r.source) + " " + r.reason;
+    }
+    out.estimate.reason =
+        s.initialized ? Format("no accepted height measurement for %.2f s (max_coast_s %.2f s)",
+                               1e-9 * static_cast<double>(t_ns - s.last_update_ns), p.max_coast_s) + why
+                      : "no valid height measurement yet" + why;
   }
   return out;
 }

@@ -20,7 +20,10 @@
 // otherwise the caller moves each to a common point first).
 //
 // The output is valid once initialised and while the last accepted update is at most
-// max_coast_s old; sigma_m = sqrt(P_hh). State lives in HeightFusionState (owned by the caller);
+// max_coast_s old; sigma_m = sqrt(P_hh). While every source is out (invalid or rejected), the
+// prediction's process noise grows sigma_m each step (coasting); after max_coast_s the estimate
+// goes invalid, its reason naming how long and why each source was out. Each SourceReport says
+// whether the source was used and, if not, why. State lives in HeightFusionState (owned by the caller);
 // StepHeightFusion never throws and never stores a non-finite value (a non-finite input is
 // ignored, a time going backwards only updates).
 #pragma once
@@ -75,6 +78,9 @@ struct SourceReport {
   bool valid = false;     // the source's own validity
   bool used = false;      // accepted by the gate
   double nis = 0.0;       // y^2 / S (0 when not valid)
+  // Why it was not used ("" when used): the source's own reason when invalid, or
+  // "rejected: N sigma from the prediction" by the gate.
+  std::string reason;
 };
 
 struct HeightFusionOutput {

@@ -61,6 +61,8 @@ struct VehicleSample {
   std::string flown_source;      // the estimate the controller flies on ("fused", ..., "truth")
   bool flown_valid = false;
   double flown_h_m = 0.0, flown_sigma_m = 0.0;
+  std::string active_faults;  // injected faults on at the exposure (core/sim/faults.h), "" none
+  std::string hover_status;   // the hover controller's status ("tracking", "vision_lost", ...)
 };
 
 struct FramePair {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -70,6 +71,57 @@ HeightEstimate AtReference(HeightEstimate e, const Eigen::Matrix3d& R_WB, const 
   return e;
 }
 
+// A strided sample of the image's bytes: equal for a repeated frame, different for two exposures
+// of a camera with any sensor noise.
+std::uint64_t ContentHash(const cv::Mat& bgr) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (int y = 0; y < bgr.rows; y += 2) {
+    const unsigned char* row = bgr.ptr<unsigned char>(y);
+    for (int x = 0; x < bgr.cols * 3; x += 7) {
+      h ^= row[x];
+      h *= 1099511628211ull;
+    }
+  }
+  return h;
+}
+
+struct Exposure {
+  double mean_level = 0.0;          // mean of max(B, G, R) (DN)
+  double saturated_fraction = 0.0;  // of pixels with max(B, G, R) >= 250
+};
+
+Exposure ExposureOf(const cv::Mat& bgr, const cv::Rect& region) {
+  Exposure e;
+  const cv::Rect r = region & cv::Rect(0, 0, bgr.cols, bgr.rows);
+  double sum = 0.0;
+  long n = 0, sat = 0;
+  for (int y = r.y; y < r.y + r.height; y += 2) {
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(y);
+    for (int x = r.x; x < r.x + r.width; x += 2) {
+      const int v = std::max({row[x][0], row[x][1], row[x][2]});
+      sum += v;
+      sat += v >= 250 ? 1 : 0;
+      ++n;
+    }
+  }
+  if (n > 0) {
+    e.mean_level = sum / static_cast<double>(n);
+    e.saturated_fraction = static_cast<double>(sat) / static_cast<double>(n);
+  }
+  return e;
+}
+
+std::string Fixed(double x, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
+  return buf;
+}
+
+// Whether the sample is an attitude for this frame: valid and at most kMaxAttitudeAgeS away.
+bool AttitudeFresh(const AttitudeSample& a, std::int64_t t_ns) {
+  return a.valid && std::abs(1e-9 * static_cast<double>(t_ns - a.t_ns)) <= kMaxAttitudeAgeS;
+}
+
 }  // namespace
 
 void PipelineOptions::Validate() const {
@@ -133,8 +185,21 @@ RigResult Pipeline::StepRig(const FramePair& pair, PipelineState* state) const {
   out.t_ns = pair.t_ns;
   const bool images_ok = !pair.left.empty() && !pair.right.empty() && pair.left.type() == CV_8UC3 &&
                          pair.right.type() == CV_8UC3 && pair.left.size() == pair.right.size();
+  const char* first_name = pair.rig == RigKind::kStereo ? "left camera" : "head 1 camera";
+  const char* second_name = pair.rig == RigKind::kStereo ? "right camera" : "head 2 camera";
   if (!images_ok) {
-    out.warnings.push_back("expected two BGR images of one size");
+    // A camera that delivered no frame (or a pair that does not match): every estimate of the
+    // rig is invalid with that reason, so the fusion and the display say why.
+    std::string reason = "expected two BGR images of one size";
+    if (pair.left.empty() != pair.right.empty()) {
+      reason = std::string(pair.left.empty() ? first_name : second_name) + ": no frame";
+    } else if (pair.left.empty()) {
+      reason = "no frames from either camera";
+    }
+    out.warnings.push_back(reason);
+    const HeightSource own = pair.rig == RigKind::kStereo ? HeightSource::kStereo : HeightSource::kVergence;
+    out.estimates.push_back(MakeHeightEstimate(pair.t_ns, own, false, 0, 0, reason));
+    out.estimates.push_back(MakeHeightEstimate(pair.t_ns, HeightSource::kMonocular, false, 0, 0, reason));
     return out;
   }
   out.images_ok = true;
@@ -150,19 +215,111 @@ RigResult Pipeline::StepRig(const FramePair& pair, PipelineState* state) const {
   };
   const std::int64_t t_left = pair.t_left_ns != 0 ? pair.t_left_ns : pair.t_ns;
   const std::int64_t t_right = pair.t_right_ns != 0 ? pair.t_right_ns : pair.t_ns;
-  track(pair.left, t_left, &cams.left, &out.track_left, "track left");
-  track(pair.right, t_right, &cams.right, &out.track_right, "track right");
-  const TrackResult& tl = out.track_left.result;
-  const TrackResult& tr = out.track_right.result;
-  if (!tl.found) out.warnings.push_back(std::string("left camera: landmark ") + TrackStateName(tl.state));
-  if (!tr.found) out.warnings.push_back(std::string("right camera: landmark ") + TrackStateName(tr.state));
-  for (int i = 0; i < 2; ++i) {
-    const TrackResult& t = i == 0 ? tl : tr;
-    out.read[static_cast<std::size_t>(i)] = t.used_full_frame || t.roi.empty() ? frame : (t.roi & frame);
+  // A repeated frame, by timestamp or content, once the camera has shown that it advances.
+  std::array<std::string, 2> camera_fault;
+  const std::array<const cv::Mat*, 2> images{&pair.left, &pair.right};
+  const std::array<std::int64_t, 2> t_cam{t_left, t_right};
+  const std::array<CameraCheck*, 2> checks{&cams.check_left, &cams.check_right};
+  std::array<std::uint64_t, 2> hashes{};
+  for (std::size_t i = 0; i < 2; ++i) {
+    CameraCheck& c = *checks[i];
+    hashes[i] = ContentHash(*images[i]);
+    if (c.has && c.seen_new_time && t_cam[i] <= c.t_ns) {
+      camera_fault[i] = "frozen (the timestamp of the last frame again)";
+    } else if (c.has && c.seen_new_content && hashes[i] == c.hash) {
+      camera_fault[i] = "frozen (the same image again)";
+    }
   }
 
-  const Eigen::Matrix3d R_WB = pair.attitude.valid ? pair.attitude.R_WB : Eigen::Matrix3d::Identity();
-  if (!pair.attitude.valid) out.warnings.push_back("no attitude: the estimators assume a level craft");
+  track(pair.left, t_left, &cams.left, &out.track_left, "track left");
+  track(pair.right, t_right, &cams.right, &out.track_right, "track right");
+  for (int i = 0; i < 2; ++i) {
+    const TrackResult& t = i == 0 ? out.track_left.result : out.track_right.result;
+    out.read[static_cast<std::size_t>(i)] = t.used_full_frame || t.roi.empty() ? frame : (t.roi & frame);
+  }
+  // Exposure of what the stages read: a dark or saturated camera, a lighting jump.
+  for (std::size_t i = 0; i < 2; ++i) {
+    CameraCheck& c = *checks[i];
+    const bool full = out.read[i] == frame;
+    const Exposure e = ExposureOf(*images[i], out.read[i]);
+    if (camera_fault[i].empty() && e.mean_level < kDarkMeanLevel) {
+      camera_fault[i] = "too dark (mean level " + Fixed(e.mean_level, 0) + " of 255)";
+    } else if (camera_fault[i].empty() && e.saturated_fraction > kSaturatedFraction) {
+      camera_fault[i] = "saturated (" + Fixed(100 * e.saturated_fraction, 0) + " % of the pixels at 250 or more)";
+    } else if (camera_fault[i].empty() && c.has && c.mean_full == full && c.mean_level >= kDarkMeanLevel) {
+      const double ratio = e.mean_level / c.mean_level;
+      if (ratio > kLightingJumpRatio || ratio < 1.0 / kLightingJumpRatio) {
+        out.warnings.push_back(std::string(i == 0 ? first_name : second_name) + ": lighting changed (mean level " +
+                               Fixed(c.mean_level, 0) + " -> " + Fixed(e.mean_level, 0) + ")");
+      }
+    }
+    if (c.has) {
+      c.seen_new_time = c.seen_new_time || t_cam[i] > c.t_ns;
+      c.seen_new_content = c.seen_new_content || hashes[i] != c.hash;
+    }
+    c.has = true;
+    c.t_ns = std::max(c.t_ns, t_cam[i]);
+    c.hash = hashes[i];
+    c.mean_level = e.mean_level;
+    c.mean_full = full;
+  }
+
+  const bool attitude_fresh = AttitudeFresh(pair.attitude, pair.t_ns);
+  const Eigen::Matrix3d R_WB = attitude_fresh ? pair.attitude.R_WB : Eigen::Matrix3d::Identity();
+  if (!pair.attitude.valid) {
+    out.warnings.push_back("no attitude: the estimators assume a level craft");
+  } else if (!attitude_fresh) {
+    out.warnings.push_back("attitude stale (" + Fixed(1e-9 * static_cast<double>(pair.t_ns - pair.attitude.t_ns), 2) +
+                           " s old): the estimators assume a level craft");
+  }
+
+  // A head whose encoder reading jumps faster than any servo turns (kMaxJointRateRadps): the
+  // reading is not what the joint did. The jump is latched; the head's readings are not trusted
+  // until a jump back cancels it, or for kEncoderLatchS (then the new reading is taken as true).
+  if (pair.rig == RigKind::kVergence && pair.measured) {
+    for (std::size_t i = 0; i < 2; ++i) {
+      CameraCheck& c = *checks[i];
+      const JointAngles& q = i == 0 ? pair.measured->head1 : pair.measured->head2;
+      const std::array<double, 2> angles{q.pan_rad, q.tilt_rad};
+      const double dt = 1e-9 * static_cast<double>(pair.t_ns - c.joints_t_ns);
+      if (c.has_joints && dt > 0 && dt <= 0.5) {
+        for (std::size_t j = 0; j < 2; ++j) {
+          const double step = angles[j] - c.joint_rad[j];
+          if (std::abs(step) > kMaxJointRateRadps * dt + 0.01) {
+            if (std::abs(c.joint_latch_rad[j]) < 1e-9) c.latch_since_ns = pair.t_ns;
+            c.joint_latch_rad[j] += step;
+            if (std::abs(c.joint_latch_rad[j]) < 0.02) c.joint_latch_rad[j] = 0.0;  // jumped back
+          }
+        }
+      }
+      const bool latched = std::abs(c.joint_latch_rad[0]) > 0 || std::abs(c.joint_latch_rad[1]) > 0;
+      if (latched && 1e-9 * static_cast<double>(pair.t_ns - c.latch_since_ns) > kEncoderLatchS) {
+        c.joint_latch_rad = {0.0, 0.0};
+      } else if (latched) {
+        const double jump = std::abs(c.joint_latch_rad[0]) > 0 ? c.joint_latch_rad[0] : c.joint_latch_rad[1];
+        camera_fault[i] = std::string("encoder reading not trusted (it jumped ") + Fixed(jump, 2) +
+                          " rad, faster than a servo turns)";
+      }
+      c.has_joints = true;
+      c.joint_rad = angles;
+      c.joints_t_ns = pair.t_ns;
+    }
+  }
+
+  // A faulty camera has not found the landmark, whatever its tracker saw.
+  TrackResult tl = out.track_left.result, tr = out.track_right.result;
+  std::string fault_reason;
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (camera_fault[i].empty()) continue;
+    (i == 0 ? tl : tr).found = false;
+    const std::string text = std::string(i == 0 ? first_name : second_name) + ": " + camera_fault[i];
+    fault_reason += (fault_reason.empty() ? "" : "; ") + text;
+    out.warnings.push_back(text);
+  }
+  if (!tl.found && camera_fault[0].empty())
+    out.warnings.push_back(std::string(first_name) + ": landmark " + TrackStateName(tl.state));
+  if (!tr.found && camera_fault[1].empty())
+    out.warnings.push_back(std::string(second_name) + ": landmark " + TrackStateName(tr.state));
 
   // The rig's own estimator: its estimate, its landmark position, its reason when invalid.
   auto take = [&](auto measurement, const char* name, Clock::time_point start, auto* slot) {
@@ -210,11 +367,20 @@ RigResult Pipeline::StepRig(const FramePair& pair, PipelineState* state) const {
   // The estimators take the attitude as exact; its own error tilts the line to the landmark, so
   // the height moves by the landmark's horizontal distance times the tilt error (first order).
   // Added here once, for every source of the rig.
-  if (pair.attitude.valid && pair.attitude.tilt_sigma_rad > 0 && out.p_SL) {
+  // Without a fresh attitude the tilt is unknown: kUnknownTiltSigmaRad, its lever and the
+  // height's cosine loss.
+  const double tilt_sigma_rad = attitude_fresh ? pair.attitude.tilt_sigma_rad : kUnknownTiltSigmaRad;
+  if (tilt_sigma_rad > 0 && out.p_SL) {
     const double lever_m = (R_WS * *out.p_SL).head<2>().norm();
-    const double sigma_attitude_m = pair.attitude.tilt_sigma_rad * lever_m;
+    double sigma_attitude_m = tilt_sigma_rad * lever_m;
+    if (!attitude_fresh) sigma_attitude_m += 0.5 * tilt_sigma_rad * tilt_sigma_rad * std::abs(out.p_SL->z());
     for (HeightEstimate& e : out.estimates) {
       if (e.valid) e.sigma_m = std::hypot(e.sigma_m, sigma_attitude_m);
+    }
+  }
+  if (!fault_reason.empty()) {
+    for (HeightEstimate& e : out.estimates) {
+      if (!e.valid) e.reason = fault_reason;
     }
   }
   return out;
@@ -224,7 +390,8 @@ FusionResult Pipeline::Fuse(std::int64_t t_ns, const std::vector<const RigResult
                             HeightFusionState* fusion) const {
   const auto start = Clock::now();
   FusionResult out;
-  const Eigen::Matrix3d R_WB = attitude.valid ? attitude.R_WB : Eigen::Matrix3d::Identity();
+  const bool attitude_fresh = AttitudeFresh(attitude, t_ns);
+  const Eigen::Matrix3d R_WB = attitude_fresh ? attitude.R_WB : Eigen::Matrix3d::Identity();
   const RigidTransform& X_B_ref = stereo_rig_.X_BS;
   auto mount = [&](RigKind rig) -> const RigidTransform& {
     return rig == RigKind::kStereo ? stereo_rig_.X_BS : vergence_rig_.X_BS;
@@ -246,11 +413,12 @@ FusionResult Pipeline::Fuse(std::int64_t t_ns, const std::vector<const RigResult
   // an instantaneous sample stands for the interval only at camera rates, so a longer gap (a
   // slow or stalled source) predicts without it.
   constexpr std::int64_t kMaxAccelHoldNs = 100'000'000;
-  const bool accel_usable = attitude.valid && attitude.has_vertical_accel &&
+  const bool accel_usable = attitude_fresh && attitude.has_vertical_accel &&
                             (!fusion->initialized || t_ns - fusion->t_ns <= kMaxAccelHoldNs);
   const std::optional<double> a_z = accel_usable ? std::optional<double>(attitude.a_z_W_mps2) : std::nullopt;
   const HeightFusionOutput fused = StepHeightFusion(fusion, t_ns, out.inputs, a_z, fusion_params_);
   out.fused = fused.estimate;
+  out.sources = fused.sources;
   out.warning = fused.warning;
   out.ms = MsSince(start);
   return out;
@@ -266,6 +434,10 @@ PipelineSnapshot Pipeline::Step(const FramePair& pair, PipelineState* state) {
   s.measured = pair.measured;
   s.attitude = pair.attitude;
   s.truth = pair.truth;
+  if (pair.vehicle) {
+    s.injected_faults = pair.vehicle->active_faults;
+    s.controller_status = pair.vehicle->hover_status;
+  }
   s.thresholds = config_.hsv;
   s.fx_px = stereo_rig_.camera.fx_px;
   s.baseline_m = stereo_rig_.baseline_m;
@@ -294,6 +466,7 @@ PipelineSnapshot Pipeline::Step(const FramePair& pair, PipelineState* state) {
   const FusionResult f = Fuse(pair.t_ns, {&r}, pair.attitude, &state->fusion);
   s.estimates.push_back(f.fused);
   s.fusion_warning = f.warning;
+  s.fusion_sources = f.sources;
   if (!f.warning.empty()) s.warnings.push_back("fusion: " + f.warning);
   s.latencies.push_back({"fusion", f.ms});
 

@@ -17,7 +17,20 @@
 //
 // What it reads of a pair: the images, their timestamps, the encoder readings and the attitude
 // sample, never the truth (a snapshot carries the pair's truth through for display only). An
-// invalid attitude sample is taken as level, with a warning.
+// invalid attitude sample, or one older than kMaxAttitudeAgeS, is taken as level, with a
+// warning, and every estimate's sigma grows by an unknown tilt of kUnknownTiltSigmaRad.
+//
+// Faults it finds in what it is given (core/sim/faults.h injects them; docs/faults.md): a camera
+// with no frame, a frame repeated (its timestamp or its content), an image too dark (mean level
+// below kDarkMeanLevel) or saturated (more than kSaturatedFraction of the pixels read at 250 or
+// more): that camera counts as not having found the landmark, and every estimate that needed it
+// is invalid with the camera's reason. A mean level that jumps by more than kLightingJumpRatio
+// between frames is a warning ("lighting changed"). On the vergence rig, a head whose encoder
+// reading changes faster than kMaxJointRateRadps (the fastest servo profile's rate limit, with
+// 0.01 rad of slack) has a glitch: the jump is latched and the head's estimates are invalid
+// ("encoder reading not trusted") until a jump back cancels it, or for kEncoderLatchS. A slow
+// error (a camera slipping on its shaft) passes this check: only the fusion's gate, against
+// stereo, catches it.
 //
 // Units: px, m, s; t_ns as in FramePair; latencies in ms of wall-clock time. Images in a snapshot
 // share pixels with the FramePair (cv::Mat reference counting); the pipeline never writes into a
@@ -83,10 +96,29 @@ struct DenseDisparityCache {
   double ms = 0.0;  // latency of the last computation
 };
 
+// What the pipeline remembers of one camera's frames to notice a fault in it (a frozen or
+// missing frame, a dark or saturated image, a lighting jump) and, on a head, of its encoder
+// readings (a jump no servo could make).
+struct CameraCheck {
+  bool has = false;
+  std::int64_t t_ns = 0;      // timestamp of the last frame
+  std::uint64_t hash = 0;     // its content (a strided sample)
+  double mean_level = 0.0;    // mean of max(B, G, R) over what the stages read (DN)
+  bool mean_full = false;     // that mean was of the whole frame
+  bool seen_new_time = false, seen_new_content = false;  // the camera has shown that it advances
+  // A head's encoder readings (pan, tilt) and the jumps no servo could make, latched.
+  bool has_joints = false;
+  std::array<double, 2> joint_rad{0.0, 0.0};
+  std::int64_t joints_t_ns = 0;
+  std::array<double, 2> joint_latch_rad{0.0, 0.0};
+  std::int64_t latch_since_ns = 0;
+};
+
 // Everything the pipeline carries from one frame to the next. Plain and copyable.
 struct PipelineState {
   struct Cameras {
     TrackerState left, right;  // vergence: head 1, head 2
+    CameraCheck check_left, check_right;
   };
   Cameras stereo, vergence;  // each rig's trackers
   HeightFusionState fusion;
@@ -132,6 +164,7 @@ struct RigResult {
 struct FusionResult {
   HeightEstimate fused;                   // of the reference rig's origin
   std::vector<HeightEstimate> inputs;     // the rigs' estimates at the reference origin, as fused
+  std::vector<SourceReport> sources;      // per input: used or why not
   std::string warning;                    // the filter's ("" none)
   double ms = 0.0;
 };
@@ -155,6 +188,7 @@ struct PipelineSnapshot {
   std::optional<StereoMeasurement> stereo;      // the stereo estimator's details (stereo rig)
   std::optional<VergenceMeasurement> vergence;  // the vergence estimator's details (vergence rig)
   std::string fusion_warning;                   // the fusion filter's ("" none)
+  std::vector<SourceReport> fusion_sources;     // which inputs the fusion used, and why not the others
   // The landmark centre in the rig frame from the rig's own estimator (stereo or vergence), when
   // valid: with the attitude it places the rig in W (the estimated trajectory).
   std::optional<Eigen::Vector3d> p_SL;
@@ -178,6 +212,10 @@ struct PipelineSnapshot {
 
   double fx_px = 0.0, baseline_m = 0.0;  // to turn a disparity into a depth: Z = fx b / d
 
+  // A simulated flight (FramePair::vehicle, display only): the faults injected at this frame
+  // ("" none) and the hover controller's status.
+  std::string injected_faults, controller_status;
+
   // A recorded source: the estimates recorded for this frame (filled by the station runner).
   std::vector<HeightEstimate> recorded_estimates;
 
@@ -186,6 +224,16 @@ struct PipelineSnapshot {
 
   double total_latency_ms() const;  // of the stages that ran on this frame
 };
+
+// Thresholds of the fault checks (see the top of this file). Measured on the simulated rig's
+// fault scenarios (tests/sim/fault_scenarios_test.cpp), not derived.
+constexpr double kMaxAttitudeAgeS = 0.1;
+constexpr double kUnknownTiltSigmaRad = 0.05;
+constexpr double kDarkMeanLevel = 12.0;
+constexpr double kSaturatedFraction = 0.5;
+constexpr double kLightingJumpRatio = 1.5;
+constexpr double kMaxJointRateRadps = 6.2832;  // 2 pi: ServoParams "default" (core/sim/servo.h)
+constexpr double kEncoderLatchS = 2.0;
 
 class Pipeline {
  public:

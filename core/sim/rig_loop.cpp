@@ -48,9 +48,23 @@ void SimulatedHeads::Start(const RigidTransform& X_WB, const Eigen::Vector3d& c_
   p2_.command = q.head2;
 }
 
+HeadAngles SimulatedHeads::CameraAngles() const {
+  HeadAngles q = TrueHeadAngles(heads_);
+  q.head1.pan_rad += slip_rad_[0];
+  q.head2.pan_rad += slip_rad_[1];
+  return q;
+}
+
+HeadAngles SimulatedHeads::EncoderAngles() const {
+  HeadAngles q = MeasuredHeadAngles(heads_, servos_);
+  q.head1.pan_rad += faults_.pan_encoder_error_rad[0];
+  q.head2.pan_rad += faults_.pan_encoder_error_rad[1];
+  return q;
+}
+
 FramePair SimulatedHeads::Render(const Scene& scene, const RigidTransform& X_WB, std::int64_t t_ns, std::uint64_t seed,
                                  const std::array<cv::Rect, 2>& regions) const {
-  return sim_.Render(scene, X_WB, TrueHeadAngles(heads_), MeasuredHeadAngles(heads_, servos_), t_ns, seed, regions);
+  return sim_.Render(scene, X_WB, CameraAngles(), EncoderAngles(), t_ns, seed, regions);
 }
 
 void SimulatedHeads::RenderWhole(const Scene& scene, const FramePair& pair, std::uint64_t seed, int camera,
@@ -60,13 +74,19 @@ void SimulatedHeads::RenderWhole(const Scene& scene, const FramePair& pair, std:
 
 void SimulatedHeads::Control(const RigResult& heads, double dt_s) {
   const VergenceRig& rig = sim_.rig();
-  const HeadAngles measured = MeasuredHeadAngles(heads_, servos_);
+  const HeadAngles measured = EncoderAngles();
   const PinholeCamera cam(rig.camera);
   const TrackResult& a = heads.track_left.result;
   const TrackResult& b = heads.track_right.result;
   const auto o1 = StepPanTiltTracking(&p1_, rig.head1, cam, a.found, a.landmark.centroid_px, measured.head1, dt_s, params_);
   const auto o2 = StepPanTiltTracking(&p2_, rig.head2, cam, b.found, b.landmark.centroid_px, measured.head2, dt_s, params_);
+  const ServoHeadsState before = heads_;
   heads_ = StepServoHeads(heads_, {o1.command, o2.command}, dt_s, servos_);
+  for (std::size_t h = 0; h < 2; ++h) {
+    if (faults_.pan_stuck[h]) heads_.joint[2 * h] = before.joint[2 * h];  // pan joints: 0 and 2
+    heads_.joint[2 * h].motor_rate_rad_s = faults_.pan_stuck[h] ? 0.0 : heads_.joint[2 * h].motor_rate_rad_s;
+    slip_rad_[h] += faults_.pan_slip_rate_rad_s[h] * dt_s;
+  }
 }
 
 SimulatedRigs::SimulatedRigs(const Config& config, const Pipeline& pipeline, const Scene& scene,
@@ -96,8 +116,12 @@ RigLoopFrame SimulatedRigs::Step(const RigidTransform& X_WB, const AttitudeSampl
     f.stereo_pair = stereo_.Render(scene_, X_WB, t_ns, stereo_seed, motion, rendered);
     f.stereo_pair.attitude = attitude;
     f.h_true_stereo_m = f.stereo_pair.truth->height_m;
+    if (image_fault_) {
+      for (int c = 0; c < 2; ++c) image_fault_(RigKind::kStereo, c, &f.stereo_pair);
+    }
     f.stereo = StepRenderedRig(pipeline_, state, &f.stereo_pair, &rendered, [&](int camera, cv::Mat* image) {
       stereo_.RenderWhole(scene_, f.stereo_pair, stereo_seed, camera, image, motion);
+      if (image_fault_) image_fault_(RigKind::kStereo, camera, &f.stereo_pair);
     });
   };
   auto vergence_branch = [&] {
@@ -106,8 +130,12 @@ RigLoopFrame SimulatedRigs::Step(const RigidTransform& X_WB, const AttitudeSampl
     f.vergence_pair = heads_.Render(scene_, X_WB, t_ns, vergence_seed, rendered);
     f.vergence_pair.attitude = attitude;
     f.h_true_vergence_m = f.vergence_pair.truth->height_m;
+    if (image_fault_) {
+      for (int c = 0; c < 2; ++c) image_fault_(RigKind::kVergence, c, &f.vergence_pair);
+    }
     f.vergence = StepRenderedRig(pipeline_, state, &f.vergence_pair, &rendered, [&](int camera, cv::Mat* image) {
       heads_.RenderWhole(scene_, f.vergence_pair, vergence_seed, camera, image);
+      if (image_fault_) image_fault_(RigKind::kVergence, camera, &f.vergence_pair);
     });
   };
   if (options_.stereo && options_.vergence && options_.parallel) {

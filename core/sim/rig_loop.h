@@ -45,6 +45,14 @@ RigResult StepRenderedRig(const Pipeline& pipeline, PipelineState* state, FrameP
 // Whether the pixels a consumer reads (`read`, clipped to the frame) were rendered.
 bool RegionHolds(const cv::Rect& rendered, const cv::Rect& read, cv::Size frame);
 
+// Faults of the heads' pan joints (core/sim/faults.h), index 0 head 1, 1 head 2: what the world
+// sets before each frame.
+struct HeadFaults {
+  std::array<bool, 2> pan_stuck{};                  // the servo does not move
+  std::array<double, 2> pan_slip_rate_rad_s{};      // the camera slips on the shaft (encoder blind to it)
+  std::array<double, 2> pan_encoder_error_rad{};    // added to the encoder's reading
+};
+
 // The vergence rig's physical heads: servos, encoders and the pan-tilt visual servo.
 class SimulatedHeads {
  public:
@@ -57,15 +65,25 @@ class SimulatedHeads {
   // The pan-tilt loops on the heads' tracks, then the servos over dt_s.
   void Control(const RigResult& heads, double dt_s);
   void set_disk_truth(bool on) { sim_.set_disk_truth(on); }
+  void set_faults(const HeadFaults& faults) { faults_ = faults; }
   const VergenceRig& rig() const { return sim_.rig(); }
 
  private:
+  HeadAngles CameraAngles() const;   // the servos' true angles plus any slip
+  HeadAngles EncoderAngles() const;  // the encoders' readings plus any glitch
+  HeadFaults faults_;
+  std::array<double, 2> slip_rad_{};  // accumulated slip of each pan joint (stays after the fault)
   HeadServos servos_;
   VergencePairSimulator sim_;
   PanTiltTrackingParams params_;
   ServoHeadsState heads_;
   PanTiltTrackingState p1_, p2_;
 };
+
+// A fault in a camera's image (core/sim/faults.h), applied to camera `camera` of `pair` (0 left /
+// head 1, 1 right / head 2) after it is rendered, whole or in regions. It may replace the image
+// (empty: no frame) and its timestamp.
+using ImageFaultHook = std::function<void(RigKind rig, int camera, FramePair* pair)>;
 
 struct RigLoopOptions {
   bool stereo = true, vergence = true;  // which rigs fly
@@ -93,8 +111,12 @@ class SimulatedRigs {
 
   const StereoRig& stereo_rig() const { return stereo_.rig(); }
   const VergenceRig& vergence_rig() const { return heads_.rig(); }
+  // Faults: the hook runs on each rig's thread (it must keep each rig's memory apart).
+  void set_image_fault(ImageFaultHook hook) { image_fault_ = std::move(hook); }
+  void set_head_faults(const HeadFaults& faults) { heads_.set_faults(faults); }
 
  private:
+  ImageFaultHook image_fault_;
   const Pipeline& pipeline_;
   const Scene& scene_;
   RigLoopOptions options_;

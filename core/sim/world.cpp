@@ -3,7 +3,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <algorithm>
+#include <array>
 #include <deque>
+
+#include <opencv2/imgproc.hpp>
 
 #include "core/control/cascade_controller.h"
 #include "core/control/visual_hover.h"
@@ -108,6 +112,114 @@ struct World::Impl {
   std::vector<std::pair<double, QuadState>> trajectory;
   std::int64_t log_period_ns = 10'000'000, next_log_ns = 0;
 
+  // Faults and their memory: the last frame of each camera (a frozen camera repeats it) and the
+  // last attitude sample delivered (an attitude_loss repeats it).
+  std::vector<Fault> faults;
+  struct CameraMemory {
+    cv::Mat image;
+    std::int64_t t_ns = 0;
+  };
+  std::array<std::array<CameraMemory, 2>, 2> last_image;  // [rig][camera]
+  AttitudeSample last_attitude;
+  bool has_attitude = false;
+  double fault_t_s = 0.0;  // the frame's time, for the image hook
+
+  static std::vector<Fault> FaultsOf(const Config& c) {
+    try {
+      return ParseFaults(c.simulation.faults);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("simulation.faults: ") + e.what());
+    }
+  }
+
+  void ApplyImageFault(RigKind rig, int camera, FramePair* pair) {
+    cv::Mat& image = camera == 0 ? pair->left : pair->right;
+    std::int64_t& t_cam = camera == 0 ? pair->t_left_ns : pair->t_right_ns;
+    if (t_cam == 0) t_cam = pair->t_ns;
+    CameraMemory& memory = last_image[rig == RigKind::kStereo ? 0 : 1][static_cast<std::size_t>(camera)];
+    bool frozen = false;
+    for (const Fault& f : faults) {
+      if (!f.ActiveAt(fault_t_s) || !f.HitsCamera(rig, camera) || !pair->truth) continue;
+      const RigidTransform& X_WC = camera == 0 ? pair->truth->X_WCl : pair->truth->X_WCr;
+      const CameraIntrinsics& k = rig == RigKind::kStereo ? pipeline.stereo_rig().camera : pipeline.vergence_rig().camera;
+      switch (f.kind) {
+        case FaultKind::kFrameDrop:
+          image = cv::Mat();
+          return;
+        case FaultKind::kFrameFreeze:
+          if (!memory.image.empty()) {
+            image = memory.image.clone();  // a copy: a later render into the pair must not reach the memory
+            t_cam = memory.t_ns;
+            frozen = true;
+          }
+          break;
+        case FaultKind::kCameraDark:
+        case FaultKind::kCameraSaturated:
+        case FaultKind::kLightingJump:
+          ApplyGain(&image, f.magnitude);
+          break;
+        case FaultKind::kOcclusion: {
+          const LandmarkInImage l = ProjectFloorDisk(PinholeCamera(k), X_WC, scene.landmark.center_W, scene.landmark.radius_m);
+          if (l.visible && !image.empty())
+            cv::circle(image, l.center_px, static_cast<int>(std::ceil(f.magnitude * l.radius_px)), cv::Scalar(105, 110, 112),
+                       cv::FILLED, cv::LINE_AA);
+          break;
+        }
+        case FaultKind::kSecondLandmark: {
+          // A copy of the landmark's own image, where a second disk on the floor would appear.
+          const PinholeCamera cam(k);
+          const LandmarkInImage a = ProjectFloorDisk(cam, X_WC, scene.landmark.center_W, scene.landmark.radius_m);
+          const LandmarkInImage b = ProjectFloorDisk(
+              cam, X_WC, scene.landmark.center_W + Eigen::Vector2d(f.magnitude, 0.0), scene.landmark.radius_m);
+          if (!a.visible || !b.visible || image.empty()) break;
+          const int half = static_cast<int>(std::ceil(1.15 * a.radius_px)) + 1;
+          const cv::Rect bounds(0, 0, image.cols, image.rows);
+          const cv::Rect from(static_cast<int>(std::lround(a.center_px.x)) - half,
+                              static_cast<int>(std::lround(a.center_px.y)) - half, 2 * half + 1, 2 * half + 1);
+          const cv::Rect to(static_cast<int>(std::lround(b.center_px.x)) - half,
+                            static_cast<int>(std::lround(b.center_px.y)) - half, 2 * half + 1, 2 * half + 1);
+          if ((from & bounds) != from || (to & bounds) != to) break;
+          cv::Mat mask(from.size(), CV_8UC1, cv::Scalar(0));
+          cv::circle(mask, cv::Point(half, half), static_cast<int>(std::ceil(1.1 * a.radius_px)), cv::Scalar(255), cv::FILLED);
+          const cv::Mat patch = image(from).clone();
+          patch.copyTo(image(to), mask);
+          break;
+        }
+        default:
+          break;
+      }
+    }
+    if (!frozen && !image.empty() && std::any_of(faults.begin(), faults.end(), [](const Fault& f) {
+          return f.kind == FaultKind::kFrameFreeze;
+        })) {
+      memory.image = image.clone();
+      memory.t_ns = t_cam;
+    }
+  }
+
+  HeadFaults HeadFaultsAt(double t_s) const {
+    HeadFaults h;
+    for (const Fault& f : faults) {
+      if (!f.ActiveAt(t_s)) continue;
+      const std::size_t i = f.target == FaultTarget::kHead2 ? 1 : 0;
+      if (f.kind == FaultKind::kServoStuck) h.pan_stuck[i] = true;
+      if (f.kind == FaultKind::kServoSlip) h.pan_slip_rate_rad_s[i] = f.magnitude;
+      if (f.kind == FaultKind::kEncoderGlitch) h.pan_encoder_error_rad[i] = f.magnitude;
+    }
+    return h;
+  }
+
+  AttitudeSample AttitudeAt(std::int64_t t) {
+    const double t_s = 1e-9 * static_cast<double>(t);
+    const bool lost = std::any_of(faults.begin(), faults.end(), [&](const Fault& f) {
+      return f.kind == FaultKind::kAttitudeLoss && f.ActiveAt(t_s);
+    });
+    if (lost && has_attitude) return last_attitude;  // the link repeats the last sample it had
+    last_attitude = ahrs.Sample(t);
+    has_attitude = true;
+    return last_attitude;
+  }
+
   Impl(const Config& c, const QuadParams& p, const WorldOptions& o, const Scene* shared_scene)
       : config(c),
         options(o),
@@ -118,8 +230,10 @@ struct World::Impl {
         scene(shared_scene ? *shared_scene : *own_scene),
         pipeline(c, FlightPipelineOptions()),
         rigs(c, pipeline, scene, FlightRigOptions(o)),
-        ahrs(AhrsParamsForImu(c.simulation.imu), static_cast<std::uint64_t>(c.simulation.seed) ^ 0xA11CE5ull) {
+        ahrs(AhrsParamsForImu(c.simulation.imu), static_cast<std::uint64_t>(c.simulation.seed) ^ 0xA11CE5ull),
+        faults(FaultsOf(c)) {
     options.Validate();
+    if (!faults.empty()) rigs.set_image_fault([this](RigKind rig, int camera, FramePair* pair) { ApplyImageFault(rig, camera, pair); });
     const double cam_hz = c.simulation.camera_rate_hz, dyn_hz = c.simulation.dynamics_rate_hz;
     if (!(cam_hz > 0 && cam_hz <= dyn_hz))
       throw std::invalid_argument("simulation.camera_rate_hz: expected a rate in (0, dynamics_rate_hz]");
@@ -182,7 +296,11 @@ struct World::Impl {
     frame.t_ns = t_ns;
     frame.state = state;
     frame.command = cmd;
-    frame.attitude = ahrs.Sample(t_ns);
+    frame.attitude = AttitudeAt(t_ns);
+    fault_t_s = t;
+    frame.active_faults = ActiveFaultsText(faults, t);
+    frame.hover_status = hover_state.status;
+    if (!faults.empty()) rigs.set_head_faults(HeadFaultsAt(t));
     RigLoopFrame f = rigs.Step(X_WB_now, frame.attitude, t_ns, FrameSeed(config.simulation.seed, frame_index, 0),
                                FrameSeed(config.simulation.seed, frame_index, 1), 1e-9 * static_cast<double>(frame_period_ns),
                                &pipeline_state);
@@ -207,6 +325,12 @@ struct World::Impl {
       if (e.source == HeightSource::kMonocular) frame.monocular = e;
     }
     frame.fused = f.fusion.fused;
+    frame.fusion_sources = f.fusion.sources;
+    frame.fusion_warning = f.fusion.warning;
+    for (const std::optional<RigResult>* r : {&f.stereo, &f.vergence}) {
+      if (*r) frame.warnings.insert(frame.warnings.end(), (*r)->warnings.begin(), (*r)->warnings.end());
+    }
+    if (!f.fusion.warning.empty()) frame.warnings.push_back("fusion: " + f.fusion.warning);
     // The landmark's offset from the stereo rig, from stereo or else the vergence rig, through
     // the attitude the AHRS gives.
     const Eigen::Quaterniond q_att(frame.attitude.R_WB);
@@ -316,6 +440,8 @@ VehicleSample VehicleSampleOf(const WorldFrame& f, VisionMode vision) {
   v.flown_valid = f.flown.valid;
   v.flown_h_m = f.flown.h_m;
   v.flown_sigma_m = f.flown.sigma_m;
+  v.active_faults = f.active_faults;
+  v.hover_status = VisualHoverStatusName(f.hover_status);
   return v;
 }
 

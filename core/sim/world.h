@@ -12,6 +12,11 @@
 // and in the "truth" vision mode (a reference flight on the true rig height and offset, every
 // estimator still running and logged).
 //
+// Faults: simulation.faults (faults.h), applied where a rig suffers them: the images after
+// rendering, the heads' servos and encoders, and the AHRS sample the estimators get (an
+// attitude_loss freezes the link to the ground station; the flight controller's own attitude
+// loops keep their AHRS). The estimators, the fusion and the controller must notice them.
+//
 // Scenarios: scenario.h, over a cycle of scenario_period_s (0: the default 36 s).
 // Vision modes: the estimate the controller flies on: stereo, vergence, fused (the default) or
 // truth.
@@ -29,8 +34,11 @@
 #include "core/dynamics/quad_params.h"
 #include "core/estimation/height_estimate.h"
 #include "core/config/config.h"
+#include "core/control/visual_hover.h"
 #include "core/frames/frame_pair.h"
 #include "core/frames/frame_source.h"
+#include "core/estimation/fusion.h"
+#include "core/sim/faults.h"
 #include "core/sim/scenario.h"
 #include "core/sim/scene.h"
 
@@ -68,6 +76,13 @@ struct WorldFrame {
   // (the two run in parallel) plus the fusion. What vision latency a ground station adds.
   double pipeline_ms = 0.0;
   FramePair stereo_pair, vergence_pair;  // images only with keep_images
+  // Faults (simulation.faults, faults.h): those on at this frame ("" none), what the fusion made
+  // of each source, and the hover controller's status when the frame was taken.
+  std::string active_faults;
+  std::vector<SourceReport> fusion_sources;
+  std::string fusion_warning;
+  std::vector<std::string> warnings;  // both rigs' pipeline warnings, then the fusion's
+  VisualHoverStatus hover_status = VisualHoverStatus::kVisionLost;
 };
 
 // The frame's vehicle state, command and flown estimate (flown in `vision` mode), as a FramePair
