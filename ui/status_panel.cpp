@@ -50,25 +50,6 @@ SourceCommand StatusPanel::Draw(const PipelineSnapshot* s, const RunnerStatus& r
   ImGui::Text("pipeline %.1f fps%s", runner.frames_per_s, runner.behind_real_time ? "  (behind real time)" : "");
 
   if (s) {
-    if (ImGui::BeginTable("latency", 2, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg)) {
-      for (const StageLatency& l : s->latencies) {
-        ImGui::TableNextRow();
-        ImGui::TableNextColumn();
-        if (l.carried) {
-          ImGui::TextDisabled("%s (last)", l.stage.c_str());
-        } else {
-          ImGui::TextUnformatted(l.stage.c_str());
-        }
-        ImGui::TableNextColumn();
-        ImGui::Text("%6.2f ms", l.ms);
-      }
-      ImGui::TableNextRow();
-      ImGui::TableNextColumn();
-      ImGui::TextDisabled("total");
-      ImGui::TableNextColumn();
-      ImGui::TextDisabled("%6.2f ms", s->total_latency_ms());
-      ImGui::EndTable();
-    }
     const char* names[2] = {s->rig == RigKind::kVergence ? "head 1" : "left", s->rig == RigKind::kVergence ? "head 2" : "right"};
     const CameraTrack* tracks[2] = {&s->track_left, &s->track_right};
     for (int i = 0; i < 2; ++i) {
@@ -108,6 +89,26 @@ SourceCommand StatusPanel::Draw(const PipelineSnapshot* s, const RunnerStatus& r
     }
     if (s->truth) ImGui::Text("%-9s h %.4f m", "truth", s->truth->height_m);
     if (s->estimates.empty()) ImGui::TextDisabled("no height source for this rig yet");
+    // Stage latencies last: what goes wrong matters more than how long it took.
+    if (ImGui::BeginTable("latency", 2, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg)) {
+      for (const StageLatency& l : s->latencies) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        if (l.carried) {
+          ImGui::TextDisabled("%s (last)", l.stage.c_str());
+        } else {
+          ImGui::TextUnformatted(l.stage.c_str());
+        }
+        ImGui::TableNextColumn();
+        ImGui::Text("%6.2f ms", l.ms);
+      }
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextDisabled("total");
+      ImGui::TableNextColumn();
+      ImGui::TextDisabled("%6.2f ms", s->total_latency_ms());
+      ImGui::EndTable();
+    }
   }
   // Warnings.
   const bool any = !runner.error.empty() || !notes.empty() || (s && !s->warnings.empty());
