@@ -1,5 +1,7 @@
 #include "app/cli/command.h"
 
+#include "core/sim/faults.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
@@ -13,7 +15,9 @@ namespace qs::cli {
 std::optional<Config> LoadConfigOrReport(const std::string& path) {
   if (path.empty()) return Config{};
   try {
-    return LoadConfig(path);
+    Config c = LoadConfig(path);
+    CheckConfigFaults(c, path);
+    return c;
   } catch (const ConfigError& e) {
     std::cerr << e.what() << "\n";
     return std::nullopt;

@@ -5,6 +5,7 @@
 
 #include "app/cli/command.h"
 #include "core/config/config.h"
+#include "core/sim/faults.h"
 
 namespace qs::cli {
 
@@ -19,7 +20,7 @@ void RegisterConfigCommand(CLI::App& app, Action& action) {
   check->callback([&action, check_path] {
     action = [check_path] {
       try {
-        LoadConfig(*check_path);
+        CheckConfigFaults(LoadConfig(*check_path), *check_path);
       } catch (const ConfigError& e) {
         std::cerr << e.what() << "\n";
         return 2;

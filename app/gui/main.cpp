@@ -8,6 +8,7 @@
 
 #include "app/frame_allocator.h"
 #include "app/number_options.h"
+#include "core/sim/faults.h"
 #include "core/config/config.h"
 #include "core/io/video_file.h"
 #include "ui/calibration_session.h"
@@ -146,7 +147,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    if (!options.config_path.empty()) options.config = qs::LoadConfig(options.config_path);
+    if (!options.config_path.empty()) {
+      options.config = qs::LoadConfig(options.config_path);
+      qs::CheckConfigFaults(options.config, options.config_path);
+    }
     if (!scenario.empty()) options.config.simulation.scenario = scenario;
     options.rig = rig == "vergence" ? qs::RigKind::kVergence : qs::RigKind::kStereo;
   } catch (const qs::ConfigError& e) {

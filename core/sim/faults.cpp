@@ -174,6 +174,14 @@ Fault ParseFault(const std::string& raw) {
   return f;
 }
 
+void CheckConfigFaults(const Config& config, const std::string& source) {
+  try {
+    ParseFaults(config.simulation.faults);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, 0, 0, "simulation.faults", e.what());
+  }
+}
+
 std::vector<Fault> ParseFaults(const std::string& specs) {
   std::vector<Fault> out;
   std::size_t begin = 0;

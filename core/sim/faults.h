@@ -29,6 +29,8 @@
 // naming what was expected.
 #pragma once
 
+#include "core/config/config.h"
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -80,6 +82,11 @@ FaultTarget DefaultTarget(FaultKind k);
 Fault ParseFault(const std::string& spec);
 // Comma-separated; empty or blank: none.
 std::vector<Fault> ParseFaults(const std::string& specs);
+
+// The config layer cannot see this grammar: whoever loads a config for the simulated world
+// (config check, every CLI command, the GUI) calls this after LoadConfig. Throws ConfigError
+// naming source and simulation.faults when a fault does not parse.
+void CheckConfigFaults(const Config& config, const std::string& source);
 
 // What a ground station shows while faults are on: "frame_freeze:left, occlusion:all" ("" none).
 std::string ActiveFaultsText(const std::vector<Fault>& faults, double t_s);
