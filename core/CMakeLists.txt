@@ -43,6 +43,7 @@ endfunction()
 qs_layer(base SOURCES
   base/field_spec.cpp
   base/number_format.cpp
+  base/strict_number.cpp
   base/file_read.cpp
   base/atomic_file.cpp)
 qs_layer(geometry DEPS base SOURCES
@@ -62,6 +63,7 @@ qs_layer(vision DEPS geometry base SOURCES
   vision/phase_correlation.cpp
   vision/disparity.cpp)
 qs_layer(config DEPS vision geometry base PRIVATE_LIBS yaml-cpp SOURCES
+  config/yaml_strict.cpp
   config/config.cpp)
 qs_layer(estimation DEPS vision geometry SOURCES
   estimation/encoder_spec.cpp
@@ -99,7 +101,8 @@ qs_layer(io DEPS pipeline config frames estimation vision geometry base
   io/image_height.cpp
   io/height_report.cpp
   io/plot.cpp
-  io/pair_files.cpp)
+  io/pair_files.cpp
+  io/image_list.cpp)
 # Live devices (issue 17): the pan-tilt HID protocol (a pure codec), camera-pair and heads
 # sources. The hidapi and V4L2 transports are targets of their own outside core (hw/).
 qs_layer(hw DEPS pipeline io control config frames estimation vision geometry base SOURCES

@@ -15,6 +15,8 @@ if(QS_BUILD_TESTS)
     base/file_read_test.cpp
     base/atomic_file_test.cpp
     config/config_test.cpp
+    config/yaml_strict_test.cpp
+    io/hostile_input_test.cpp
     io/calibration_test.cpp
     vision/hsv_thresholds_test.cpp
     vision/threshold_suggestion_test.cpp

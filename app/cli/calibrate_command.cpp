@@ -12,11 +12,13 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
 #include "app/cli/command.h"
+#include "core/base/strict_number.h"
 #include "core/io/pair_files.h"
 #include "core/io/calibration_opencv.h"
 #include "core/io/chessboard_calibration.h"
@@ -31,6 +33,7 @@ struct CalibrateOptions {
   std::string board;  // required: a wrong board or square size gives a wrong rig, not an error
   std::string square;
   std::string out_path;
+  bool force = false;  // write a calibration above the quality thresholds anyway
 };
 
 int Fail(const std::string& message) {
@@ -51,8 +54,9 @@ bool ParseBoard(const std::string& text, cv::Size* board) {
     std::size_t used_w = 0, used_h = 0;
     const std::string w = text.substr(0, x), h = text.substr(x + 1);
     const int cols = std::stoi(w, &used_w), rows = std::stoi(h, &used_h);
-    if (used_w != w.size() || used_h != h.size() || cols < 2 || rows < 2 || cols > 1000 ||
-        rows > 1000)
+    if (used_w != w.size() || used_h != h.size() || cols < kMinBoardCorners ||
+        rows < kMinBoardCorners || cols > 1000 || rows > 1000 || !std::isdigit(static_cast<unsigned char>(w[0])) ||
+        !std::isdigit(static_cast<unsigned char>(h[0])))
       return false;
     *board = cv::Size(cols, rows);
     return true;
@@ -62,27 +66,22 @@ bool ParseBoard(const std::string& text, cv::Size* board) {
 }
 
 bool ParseSquare(const std::string& text, double* square_m) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used != text.size() || !std::isfinite(v) || v <= 0) return false;
-    *square_m = v;
-    return true;
-  } catch (const std::exception&) {
-    return false;
-  }
+  const std::optional<double> v = ParseStrictDecimal(text);
+  if (!v || *v <= 0 || *v > 10) return false;
+  *square_m = *v;
+  return true;
 }
 
 int RunCalibrate(const CalibrateOptions& o) {
   cv::Size board;
   if (!ParseBoard(o.board, &board)) {
     return Fail(
-        "--board: expected inner corners per row x per column, e.g. 9x6 (each >= 2), got '" +
+        "--board: expected inner corners per row x per column, e.g. 9x6 (each from 3 to 1000), got '" +
         o.board + "'");
   }
   double square_m = 0.0;
   if (!ParseSquare(o.square, &square_m)) {
-    return Fail("--square: expected the side of a chessboard square in metres (> 0), got '" +
+    return Fail("--square: expected the side of a chessboard square in metres, a decimal in (0, 10], got '" +
                 o.square + "'");
   }
   std::error_code ec;
@@ -125,6 +124,19 @@ int RunCalibrate(const CalibrateOptions& o) {
   } catch (const std::invalid_argument& e) {
     return Fail(e.what());
   }
+  std::string duplicates;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (r.duplicate_of[i] >= 0) {
+      duplicates += (duplicates.empty() ? "" : " ") + names[i].key + " (= " +
+                    names[static_cast<std::size_t>(r.duplicate_of[i])].key + ")";
+    }
+  }
+  const std::string problem = CalibrationQualityProblem(r);
+  if (!problem.empty() && !o.force) {
+    return Fail("calibration refused, " + o.out_path + " not written: " + problem +
+                " (--force writes it anyway)");
+  }
+  if (!problem.empty()) std::cerr << "quadsight-cli calibrate: warning: " << problem << " (written: --force)\n";
   try {
     SaveOpenCvStereoCalibration(r.calibration, o.out_path);
   } catch (const CalibrationError& e) {
@@ -133,11 +145,12 @@ int RunCalibrate(const CalibrateOptions& o) {
 
   std::string skipped;
   for (std::size_t i = 0; i < names.size(); ++i) {
-    if (!r.pair_used[i]) skipped += (skipped.empty() ? "" : " ") + names[i].key;
+    if (!r.pair_used[i] && r.duplicate_of[i] < 0) skipped += (skipped.empty() ? "" : " ") + names[i].key;
   }
   char line[160];
   std::cout << "pairs used: " << r.pairs_used << " of " << names.size()
             << (skipped.empty() ? "" : " (board not found in both images of: " + skipped + ")")
+            << (duplicates.empty() ? "" : " (repeated views, counted once: " + duplicates + ")")
             << "\n";
   std::snprintf(line, sizeof line,
                 "rms reprojection error: %.3f px (left alone %.3f, right alone %.3f)\n",
@@ -165,6 +178,9 @@ void RegisterCalibrateCommand(CLI::App& app, Action& action) {
   cmd->add_option("--square", o->square, "side of a chessboard square (m), e.g. 0.025")->required();
   cmd->add_option("--out", o->out_path, "calibration file to write (.yml, .xml or .json)")
       ->required();
+  cmd->add_flag("--force", o->force,
+                "write the calibration even when its rms reprojection error exceeds 1 px or its "
+                "rectified epipolar error 2 px (refused otherwise, exit 2)");
   cmd->callback([&action, o] { action = [o] { return RunCalibrate(*o); }; });
 }
 

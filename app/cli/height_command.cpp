@@ -24,6 +24,7 @@
 #include "app/cli/source_loop.h"
 #include "core/pipeline/pipeline.h"
 #include "core/io/image_height.h"
+#include "core/io/image_list.h"
 #include "core/io/pair_files.h"
 #include "core/geometry/rotation.h"
 #include "core/io/calibration_opencv.h"
@@ -151,20 +152,13 @@ void PrintOne(const HeightOptions& o, const ImageHeightResult& r) {
 
 
 int RunList(const HeightOptions& o, const Setup& s) {
-  std::ifstream in(o.list_path);
-  if (!in) return Fail(o.list_path + ": cannot read the list");
-  std::string line;
-  if (!std::getline(in, line)) return Fail(o.list_path + ": empty list (expected a header: left,right[,a1,a2,a3])");
-  const std::vector<std::string> header = SplitCsvLine(line);
-  auto column = [&](const std::string& name) -> int {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<int>(i);
-    return -1;
-  };
-  const int cl = column("left"), cr = column("right"), a1 = column("a1"), a2 = column("a2"), a3 = column("a3"),
-            a4 = column("a4");
-  if (cl < 0 || cr < 0) return Fail(o.list_path + ":1: expected a header with columns left,right (got '" + line + "')");
-  if (o.rig == "vergence" && (a1 < 0 || a2 < 0 || a3 < 0))
+  ImageList list;
+  try {
+    list = ReadImageList(o.list_path);  // the whole list is checked before any pair is measured
+  } catch (const InputError& e) {
+    return Fail(e.what());
+  }
+  if (o.rig == "vergence" && !list.has_angles)
     return Fail(o.list_path + ":1: --rig vergence needs columns a1,a2,a3 (joint angles, rad)");
   std::ofstream file;
   if (!o.out_path.empty()) {
@@ -178,26 +172,20 @@ int RunList(const HeightOptions& o, const Setup& s) {
     const std::filesystem::path path(p);
     return (path.is_absolute() || base.empty() ? path : base / path).string();
   };
-  int row = 1, pairs = 0, valid = 0;
+  int pairs = 0, valid = 0;
   std::string first_error;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.find_first_not_of(" \r\t") == std::string::npos) continue;
-    const std::vector<std::string> f = SplitCsvLine(line);
-    auto field = [&](int c) { return c >= 0 && c < static_cast<int>(f.size()) ? f[static_cast<std::size_t>(c)] : std::string(); };
-    const std::string where = o.list_path + ":" + std::to_string(row) + ": ";
+  for (const ImageListRow& row : list.rows) {
+    const std::string where = o.list_path + ":" + std::to_string(row.line) + ": ";
     std::optional<HeadAngles> angles;
     std::string error;
     ImageHeightResult r;
     r.system = o.rig;
     if (o.rig == "vergence") {
-      std::string text = field(a1) + "," + field(a2) + "," + field(a3);
-      if (a4 >= 0 && !field(a4).empty()) text += "," + field(a4);
-      angles = ParseAngles(text);
-      if (!angles) error = where + "a1,a2,a3: expected joint angles in rad, got '" + text + "'";
+      const std::vector<double>& a = row.angles_rad;
+      angles = HeadAngles{{a[0], a.size() == 4 ? a[3] : a[2]}, {a[1], a[2]}};
     }
     if (error.empty()) {
-      r = RunPair(o, s, resolve(field(cl)), resolve(field(cr)), angles, &error);
+      r = RunPair(o, s, resolve(row.left), resolve(row.right), angles, &error);
       if (!error.empty()) error = where + error;
     }
     if (!error.empty()) {
@@ -207,7 +195,7 @@ int RunList(const HeightOptions& o, const Setup& s) {
       if (first_error.empty()) first_error = error;
       std::cerr << "quadsight-cli height: " << error << "\n";
     }
-    out << ImageHeightToCsvRow(field(cl), field(cr), r) << "\n";
+    out << ImageHeightToCsvRow(row.left, row.right, r) << "\n";
     ++pairs;
     valid += r.valid ? 1 : 0;
   }
@@ -348,7 +336,10 @@ int RunHeight(const HeightOptions& o) {
       s.calib = comma == std::string::npos
                     ? LoadOpenCvStereoCalibration(o.calib)
                     : LoadRosStereoCalibration(o.calib.substr(0, comma), o.calib.substr(comma + 1));
-      if (s.calib->rectification) s.rectifier = std::make_unique<StereoRectifier>(*s.calib);
+      if (s.calib->rectification) {
+        s.rectifier = std::make_unique<StereoRectifier>(*s.calib);
+        RectifiedStereoRig(*s.calib);  // checked here, where its error names the file
+      }
     } catch (const CalibrationError& e) {
       return Fail(e.what());
     } catch (const std::invalid_argument& e) {

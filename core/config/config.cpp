@@ -11,11 +11,14 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "core/geometry/rotation.h"
 #include "core/base/number_format.h"
+#include "core/base/strict_number.h"
+#include "core/config/yaml_strict.h"
 
 namespace qs {
 namespace {
@@ -33,7 +36,8 @@ std::string FormatNumber(double x) {
 
 std::string Describe(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
+    case YAML::NodeType::Scalar:
+      return (ScalarIsPlain(n) ? "'" : "the quoted string '") + n.Scalar() + "'";
     case YAML::NodeType::Sequence: return "a sequence";
     case YAML::NodeType::Map: return "a mapping";
     case YAML::NodeType::Null: return "nothing";
@@ -78,11 +82,13 @@ class YamlReader {
     const YAML::Node n = Take(key);
     if (!n) return;
     bool b = false;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, b)) {
+    const std::string t = n.IsScalar() ? n.Scalar() : "";
+    if (!ScalarIsPlain(n) || (t != "true" && t != "false")) {
       std::string msg = "expected true or false, got " + Describe(n);
       if (!spec.doc.empty()) msg += " [" + spec.doc + "]";
       Fail(n, Path(key), msg);
     }
+    b = t == "true";
     x = b;
   }
 
@@ -109,7 +115,7 @@ class YamlReader {
 
   void RejectUnknownKeys() const {
     for (auto it = node_.begin(); it != node_.end(); ++it) {
-      const std::string key = it->first.as<std::string>();
+      const std::string key = it->first.Scalar();  // LoadStrictYaml: keys are plain scalars
       if (taken_.count(key)) continue;
       std::string known;
       for (const auto& k : order_) known += (known.empty() ? "" : ", ") + k;
@@ -142,21 +148,25 @@ class YamlReader {
   }
 
   double ReadNumber(const YAML::Node& n, const std::string& path, const FieldSpec& spec) const {
-    double x = 0;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, x) || !std::isfinite(x) ||
-        !spec.Accepts(x)) {
-      FailValue(n, path, spec, false);
+    const std::optional<double> x =
+        ScalarIsPlain(n) ? ParseStrictDecimal(n.Scalar()) : std::nullopt;
+    if (!x) {
+      Fail(n, path, "expected " + spec.Expected(false) + ", written as " + kDecimalGrammar +
+                        ", got " + Describe(n));
     }
-    return x;
+    if (!spec.Accepts(*x)) FailValue(n, path, spec, false);
+    return *x;
   }
 
   std::int64_t ReadInteger(const YAML::Node& n, const std::string& path, const FieldSpec& spec) const {
-    long long x = 0;
-    if (!n.IsScalar() || !YAML::convert<long long>::decode(n, x) ||
-        !spec.Accepts(static_cast<double>(x))) {
-      FailValue(n, path, spec, true);
+    const std::optional<std::int64_t> x =
+        ScalarIsPlain(n) ? ParseStrictInteger(n.Scalar()) : std::nullopt;
+    if (!x) {
+      Fail(n, path, "expected " + spec.Expected(true) + ", written as " + kIntegerGrammar +
+                        ", got " + Describe(n));
     }
-    return x;
+    if (!spec.Accepts(static_cast<double>(*x))) FailValue(n, path, spec, true);
+    return *x;
   }
 
   template <class F>
@@ -324,11 +334,17 @@ bool operator==(const Config& a, const Config& b) { return ConfigToYaml(a) == Co
 Config ParseConfig(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(source, e.mark.line + 1, e.mark.column + 1, "", "invalid YAML: " + e.msg);
+    root = LoadStrictYaml(yaml_text);
+  } catch (const YamlStrictError& e) {
+    throw ConfigError(source, e.line(), e.column(), e.field(), e.message());
   }
-  return ParseNode(root, source);
+  try {
+    return ParseNode(root, source);
+  } catch (const YAML::Exception& e) {
+    // Not expected after LoadStrictYaml; kept so no yaml-cpp exception ever leaves the loader.
+    throw ConfigError(source, e.mark.is_null() ? 0 : e.mark.line + 1,
+                      e.mark.is_null() ? 0 : e.mark.column + 1, "", "invalid YAML: " + e.msg);
+  }
 }
 
 Config LoadConfig(const std::string& path) {

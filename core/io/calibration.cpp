@@ -19,6 +19,15 @@ using calibration_detail::Require;
 namespace {
 
 constexpr double kMaxBaselineM = 10.0;
+// Sanity bounds every calibration passes, whichever reader made it (calibration.h, Validate).
+constexpr double kMaxFocalPx = 1e5;          // a 65536 px wide image at a 37 deg field of view
+constexpr double kMaxAspect = 4.0;           // fx / fy (and fy / fx): pixels are not that unsquare
+constexpr double kMaxDistortionCoeff = 100;  // |k1 k2 p1 p2 k3|, |fisheye k1..k4|
+constexpr double kMinHorizontal = 0.9;       // |T.x| / |T|: the baseline within ~26 deg of x_Cr
+
+std::string VectorText(const Eigen::Vector3d& v) {
+  return "(" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + ")";
+}
 
 std::string SizeText(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
@@ -84,6 +93,21 @@ void StereoCalibration::Validate() const {
               p + "distortion", "finite coefficients k1 k2 p1 p2 k3");
     }
   }
+  for (const auto* cam : {&left, &right}) {
+    const std::string p = cam == &left ? "left." : "right.";
+    Require(cam->fx_px <= kMaxFocalPx, p + "fx_px",
+            "a focal length of at most 1e5 px, got " + Num(cam->fx_px));
+    Require(cam->fy_px <= kMaxFocalPx, p + "fy_px",
+            "a focal length of at most 1e5 px, got " + Num(cam->fy_px));
+    Require(cam->fx_px <= kMaxAspect * cam->fy_px && cam->fy_px <= kMaxAspect * cam->fx_px,
+            p + "fy_px",
+            "fx / fy between 1/4 and 4, got fx " + Num(cam->fx_px) + ", fy " + Num(cam->fy_px));
+    const Distortion& d = cam->distortion;
+    for (double k : {d.k1, d.k2, d.p1, d.p2, d.k3}) {
+      Require(std::abs(k) <= kMaxDistortionCoeff, p + "distortion",
+              "coefficients k1 k2 p1 p2 k3 of magnitude at most 100, got " + Num(k));
+    }
+  }
   if (distortion_model == DistortionModel::kEquidistant) {
     Require(left.distortion.IsZero(), "left.distortion",
             "zero plumb-bob coefficients for a fisheye (equidistant) rig: its k1..k4 are in "
@@ -97,6 +121,11 @@ void StereoCalibration::Validate() const {
                 std::isfinite(f->k4),
             f == &left_fisheye ? "left_fisheye" : "right_fisheye",
             "finite coefficients k1 k2 k3 k4");
+    for (double k : {f->k1, f->k2, f->k3, f->k4}) {
+      Require(std::abs(k) <= kMaxDistortionCoeff,
+              f == &left_fisheye ? "left_fisheye" : "right_fisheye",
+              "coefficients k1 k2 k3 k4 of magnitude at most 100, got " + Num(k));
+    }
   }
   Require(R_CrCl.allFinite() && IsRotation(R_CrCl, kRotationTol), "R_CrCl",
           "a rotation matrix (orthonormal, det +1, to 1e-5)");
@@ -104,6 +133,17 @@ void StereoCalibration::Validate() const {
           "a translation with |T| in (0, 10] m (a larger one is most likely in millimetres), got "
           "|T| = " +
               Num(p_CrCl.norm()));
+  // The rig's geometry: quadsight's stereo estimators take the cameras side by side, the right
+  // one on the right (x_Cl): then Cl sits at -b along x_Cr and T = p_CrCl points along -x.
+  Require(std::abs(p_CrCl.x()) >= kMinHorizontal * p_CrCl.norm(), "p_CrCl",
+          "a horizontal rig (T along x, within 26 deg), got T = " + VectorText(p_CrCl) +
+              " m, a vertical or front-to-back rig: mount the cameras side by side and "
+              "recalibrate");
+  Require(p_CrCl.x() < 0, "p_CrCl",
+          "the right camera on the right of the left one (T.x < 0), got T = " +
+              VectorText(p_CrCl) +
+              " m: left and right are swapped; swap the leftNN/rightNN images (or the two "
+              "cameras) and recalibrate");
   if (rectification) {
     const StereoRectification& r = *rectification;
     Require(r.R1.allFinite() && IsRotation(r.R1, kRotationTol), "rectification.R1",

@@ -122,6 +122,11 @@ struct StereoCalibration {
   // coefficients, rotations (orthonormal with det +1 to 1e-5, which 6-decimal ROS files meet),
   // a baseline in (0, 10] m (a larger one is most likely in mm), rectification projections with
   // positive focal lengths whose baseline agrees with |p_CrCl| to 0.1 %, a non-negative RMS.
+  // It is also the sanity gate every reader's result passes (issue 19): fx, fy at most 1e5 px
+  // with fx / fy in [1/4, 4], distortion coefficients of magnitude at most 100, and the rig's
+  // geometry the estimators assume: a horizontal rig (|T.x| >= 0.9 |T|; a vertical or
+  // front-to-back rig is refused) with the right camera on the right (T.x < 0; a flipped sign,
+  // left and right swapped, is refused), each message saying what to do.
   void Validate() const;
 };
 

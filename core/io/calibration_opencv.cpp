@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/base/file_read.h"
 #include "core/io/calibration_detail.h"
 
 namespace qs {
@@ -36,6 +37,14 @@ using calibration_detail::ToMat;
 
 namespace {
 
+// The message of a cv::Exception without OpenCV's "OpenCV(4.6.0) file:line: error: (-2:...)"
+// decoration, on one line: e.err is the reason alone.
+std::string CvMessage(const cv::Exception& e) {
+  std::string m = OneLine(e.err);
+  if (m.size() > 200) m = m.substr(0, 200) + "...";
+  return m;
+}
+
 std::string Describe(const cv::FileNode& n) {
   if (n.isNone()) return "nothing";
   if (n.isInt()) return "the integer " + std::to_string(static_cast<int>(n));
@@ -46,19 +55,35 @@ std::string Describe(const cv::FileNode& n) {
   return "an unreadable value";
 }
 
-void OpenFileStorage(cv::FileStorage& fs, const std::string& path) {
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe)
-      throw CalibrationError(path, "", std::string("cannot open file: ") + std::strerror(errno));
+std::string ReadCalibrationFile(const std::string& path) {
+  try {
+    return ReadInputFile(path, kMaxTextFileBytes, "calibration");
+  } catch (const InputError& e) {
+    throw CalibrationError("", "", e.what());
+  }
+}
+
+void OpenFileStorage(cv::FileStorage& fs, const std::string& text, const std::string& path) {
+  // From memory: the bytes checked above are the bytes parsed (no second open of the path), and
+  // the format comes from the content, not from the name.
+  const std::size_t start = text.find_first_not_of(" \t\r\n");
+  if (start == std::string::npos) {
+    throw CalibrationError(path, "",
+                           "expected an OpenCV FileStorage file (YAML, XML or JSON), got an empty "
+                           "file");
+  }
+  if (text.find('\0') != std::string::npos) {
+    throw CalibrationError(path, "",
+                           "expected an OpenCV FileStorage file (YAML, XML or JSON), got binary "
+                           "data (a NUL byte)");
   }
   try {
-    fs.open(path, cv::FileStorage::READ);
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception& e) {
     throw CalibrationError(
         path, "",
         "expected an OpenCV FileStorage file (YAML, XML or JSON), got a parse error: " +
-            OneLine(e.err));
+            CvMessage(e));
   }
   if (!fs.isOpened()) {
     throw CalibrationError(path, "",
@@ -357,25 +382,41 @@ StereoCalibration ParseOpenCv(const FileKeys& keys) {
   return c;
 }
 
+// ParseOpenCv with every cv::Exception of a FileNode access turned into a CalibrationError.
+StereoCalibration ParseGuarded(const FileKeys& keys) {
+  try {
+    return ParseOpenCv(keys);
+  } catch (const cv::Exception& e) {
+    throw CalibrationError(keys.all_sources(), "",
+                           "expected an OpenCV FileStorage calibration, got a value OpenCV cannot "
+                           "read: " +
+                               CvMessage(e));
+  }
+}
+
 }  // namespace
 
 StereoCalibration LoadOpenCvStereoCalibration(const std::string& path) {
+  return ParseOpenCvStereoCalibration(ReadCalibrationFile(path), path);
+}
+
+StereoCalibration ParseOpenCvStereoCalibration(const std::string& text, const std::string& path) {
   cv::FileStorage fs;
-  OpenFileStorage(fs, path);
+  OpenFileStorage(fs, text, path);
   FileKeys keys;
   keys.Add(fs, path);
-  return ParseOpenCv(keys);
+  return ParseGuarded(keys);
 }
 
 StereoCalibration LoadOpenCvStereoCalibration(const std::string& intrinsics_path,
                                               const std::string& extrinsics_path) {
   cv::FileStorage a, b;
-  OpenFileStorage(a, intrinsics_path);
-  OpenFileStorage(b, extrinsics_path);
+  OpenFileStorage(a, ReadCalibrationFile(intrinsics_path), intrinsics_path);
+  OpenFileStorage(b, ReadCalibrationFile(extrinsics_path), extrinsics_path);
   FileKeys keys;
   keys.Add(a, intrinsics_path);
   keys.Add(b, extrinsics_path);
-  return ParseOpenCv(keys);
+  return ParseGuarded(keys);
 }
 
 void SaveOpenCvStereoCalibration(const StereoCalibration& c, const std::string& path) {

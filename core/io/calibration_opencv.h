@@ -21,6 +21,9 @@ namespace qs {
 // it is no stereo calibration. The sample writes R and T to a second file, extrinsics.yml; load
 // the two together with the two-path overload.
 StereoCalibration LoadOpenCvStereoCalibration(const std::string& path);
+// The same from the file's bytes (parsed from memory, cv::FileStorage::MEMORY: the format comes
+// from the content); path names it in errors. Every cv::Exception becomes a CalibrationError.
+StereoCalibration ParseOpenCvStereoCalibration(const std::string& text, const std::string& path);
 // Each key is looked up in intrinsics_path first, then in extrinsics_path.
 StereoCalibration LoadOpenCvStereoCalibration(const std::string& intrinsics_path,
                                               const std::string& extrinsics_path);

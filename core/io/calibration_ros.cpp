@@ -8,10 +8,14 @@
 #include <cstring>
 #include <fstream>
 #include <initializer_list>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/base/file_read.h"
+#include "core/base/strict_number.h"
+#include "core/config/yaml_strict.h"
 #include "core/geometry/rotation.h"
 #include "core/io/calibration_detail.h"
 
@@ -44,31 +48,45 @@ std::string Describe(const YAML::Node& n) {
   }
 }
 
-YAML::Node LoadYamlFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw CalibrationError(path, "", std::string("cannot open file: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw CalibrationError(path, "", "cannot read file");
+std::string ReadYamlFile(const std::string& path) {
   try {
-    return YAML::Load(text.str());
-  } catch (const YAML::Exception& e) {
-    throw CalibrationError(path, "",
-                           "expected ROS camera_info YAML, got invalid YAML at line " +
-                               std::to_string(e.mark.line + 1) + ", column " +
-                               std::to_string(e.mark.column + 1) + ": " + e.msg);
+    return ReadInputFile(path, kMaxTextFileBytes, "calibration");
+  } catch (const InputError& e) {
+    throw CalibrationError("", "", e.what());
   }
+}
+
+YAML::Node ParseYaml(const std::string& text, const std::string& path) {
+  try {
+    return LoadStrictYaml(text);
+  } catch (const YamlStrictError& e) {
+    // "expected ROS camera_info YAML, got invalid YAML at line 2, column 14: <why>"
+    const std::string where = e.line() > 0 ? " at line " + std::to_string(e.line()) + ", column " +
+                                                 std::to_string(e.column())
+                                           : std::string();
+    const std::string prefix = "invalid YAML: ";
+    const std::string& m = e.message();
+    throw CalibrationError(path, e.field(),
+                           "expected ROS camera_info YAML, got " +
+                               (m.rfind(prefix, 0) == 0
+                                    ? "invalid YAML" + where + ": " + m.substr(prefix.size())
+                                    : "YAML it does not accept" + where + ": " + m));
+  }
+}
+
+// A plain scalar in the one number grammar (base/strict_number.h).
+std::optional<double> RosDecimal(const YAML::Node& n) {
+  return ScalarIsPlain(n) ? ParseStrictDecimal(n.Scalar()) : std::nullopt;
+}
+std::optional<std::int64_t> RosInteger(const YAML::Node& n) {
+  return ScalarIsPlain(n) ? ParseStrictInteger(n.Scalar()) : std::nullopt;
 }
 
 int RosSize(const YAML::Node& root, const std::string& source, const char* key) {
   const YAML::Node n = root[key];
-  if (n && n.IsScalar()) {
-    try {
-      const long long v = n.as<long long>();
-      if (v >= 1 && v <= 65536) return static_cast<int>(v);
-    } catch (const YAML::Exception&) {
-    }
+  if (n) {
+    const std::optional<std::int64_t> v = RosInteger(n);
+    if (v && *v >= 1 && *v <= 65536) return static_cast<int>(*v);
   }
   throw CalibrationError(source, key,
                          "expected an image size in pixels, an integer in [1, 65536], got " +
@@ -90,15 +108,13 @@ Eigen::MatrixXd RosMatrix(const YAML::Node& root, const std::string& source, con
   }
   auto dim = [&](const char* name) {
     const YAML::Node d = n[name];
-    if (d && d.IsScalar()) {
-      try {
-        return d.as<int>();
-      } catch (const YAML::Exception&) {
-      }
+    if (d) {
+      const std::optional<std::int64_t> v = RosInteger(d);
+      if (v && *v >= 0 && *v <= 64) return static_cast<int>(*v);
     }
     throw CalibrationError(
         source, std::string(key) + "." + name,
-        "expected an integer, got " + (d ? Describe(d) : std::string("nothing")));
+        "expected an integer in [0, 64], got " + (d ? Describe(d) : std::string("nothing")));
   };
   const int r = dim("rows"), c = dim("cols");
   if (r != rows || (cols >= 0 && c != cols) || c < 0) {
@@ -113,21 +129,13 @@ Eigen::MatrixXd RosMatrix(const YAML::Node& root, const std::string& source, con
   Eigen::MatrixXd m(r, c);
   for (int i = 0; i < r * c; ++i) {
     const YAML::Node e = data[static_cast<std::size_t>(i)];
-    double v = 0;
-    bool ok = e.IsScalar();
-    if (ok) {
-      try {
-        v = e.as<double>();
-      } catch (const YAML::Exception&) {
-        ok = false;
-      }
+    const std::optional<double> v = RosDecimal(e);
+    if (!v) {
+      throw CalibrationError(source, std::string(key) + ".data",
+                             std::string("expected ") + kDecimalGrammar + ", got " + Describe(e) +
+                                 " at element " + std::to_string(i + 1));
     }
-    if (!ok || !std::isfinite(v)) {
-      throw CalibrationError(
-          source, std::string(key) + ".data",
-          "expected finite numbers, got " + Describe(e) + " at element " + std::to_string(i + 1));
-    }
-    m(i / c, i % c) = v;
+    m(i / c, i % c) = *v;
   }
   return m;
 }
@@ -142,7 +150,11 @@ void RequireRosRotation(const Eigen::Matrix3d& R, const std::string& source, con
 }  // namespace
 
 RosCameraInfo LoadRosCameraInfo(const std::string& path) {
-  const YAML::Node root = LoadYamlFile(path);
+  return ParseRosCameraInfo(ReadYamlFile(path), path);
+}
+
+RosCameraInfo ParseRosCameraInfo(const std::string& text, const std::string& path) {
+  const YAML::Node root = ParseYaml(text, path);
   if (!root.IsMap()) {
     throw CalibrationError(
         path, "",
@@ -194,8 +206,13 @@ RosCameraInfo LoadRosCameraInfo(const std::string& path) {
 
 StereoCalibration LoadRosStereoCalibration(const std::string& left_path,
                                            const std::string& right_path) {
-  const RosCameraInfo l = LoadRosCameraInfo(left_path);
-  const RosCameraInfo r = LoadRosCameraInfo(right_path);
+  return RosStereoCalibrationFrom(LoadRosCameraInfo(left_path), LoadRosCameraInfo(right_path),
+                                  left_path, right_path);
+}
+
+StereoCalibration RosStereoCalibrationFrom(const RosCameraInfo& l, const RosCameraInfo& r,
+                                           const std::string& left_path,
+                                           const std::string& right_path) {
   if (l.intrinsics.width_px != r.intrinsics.width_px ||
       l.intrinsics.height_px != r.intrinsics.height_px) {
     throw CalibrationError(

@@ -26,6 +26,8 @@ struct RosCameraInfo {
 // Keys image_width, image_height, camera_matrix, distortion_coefficients, rectification_matrix,
 // projection_matrix (each {rows, cols, data}), optional camera_name and distortion_model.
 RosCameraInfo LoadRosCameraInfo(const std::string& path);
+// The same from the file's text (strict YAML, config/yaml_strict.h); path names it in errors.
+RosCameraInfo ParseRosCameraInfo(const std::string& text, const std::string& path);
 
 // A stereo pair written by ROS's camera_calibration (left.yaml, right.yaml). ROS stores no R and
 // T; they follow from the rectification. The rectified cameras are P_i = K_N [I | t_i] in one
@@ -38,5 +40,9 @@ RosCameraInfo LoadRosCameraInfo(const std::string& path);
 // rectified camera (the 3x3 parts of P1 and P2, to 1e-6).
 StereoCalibration LoadRosStereoCalibration(const std::string& left_path,
                                            const std::string& right_path);
+// The stereo calibration of two camera_info files already read (the sources name them).
+StereoCalibration RosStereoCalibrationFrom(const RosCameraInfo& left, const RosCameraInfo& right,
+                                           const std::string& left_source,
+                                           const std::string& right_source);
 
 }  // namespace qs

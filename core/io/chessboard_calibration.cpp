@@ -63,8 +63,11 @@ StereoCalibrationResult CalibrateStereoFromChessboards(
     const std::vector<std::pair<cv::Mat, cv::Mat>>& pairs, cv::Size inner_corners,
     double square_m) {
   Require(!pairs.empty(), "pairs", "at least one image pair");
-  Require(inner_corners.width >= 2 && inner_corners.height >= 2, "inner_corners",
-          "at least 2x2 inner corners, got " + std::to_string(inner_corners.width) + "x" +
+  // cv::findChessboardCorners asserts on a pattern of 2 or fewer corners a side.
+  Require(inner_corners.width >= kMinBoardCorners && inner_corners.height >= kMinBoardCorners &&
+              inner_corners.width <= 1000 && inner_corners.height <= 1000,
+          "inner_corners",
+          "from 3x3 to 1000x1000 inner corners (OpenCV finds no smaller board), got " + std::to_string(inner_corners.width) + "x" +
               std::to_string(inner_corners.height));
   Require(std::isfinite(square_m) && square_m > 0, "square_m",
           "a square size > 0 m, got " + Num(square_m));
@@ -90,6 +93,7 @@ StereoCalibrationResult CalibrateStereoFromChessboards(
 
   StereoCalibrationResult result;
   result.pair_used.assign(pairs.size(), false);
+  result.duplicate_of.assign(pairs.size(), -1);
   std::vector<std::vector<cv::Point3f>> object_points;
   std::vector<std::vector<cv::Point2f>> left_points, right_points;
   for (std::size_t i = 0; i < pairs.size(); ++i) {
@@ -98,17 +102,41 @@ StereoCalibrationResult CalibrateStereoFromChessboards(
     if (!FindCorners(ToGrey(pairs[i].second), inner_corners, &r)) continue;
     // The board's corner order is ambiguous up to a half turn; both views of one pair must agree.
     if ((l.back() - l.front()).dot(r.back() - r.front()) < 0) std::reverse(r.begin(), r.end());
+    // A view whose corners (left and right) all lie within kDuplicateViewPx of an earlier view's
+    // adds no information but its weight: counted once.
+    int same_as = -1;
+    for (std::size_t j = 0; j < i && same_as < 0; ++j) {
+      if (!result.pair_used[j]) continue;
+      const std::size_t k = static_cast<std::size_t>(
+          std::count(result.pair_used.begin(), result.pair_used.begin() + static_cast<long>(j), true));
+      double worst = 0.0;
+      for (std::size_t c = 0; c < l.size(); ++c) {
+        worst = std::max(worst, static_cast<double>(cv::norm(l[c] - left_points[k][c])));
+        worst = std::max(worst, static_cast<double>(cv::norm(r[c] - right_points[k][c])));
+      }
+      if (worst <= kDuplicateViewPx) same_as = static_cast<int>(j);
+    }
+    if (same_as >= 0) {
+      result.duplicate_of[i] = same_as;
+      ++result.duplicates;
+      continue;
+    }
     object_points.push_back(board);
     left_points.push_back(std::move(l));
     right_points.push_back(std::move(r));
     result.pair_used[i] = true;
   }
   result.pairs_used = static_cast<int>(object_points.size());
-  Require(result.pairs_used >= 3, "pairs",
-          "at least 3 pairs in which both images show the whole " +
+  Require(result.pairs_used >= kMinDistinctViews, "pairs",
+          "at least " + std::to_string(kMinDistinctViews) +
+              " distinct pairs in which both images show the whole " +
               std::to_string(inner_corners.width) + "x" + std::to_string(inner_corners.height) +
               " board, got " + std::to_string(result.pairs_used) + " of " +
-              std::to_string(pairs.size()));
+              std::to_string(pairs.size()) +
+              (result.duplicates > 0
+                   ? " (" + std::to_string(result.duplicates) +
+                         " more repeat an earlier view: move the board between views)"
+                   : std::string()));
 
   cv::Mat K1, D1, K2, D2, R, T, E, F;
   std::vector<cv::Mat> rvecs, tvecs;
@@ -135,7 +163,20 @@ StereoCalibrationResult CalibrateStereoFromChessboards(
   c.R_CrCl = FromMat<3, 3>(R);
   c.p_CrCl = FromMat<3, 1>(T);
   c.rms_reprojection_error_px = result.rms_reprojection_error_px;
-  c.rectification = ComputeStereoRectification(c, 0.0);
+  try {
+    c.rectification = ComputeStereoRectification(c, 0.0);
+  } catch (const std::invalid_argument& e) {
+    // A rig the sanity gate refuses after a poor fit is most likely no rig at all (left and
+    // right images of different moments): say so first, with the number.
+    if (result.rms_reprojection_error_px > kMaxCalibrationRmsPx) {
+      throw std::invalid_argument(
+          "pairs: expected left and right images of one moment each, got a stereo rms "
+          "reprojection error of " +
+          Num(std::round(result.rms_reprojection_error_px * 1000) / 1000) + " px (at most " +
+          Num(kMaxCalibrationRmsPx) + " px expected) and " + e.what());
+    }
+    throw;
+  }
 
   const StereoRectification& rect = *c.rectification;
   const cv::Mat R1 = ToMat<3, 3>(rect.R1), R2 = ToMat<3, 3>(rect.R2);
@@ -159,6 +200,22 @@ StereoCalibrationResult CalibrateStereoFromChessboards(
   result.epipolar_error_max_px = worst;
   c.Validate();
   return result;
+}
+
+std::string CalibrationQualityProblem(const StereoCalibrationResult& r) {
+  if (!(r.rms_reprojection_error_px <= kMaxCalibrationRmsPx)) {
+    return "rms reprojection error " + Num(std::round(r.rms_reprojection_error_px * 1000) / 1000) +
+           " px, expected at most " + Num(kMaxCalibrationRmsPx) +
+           " px: the board size or square, or the pairing of left and right images, is wrong";
+  }
+  if (!(r.epipolar_error_max_px <= kMaxEpipolarErrorPx)) {
+    return "rectified epipolar error up to " +
+           Num(std::round(r.epipolar_error_max_px * 1000) / 1000) + " px, expected at most " +
+           Num(kMaxEpipolarErrorPx) +
+           " px: the left and right images of a pair were not taken at the same time, or the "
+           "rig moved";
+  }
+  return "";
 }
 
 }  // namespace qs

@@ -1,6 +1,11 @@
 #include "core/io/middlebury.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <utility>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -8,6 +13,9 @@
 #include <cctype>
 #include <sstream>
 
+#include "core/base/file_read.h"
+#include "core/base/number_format.h"
+#include "core/base/strict_number.h"
 #include "core/io/pfm.h"
 
 namespace qs {
@@ -53,35 +61,24 @@ cv::Mat CrossCheckMask(const cv::Mat& left_gt, const cv::Mat& right_gt, double t
   return mask;
 }
 
-// ndisp from calib.txt: "key= value" lines with stray spaces and line breaks.
+// ndisp from calib.txt, read and checked whole (ParseMiddleburyCalib).
 int ReadNdisp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  if (!in) throw MiddleburyError(p.string() + ": cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  // Find "ndisp" as a whole key, then "=" and digits, skipping whitespace (no std::regex: GCC 12
-  // warns inside it under the sanitizer build).
-  std::size_t pos = 0;
-  while ((pos = text.find("ndisp", pos)) != std::string::npos) {
-    const bool starts_key = pos == 0 || !(std::isalnum(static_cast<unsigned char>(text[pos - 1])) || text[pos - 1] == '_');
-    std::size_t i = pos + 5;
-    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
-    if (starts_key && i < text.size() && text[i] == '=') {
-      ++i;
-      while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
-      std::size_t j = i;
-      while (j < text.size() && std::isdigit(static_cast<unsigned char>(text[j]))) ++j;
-      if (j > i) {
-        const std::string digits = text.substr(i, j - i);
-        const int n = digits.size() > 6 ? -1 : std::stoi(digits);
-        if (n <= 0 || n > 10000) throw MiddleburyError(p.string() + ": ndisp: expected a positive integer, got " + digits);
-        return n;
-      }
-    }
-    pos += 5;
+  std::string text;
+  try {
+    text = ReadInputFile(p.string(), kMaxTextFileBytes, "Middlebury calibration");
+  } catch (const MiddleburyError&) {
+    throw;
+  } catch (const InputError& e) {
+    throw MiddleburyError(e.what());
   }
-  throw MiddleburyError(p.string() + ": ndisp: expected 'ndisp= N'");
+  return ParseMiddleburyCalib(text, p.string()).ndisp;
+}
+
+std::string Trim(const std::string& s) {
+  const std::size_t a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  const std::size_t b = s.find_last_not_of(" \t\r");
+  return s.substr(a, b - a + 1);
 }
 
 int RangeFromTruth(const cv::Mat& gt) {
@@ -102,6 +99,114 @@ void RequireSameSize(const MiddleburyPair& pair, const std::filesystem::path& di
 }
 
 }  // namespace
+
+MiddleburyCalib ParseMiddleburyCalib(const std::string& text, const std::string& source) {
+  auto fail = [&](int line, const std::string& key, const std::string& what) {
+    std::string s = source;
+    if (line > 0) s += ":" + std::to_string(line);
+    s += ": ";
+    if (!key.empty()) s += key + ": ";
+    throw MiddleburyError(s + what);
+  };
+  if (text.find('\0') != std::string::npos) fail(0, "", "expected text (key=value lines), got binary data");
+  static const char* const kKnown[] = {"cam0", "cam1",  "doffs", "baseline", "width", "height",
+                                       "ndisp", "isint", "vmin", "vmax", "dyavg", "dymax"};
+  std::map<std::string, std::pair<std::string, int>> values;  // key -> (value, line)
+  std::istringstream in(text);
+  std::string raw;
+  int line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    const std::string l = Trim(raw);
+    if (l.empty()) continue;
+    const std::size_t eq = l.find('=');
+    if (eq == std::string::npos) fail(line, "", "expected 'key=value', got '" + l.substr(0, 60) + "'");
+    const std::string key = Trim(l.substr(0, eq)), value = Trim(l.substr(eq + 1));
+    if (std::find(std::begin(kKnown), std::end(kKnown), key) == std::end(kKnown)) {
+      std::string known;
+      for (const char* k : kKnown) known += (known.empty() ? "" : ", ") + std::string(k);
+      fail(line, key.substr(0, 60), "unknown key (expected one of: " + known + ")");
+    }
+    const auto [it, inserted] = values.emplace(key, std::make_pair(value, line));
+    if (!inserted) {
+      fail(line, key, "duplicate key (first at line " + std::to_string(it->second.second) +
+                          "): give each key once");
+    }
+  }
+  auto get = [&](const char* key, bool required) -> const std::pair<std::string, int>* {
+    const auto it = values.find(key);
+    if (it == values.end()) {
+      if (required) fail(0, key, "missing: calib.txt needs cam0, cam1, doffs, baseline, width, height and ndisp");
+      return nullptr;
+    }
+    return &it->second;
+  };
+  auto decimal = [&](const std::pair<std::string, int>& v, const char* key) {
+    const std::optional<double> x = ParseStrictDecimal(v.first);
+    if (!x) fail(v.second, key, std::string("expected ") + kDecimalGrammar + ", got '" + v.first.substr(0, 60) + "'");
+    return *x;
+  };
+  auto integer = [&](const std::pair<std::string, int>& v, const char* key, std::int64_t lo, std::int64_t hi) {
+    const std::optional<std::int64_t> x = ParseStrictInteger(v.first);
+    if (!x || *x < lo || *x > hi) {
+      fail(v.second, key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                              "], got '" + v.first.substr(0, 60) + "'");
+    }
+    return static_cast<int>(*x);
+  };
+  auto matrix = [&](const char* key, std::array<double, 9>* m) {
+    const auto& v = *get(key, true);
+    std::string body = v.first;
+    const bool bracketed = body.size() >= 2 && body.front() == '[' && body.back() == ']';
+    if (bracketed) body = body.substr(1, body.size() - 2);
+    for (char& c : body) {
+      if (c == ';') c = ' ';
+    }
+    std::istringstream cells(body);
+    std::string cell;
+    std::size_t n = 0;
+    const std::string expected = "[ f 0 cx ; 0 f cy ; 0 0 1 ] in px";
+    while (cells >> cell) {
+      if (n == 9) fail(v.second, key, "expected " + expected + ", got more than 9 numbers");
+      const std::optional<double> x = ParseStrictDecimal(cell);
+      if (!x) fail(v.second, key, "expected " + expected + " (decimal numbers), got '" + cell.substr(0, 40) + "'");
+      (*m)[n++] = *x;
+    }
+    const auto& k = *m;
+    if (!bracketed || n != 9 || !(k[0] > 0) || !(k[4] > 0) || k[1] != 0 || k[3] != 0 || k[6] != 0 ||
+        k[7] != 0 || k[8] != 1) {
+      fail(v.second, key, "expected " + expected + " with f > 0, got '" + v.first.substr(0, 80) + "'");
+    }
+  };
+  MiddleburyCalib c;
+  matrix("cam0", &c.cam0);
+  matrix("cam1", &c.cam1);
+  c.doffs_px = decimal(*get("doffs", true), "doffs");
+  const auto& b = *get("baseline", true);
+  c.baseline_mm = decimal(b, "baseline");
+  if (!(c.baseline_mm > 0)) fail(b.second, "baseline", "expected a baseline > 0 mm, got '" + b.first + "'");
+  c.width_px = integer(*get("width", true), "width", 1, 65536);
+  c.height_px = integer(*get("height", true), "height", 1, 65536);
+  c.ndisp = integer(*get("ndisp", true), "ndisp", 1, 10000);
+  if (const auto* v = get("isint", false)) c.isint = integer(*v, "isint", 0, 1) == 1;
+  if (const auto* v = get("vmin", false)) c.vmin_px = integer(*v, "vmin", 0, 10000);
+  if (const auto* v = get("vmax", false)) c.vmax_px = integer(*v, "vmax", 0, 10000);
+  if (c.vmin_px > c.vmax_px) fail(get("vmin", true)->second, "vmin", "expected vmin <= vmax (" + std::to_string(c.vmax_px) + ")");
+  for (const char* key : {"dyavg", "dymax"}) {
+    if (const auto* v = get(key, false)) {
+      const double x = decimal(*v, key);
+      if (x < 0) fail(v->second, key, "expected a value >= 0 px, got '" + v->first + "'");
+      (std::string(key) == "dyavg" ? c.dyavg_px : c.dymax_px) = x;
+    }
+  }
+  // doffs is the principal points' x offset, cx1 - cx0: a file whose numbers disagree is damaged.
+  const double offset = c.cam1[2] - c.cam0[2];
+  if (std::abs(c.doffs_px - offset) > 0.5) {
+    fail(get("doffs", true)->second, "doffs",
+         "expected cam1's cx - cam0's cx (" + ShortestDecimal(offset) + " px), got " + ShortestDecimal(c.doffs_px));
+  }
+  return c;
+}
 
 MiddleburyPair LoadMiddleburyPair(const std::string& dir_name) {
   const std::filesystem::path dir(dir_name);

@@ -24,6 +24,7 @@
 
 #include "core/base/input_error.h"
 
+#include <array>
 #include <opencv2/core/mat.hpp>
 #include <stdexcept>
 #include <string>
@@ -45,6 +46,24 @@ struct MiddleburyPair {
 };
 
 MiddleburyPair LoadMiddleburyPair(const std::string& dir);
+
+// A MiddEval3 calib.txt: "key=value" lines (spaces around either allowed, blank lines skipped).
+// Required: cam0, cam1 ("[f 0 cx; 0 f cy; 0 0 1]", px), doffs (px), baseline (mm), width,
+// height (px), ndisp; optional: isint, vmin, vmax, dyavg, dymax. Unknown or repeated keys,
+// numbers outside the one decimal grammar (base/strict_number.h), f, baseline, sizes or ndisp not
+// > 0, and a doffs that disagrees with cx1 - cx0 by more than 0.5 px throw MiddleburyError
+// "<source>:<line>: <key>: expected ...". The fuzz target's entry point.
+struct MiddleburyCalib {
+  std::array<double, 9> cam0{}, cam1{};  // row-major 3x3, px
+  double doffs_px = 0.0;
+  double baseline_mm = 0.0;
+  int width_px = 0, height_px = 0;
+  int ndisp = 0;
+  bool isint = false;
+  int vmin_px = 0, vmax_px = 0;
+  double dyavg_px = 0.0, dymax_px = 0.0;
+};
+MiddleburyCalib ParseMiddleburyCalib(const std::string& text, const std::string& source);
 
 // Percentage (0..100) of the pair's evaluated pixels whose estimate is missing (+inf, or not
 // finite) or differs from the truth by more than threshold_px.

@@ -9,6 +9,10 @@
 #include <limits>
 #include <utility>
 #include <vector>
+#include <optional>
+
+#include "core/base/file_read.h"
+#include "core/base/strict_number.h"
 
 namespace qs {
 namespace {
@@ -44,56 +48,68 @@ std::string Token(const std::string& bytes, std::size_t* pos) {
 
 }  // namespace
 
-cv::Mat ReadPfm(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(path, "cannot open the file");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+cv::Mat ParsePfm(const std::string& bytes, const std::string& path) {
   std::size_t pos = 0;
   const std::string magic = Token(bytes, &pos);
   if (magic == "PF") Fail(path, "colour PFM (\"PF\") found, expected a grey one (\"Pf\")");
   if (magic != "Pf") Fail(path, "not a PFM file: expected the magic \"Pf\"");
   const std::string ws = Token(bytes, &pos), hs = Token(bytes, &pos), ss = Token(bytes, &pos);
-  long width = 0, height = 0;
-  double scale = 0;
-  try {
-    std::size_t used_w = 0, used_h = 0, used_s = 0;
-    width = std::stol(ws, &used_w);
-    height = std::stol(hs, &used_h);
-    scale = std::stod(ss, &used_s);
-    if (used_w != ws.size() || used_h != hs.size() || used_s != ss.size())
-      throw std::invalid_argument("trailing");
-  } catch (const std::exception&) {
-    Fail(path, "malformed header: expected \"Pf\", width, height and scale, got '" + ws + " " + hs +
-                   " " + ss + "'");
+  const std::optional<std::int64_t> w = ParseStrictInteger(ws), h = ParseStrictInteger(hs);
+  const std::optional<double> scale = ParseStrictDecimal(ss);
+  if (!w || !h || !scale) {
+    Fail(path, "malformed header: expected \"Pf\", width, height (decimal integers) and scale "
+               "(a decimal number), got '" + ws + " " + hs + " " + ss + "'");
   }
-  if (width <= 0 || height <= 0 || width > (1 << 20) || height > (1 << 20)) {
-    Fail(path, "header: expected a positive width and height, got " + ws + " x " + hs);
+  if (*w <= 0 || *h <= 0) {
+    Fail(path, "header: expected a width and height of at least 1 px, got " + ws + " x " + hs);
   }
-  if (!(std::isfinite(scale) && scale != 0.0))
-    Fail(path, "header: expected a non-zero finite scale, got " + ss);
+  // The budget is checked on the header, before anything the size implies is allocated.
+  if (*w > kMaxPfmSidePx || *h > kMaxPfmSidePx || *w * *h > kMaxPfmPixels) {
+    Fail(path, "header: expected at most " + std::to_string(kMaxPfmPixels) + " pixels (" +
+                   std::to_string(kMaxPfmSidePx) + " px a side), got " + ws + " x " + hs);
+  }
+  if (*scale == 0.0) Fail(path, "header: expected a non-zero finite scale, got " + ss);
   // Exactly one whitespace character separates the header from the data.
   if (pos >= bytes.size() || !std::isspace(static_cast<unsigned char>(bytes[pos])))
     Fail(path, "header: no data after the scale");
   ++pos;
+  const long width = static_cast<long>(*w), height = static_cast<long>(*h);
   const std::size_t count = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-  if (bytes.size() - pos < count * sizeof(float)) {
-    Fail(path, "truncated: expected " + std::to_string(count * sizeof(float)) +
-                   " bytes of data for " + ws + " x " + hs + ", found " +
-                   std::to_string(bytes.size() - pos));
+  const std::size_t expected = count * sizeof(float), found = bytes.size() - pos;
+  if (found < expected) {
+    Fail(path, "truncated: expected " + std::to_string(expected) + " bytes of data for " + ws +
+                   " x " + hs + ", found " + std::to_string(found));
   }
-  const bool file_little = scale < 0;
+  if (found > expected) {
+    Fail(path, "expected " + std::to_string(expected) + " bytes of data for " + ws + " x " + hs +
+                   ", found " + std::to_string(found) + " (" + std::to_string(found - expected) +
+                   " bytes after the last row)");
+  }
+  const bool file_little = *scale < 0;
   const bool swap = file_little != HostIsLittleEndian();
   cv::Mat image(static_cast<int>(height), static_cast<int>(width), CV_32FC1);
   const char* data = bytes.data() + pos;
   for (int r = 0; r < image.rows; ++r) {
     float* row = image.ptr<float>(image.rows - 1 - r);  // bottom-to-top on disk
-    std::memcpy(row, data + static_cast<std::size_t>(r) * image.cols * sizeof(float),
-                image.cols * sizeof(float));
+    std::memcpy(row, data + static_cast<std::size_t>(r) * static_cast<std::size_t>(image.cols) * sizeof(float),
+                static_cast<std::size_t>(image.cols) * sizeof(float));
     if (swap) {
       for (int c = 0; c < image.cols; ++c) SwapBytes(&row[c]);
     }
   }
   return image;
+}
+
+cv::Mat ReadPfm(const std::string& path) {
+  std::string bytes;
+  try {
+    bytes = ReadInputFile(path, kMaxPfmBytes, "PFM");
+  } catch (const PfmError&) {
+    throw;
+  } catch (const InputError& e) {
+    throw PfmError(e.what());
+  }
+  return ParsePfm(bytes, path);
 }
 
 void WritePfm(const std::string& path, const cv::Mat& image) {

@@ -16,6 +16,8 @@
 #include "core/base/input_error.h"
 
 #include <opencv2/core/mat.hpp>
+#include <cstddef>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -26,7 +28,18 @@ class PfmError : public InputError {
   using InputError::InputError;
 };
 
+// Budget of a map, checked on the header before any allocation: 32 Mpx (128 MiB of floats; a
+// full-size Middlebury 2014 map is 6 Mpx) and 32768 px a side.
+inline constexpr std::int64_t kMaxPfmPixels = std::int64_t{1} << 25;
+inline constexpr std::int64_t kMaxPfmSidePx = 32768;
+inline constexpr std::size_t kMaxPfmBytes = static_cast<std::size_t>(kMaxPfmPixels) * 4 + 4096;
+
+// Reads path (a regular file within kMaxPfmBytes, file_read.h) and parses it with ParsePfm.
 cv::Mat ReadPfm(const std::string& path);
+// The bytes of a PFM file; path names it in errors. The header's numbers follow the one decimal
+// grammar (base/strict_number.h); the data must be exactly width * height floats. The fuzz
+// target's entry point.
+cv::Mat ParsePfm(const std::string& bytes, const std::string& path);
 void WritePfm(const std::string& path, const cv::Mat& image);
 
 }  // namespace qs

@@ -47,11 +47,65 @@ endif()
 set(_qs_fuzz_sanitize -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 set_property(GLOBAL PROPERTY QS_FUZZ_MANIFEST "")
 
-# qs_fuzz_target(NAME n SOURCE file.cpp CORE core/relative.cpp... CORPUS folder [DICT file])
+# The libraries a target may name in LIBS: found in the standalone project only when a target
+# needs them (qs_fuzz_require), taken from the whole project's find_package otherwise.
+#   yaml-cpp  OpenCV (core imgproc imgcodecs calib3d)  Eigen  SQLite3  zstd  lz4  JPEG  ZLIB
+macro(qs_fuzz_require lib)
+  if(QS_FUZZ_STANDALONE)
+    if(lib STREQUAL "yaml-cpp" AND NOT TARGET yaml-cpp)
+      find_package(yaml-cpp REQUIRED)
+    elseif(lib STREQUAL "OpenCV" AND NOT OpenCV_FOUND)
+      find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+    elseif(lib STREQUAL "Eigen" AND NOT TARGET Eigen3::Eigen)
+      find_package(Eigen3 REQUIRED NO_MODULE)
+    elseif(lib STREQUAL "SQLite3" AND NOT TARGET SQLite::SQLite3)
+      find_package(SQLite3 REQUIRED)
+    elseif(lib STREQUAL "JPEG" AND NOT TARGET JPEG::JPEG)
+      find_package(JPEG REQUIRED)
+    elseif(lib STREQUAL "ZLIB" AND NOT TARGET ZLIB::ZLIB)
+      find_package(ZLIB REQUIRED)
+    elseif((lib STREQUAL "zstd" AND NOT TARGET PkgConfig::ZSTD) OR (lib STREQUAL "lz4" AND NOT TARGET PkgConfig::LZ4))
+      find_package(PkgConfig REQUIRED)
+      if(lib STREQUAL "zstd")
+        pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+      else()
+        pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+      endif()
+    endif()
+  endif()
+endmacro()
+
+function(qs_fuzz_link target)
+  foreach(lib IN LISTS ARGN)
+    if(lib STREQUAL "yaml-cpp")
+      target_link_libraries(${target} PRIVATE yaml-cpp)
+    elseif(lib STREQUAL "OpenCV")
+      target_include_directories(${target} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+      target_link_libraries(${target} PRIVATE ${OpenCV_LIBS})
+    elseif(lib STREQUAL "Eigen")
+      target_link_libraries(${target} PRIVATE Eigen3::Eigen)
+    elseif(lib STREQUAL "SQLite3")
+      target_link_libraries(${target} PRIVATE SQLite::SQLite3)
+    elseif(lib STREQUAL "JPEG")
+      target_link_libraries(${target} PRIVATE JPEG::JPEG)
+    elseif(lib STREQUAL "ZLIB")
+      target_link_libraries(${target} PRIVATE ZLIB::ZLIB)
+    elseif(lib STREQUAL "zstd")
+      target_link_libraries(${target} PRIVATE PkgConfig::ZSTD)
+    elseif(lib STREQUAL "lz4")
+      target_link_libraries(${target} PRIVATE PkgConfig::LZ4)
+    else()
+      message(FATAL_ERROR "qs_fuzz_target: unknown library '${lib}'")
+    endif()
+  endforeach()
+endfunction()
+
+# qs_fuzz_target(NAME n SOURCE file.cpp CORE core/relative.cpp... CORPUS folder [DICT file]
+#                [LIBS yaml-cpp OpenCV Eigen ...])
 # Adds nothing (and says so) when a source file is missing: another helper's target may land
 # after this file does.
 function(qs_fuzz_target)
-  cmake_parse_arguments(F "" "NAME;SOURCE;CORPUS;DICT" "CORE" ${ARGN})
+  cmake_parse_arguments(F "" "NAME;SOURCE;CORPUS;DICT" "CORE;LIBS" ${ARGN})
   set(sources "${CMAKE_CURRENT_SOURCE_DIR}/${F_SOURCE}")
   foreach(core_source IN LISTS F_CORE)
     list(APPEND sources "${QS_FUZZ_ROOT}/core/${core_source}")
@@ -68,8 +122,13 @@ function(qs_fuzz_target)
     set(dict "${CMAKE_CURRENT_SOURCE_DIR}/${F_DICT}")
   endif()
 
+  foreach(lib IN LISTS F_LIBS)
+    qs_fuzz_require(${lib})
+  endforeach()
+
   if(NOT QS_FUZZ_STANDALONE)
     add_executable(fuzz_replay_${F_NAME} replay_main.cpp ${sources})
+    qs_fuzz_link(fuzz_replay_${F_NAME} ${F_LIBS})
     target_include_directories(fuzz_replay_${F_NAME} PRIVATE "${QS_FUZZ_ROOT}")
     target_compile_options(fuzz_replay_${F_NAME} PRIVATE -UNDEBUG)
     target_link_libraries(fuzz_replay_${F_NAME} PRIVATE quadsight_warnings)
@@ -79,6 +138,7 @@ function(qs_fuzz_target)
   if(QS_FUZZ)
     add_executable(fuzz_${F_NAME} ${sources})
     target_include_directories(fuzz_${F_NAME} PRIVATE "${QS_FUZZ_ROOT}")
+    qs_fuzz_link(fuzz_${F_NAME} ${F_LIBS})
     target_compile_options(fuzz_${F_NAME} PRIVATE ${_qs_fuzz_warnings} ${_qs_fuzz_sanitize} -g -O1 -UNDEBUG)
     target_link_options(fuzz_${F_NAME} PRIVATE ${_qs_fuzz_sanitize})
     set_property(GLOBAL APPEND PROPERTY QS_FUZZ_MANIFEST "${F_NAME}|$<TARGET_FILE:fuzz_${F_NAME}>|${corpus}|${dict}")
@@ -92,6 +152,32 @@ qs_fuzz_target(NAME spec_options SOURCE spec_options_fuzz.cpp CORE hw/spec_optio
 # seeds in tests/fuzz/corpus/pantilt/).
 qs_fuzz_target(NAME pantilt_codec SOURCE pantilt_codec_fuzz.cpp CORE hw/pantilt_protocol.cpp
                CORPUS pantilt)
+
+# Issue 19: the readers of user files. Each target compiles only the core sources it needs.
+set(_qs_base base/file_read.cpp base/number_format.cpp base/strict_number.cpp)
+set(_qs_geometry geometry/rotation.cpp geometry/rigid_transform.cpp geometry/camera.cpp)
+# The config loader: strict YAML, every section, the round trip through ConfigToYaml.
+qs_fuzz_target(NAME config SOURCE config_fuzz.cpp
+               CORE config/config.cpp config/yaml_strict.cpp base/field_spec.cpp ${_qs_base}
+                    ${_qs_geometry} geometry/rigs.cpp vision/hsv_thresholds.cpp
+               CORPUS config DICT yaml.dict LIBS yaml-cpp OpenCV Eigen)
+# The two calibration readers and the sanity gate they share (StereoCalibration::Validate).
+qs_fuzz_target(NAME calibration_opencv SOURCE calibration_opencv_fuzz.cpp
+               CORE io/calibration_opencv.cpp io/calibration.cpp io/calibration_detail.cpp
+                    ${_qs_base} ${_qs_geometry}
+               CORPUS calibration_opencv DICT yaml.dict LIBS OpenCV Eigen)
+qs_fuzz_target(NAME calibration_ros SOURCE calibration_ros_fuzz.cpp
+               CORE io/calibration_ros.cpp io/calibration.cpp io/calibration_detail.cpp
+                    config/yaml_strict.cpp ${_qs_base} ${_qs_geometry}
+               CORPUS calibration_ros DICT yaml.dict LIBS yaml-cpp OpenCV Eigen)
+qs_fuzz_target(NAME pfm SOURCE pfm_fuzz.cpp CORE io/pfm.cpp ${_qs_base}
+               CORPUS pfm DICT pfm.dict LIBS OpenCV)
+qs_fuzz_target(NAME middlebury_calib SOURCE middlebury_calib_fuzz.cpp
+               CORE io/middlebury.cpp io/pfm.cpp ${_qs_base}
+               CORPUS middlebury_calib DICT middlebury.dict LIBS OpenCV)
+qs_fuzz_target(NAME image_list SOURCE image_list_fuzz.cpp
+               CORE io/image_list.cpp io/pair_files.cpp ${_qs_base}
+               CORPUS image_list)
 
 get_property(_qs_fuzz_manifest GLOBAL PROPERTY QS_FUZZ_MANIFEST)
 if(QS_FUZZ)

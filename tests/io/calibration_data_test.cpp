@@ -199,5 +199,65 @@ TEST(CalibrationData, ChessboardPairsWithTheBoardMissingAreSkipped) {
   EXPECT_EQ(r.pair_used, (std::vector<bool>{true, false, true, true, true}));
 }
 
+// Issue 19: `calibrate` on pairs whose left and right are swapped wrote a file that `height`
+// then failed on with "internal error"; the calibration itself now refuses it and says why.
+TEST(CalibrationData, SwappedChessboardPairsAreRefusedWithWhatToDo) {
+  auto pairs = ChessboardPairs();
+  pairs.resize(6);
+  for (auto& p : pairs) std::swap(p.first, p.second);
+  try {
+    CalibrateStereoFromChessboards(pairs, cv::Size(9, 6), 0.025);
+    FAIL() << "accepted a swapped rig";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("left and right are swapped"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CalibrationData, RepeatedViewsCountOnceAndTooFewDistinctAreRefused) {
+  const auto all = ChessboardPairs();
+  std::vector<std::pair<cv::Mat, cv::Mat>> copies(5, all[0]);
+  try {
+    CalibrateStereoFromChessboards(copies, cv::Size(9, 6), 0.025);
+    FAIL() << "accepted five copies of one pair";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("got 1 of 5 (4 more repeat an earlier view"), std::string::npos)
+        << e.what();
+  }
+  std::vector<std::pair<cv::Mat, cv::Mat>> mixed = {all[0], all[1], all[0], all[2], all[1], all[3]};
+  const StereoCalibrationResult r = CalibrateStereoFromChessboards(mixed, cv::Size(9, 6), 0.025);
+  EXPECT_EQ(r.pairs_used, 4);
+  EXPECT_EQ(r.duplicates, 2);
+  EXPECT_EQ(r.duplicate_of, (std::vector<int>{-1, -1, 0, -1, 1, -1}));
+}
+
+TEST(CalibrationData, QualityGateRefusesPairsOfDifferentMoments) {
+  const auto pairs = ChessboardPairs();
+  const StereoCalibrationResult good = CalibrateStereoFromChessboards(pairs, cv::Size(9, 6), 0.025);
+  EXPECT_EQ(CalibrationQualityProblem(good), "");
+  // Each left image with the right image of another pair: views that cannot be one rig.
+  std::vector<std::pair<cv::Mat, cv::Mat>> shuffled;
+  for (std::size_t i = 0; i < pairs.size(); ++i)
+    shuffled.emplace_back(pairs[i].first, pairs[(i + 2) % pairs.size()].second);
+  std::string problem;
+  try {
+    problem = CalibrationQualityProblem(CalibrateStereoFromChessboards(shuffled, cv::Size(9, 6), 0.025));
+  } catch (const std::invalid_argument& e) {
+    problem = e.what();  // the sanity gate may refuse it first (a rig that is no rig)
+  }
+  std::printf("shuffled pairs: %s\n", problem.c_str());
+  EXPECT_FALSE(problem.empty());
+  // The thresholds themselves, on the numbers of the issue's report.
+  StereoCalibrationResult bad = good;
+  bad.epipolar_error_max_px = 4600.0;
+  EXPECT_NE(CalibrationQualityProblem(bad).find("epipolar error up to 4600 px, expected at most 2 px"),
+            std::string::npos)
+      << CalibrationQualityProblem(bad);
+  bad = good;
+  bad.rms_reprojection_error_px = 3.25;
+  EXPECT_NE(CalibrationQualityProblem(bad).find("rms reprojection error 3.25 px, expected at most 1 px"),
+            std::string::npos)
+      << CalibrationQualityProblem(bad);
+}
+
 }  // namespace
 }  // namespace qs

@@ -338,7 +338,7 @@ TEST(OpenCvCalibrationFile, BrokenFilesGiveAClearError) {
   // File-level failures name the file only.
   const std::string missing = TempPath("does_not_exist.yml");
   EXPECT_EQ(ErrorOf([&] { LoadOpenCvStereoCalibration(missing); }),
-            missing + ": cannot open file: No such file or directory");
+            "calibration " + missing + ": no such file");
   const std::string not_yaml = WriteFile("not_yaml.yml", "%YAML:1.0\nK1: [ 1, 2\n  : : }{\n");
   const std::string e1 = ErrorOf([&] { LoadOpenCvStereoCalibration(not_yaml); });
   EXPECT_EQ(e1.rfind(not_yaml + ": expected an OpenCV FileStorage file", 0), 0u) << e1;
@@ -416,8 +416,27 @@ TEST(RosCalibrationFiles, PairGivesBackTheRigThatMadeIt) {
 TEST(CalibrationDisparityToDepth, EqualsOpenCvsQForHorizontalAndVerticalRigs) {
   StereoCalibration c = SyntheticCalibration();
   for (int vertical = 0; vertical < 2; ++vertical) {
-    if (vertical) c.p_CrCl = Eigen::Vector3d(0.001, -0.11, 0.002);
-    const StereoRectification r = ComputeStereoRectification(c, -1.0);
+    StereoRectification r;
+    if (vertical) {
+      // The sanity gate refuses a vertical rig (StereoCalibration::Validate), so OpenCV is asked
+      // directly: DisparityToDepthMatrix still serves the ROS loader before that gate.
+      c.p_CrCl = Eigen::Vector3d(0.001, -0.11, 0.002);
+      cv::Mat R1, R2, P1, P2, Q;
+      cv::stereoRectify(cv::Mat(c.left.ToOpenCvK()), cv::Mat(c.left.distortion.ToOpenCv()),
+                        cv::Mat(c.right.ToOpenCvK()), cv::Mat(c.right.distortion.ToOpenCv()),
+                        cv::Size(640, 480), cv::Mat(c.R_CrCl.rows(), 3, CV_64F, c.R_CrCl.data()).t(),
+                        cv::Mat(3, 1, CV_64F, c.p_CrCl.data()), R1, R2, P1, P2, Q,
+                        cv::CALIB_ZERO_DISPARITY, -1.0);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 4; ++j) {
+          r.P1(i, j) = P1.at<double>(i, j);
+          r.P2(i, j) = P2.at<double>(i, j);
+        }
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) r.Q(i, j) = Q.at<double>(i, j);
+    } else {
+      r = ComputeStereoRectification(c, -1.0);
+    }
     const Eigen::Matrix4d Q = DisparityToDepthMatrix(r.P1, r.P2);
     EXPECT_LT((Q - r.Q).cwiseAbs().maxCoeff(), 1e-9 * r.Q.cwiseAbs().maxCoeff())
         << "vertical " << vertical << "\n"
@@ -472,7 +491,7 @@ TEST(RosCalibrationFiles, BrokenFilesGiveAClearError) {
   };
   expect("ros_nan.yaml",
          with_data("projection_matrix", "[500, 0, 320, 0, 0, 500, 240, .nan, 0, 0, 1, 0]"),
-         "projection_matrix.data", "expected finite numbers, got '.nan' at element 8");
+         "projection_matrix.data", "expected a decimal number such as 640, -0.25 or 1.5e-3 (no leading zeros, hex, inf or nan), got '.nan' at element 8");
   expect("ros_rot.yaml", with_data("rectification_matrix", "[1, 0.5, 0, 0, 1, 0, 0, 0, 1]"),
          "rectification_matrix", "expected a rotation matrix");
   expect("ros_skew.yaml", with_data("camera_matrix", "[500, 2, 320, 0, 500, 240, 0, 0, 1]"),
@@ -488,8 +507,7 @@ TEST(RosCalibrationFiles, BrokenFilesGiveAClearError) {
   EXPECT_EQ(e.rfind(not_yaml + ": expected ROS camera_info YAML, got invalid YAML at line", 0), 0u)
       << e;
   const std::string missing = TempPath("ros_missing.yaml");
-  EXPECT_EQ(ErrorOf([&] { LoadRosCameraInfo(missing); }),
-            missing + ": cannot open file: No such file or directory");
+  EXPECT_EQ(ErrorOf([&] { LoadRosCameraInfo(missing); }), "calibration " + missing + ": no such file");
 }
 
 TEST(RosCalibrationFiles, DeclaredEquidistantLoadsAsFisheyeWithoutANote) {

@@ -1,0 +1,3 @@
+camera:
+  width_px: 640
+  width_px: 320
