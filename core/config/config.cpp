@@ -34,10 +34,29 @@ std::string FormatNumber(double x) {
   return ShortestDecimal(x);
 }
 
+// A scalar as an error message shows it: on one line (a control character as \n or \xNN), at
+// most 40 characters. A multi-line plain scalar printed raw broke the one-line contract (fuzzing).
+std::string Shown(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size() && i < 40; ++i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return s.size() > 40 ? out + "..." : out;
+}
+
 std::string Describe(const YAML::Node& n) {
   switch (n.Type()) {
     case YAML::NodeType::Scalar:
-      return (ScalarIsPlain(n) ? "'" : "the quoted string '") + n.Scalar() + "'";
+      return (ScalarIsPlain(n) ? "'" : "the quoted string '") + Shown(n.Scalar()) + "'";
     case YAML::NodeType::Sequence: return "a sequence";
     case YAML::NodeType::Map: return "a mapping";
     case YAML::NodeType::Null: return "nothing";
@@ -119,7 +138,7 @@ class YamlReader {
       if (taken_.count(key)) continue;
       std::string known;
       for (const auto& k : order_) known += (known.empty() ? "" : ", ") + k;
-      Fail(it->first, prefix_ + key, "unknown key (expected one of: " + known + ")");
+      Fail(it->first, prefix_ + Shown(key), "unknown key (expected one of: " + known + ")");
     }
   }
 
@@ -275,7 +294,11 @@ ConfigError::ConfigError(std::string source, int line, int column, std::string f
           s += ": ";
         }
         if (!field.empty()) s += field + ": ";
-        return s + message;
+        s += message;
+        for (char& c : s) {
+          if (c == '\n' || c == '\r') c = ' ';  // one line, whatever a key or value holds
+        }
+        return s;
       }()),
       source_(std::move(source)),
       field_(std::move(field)),

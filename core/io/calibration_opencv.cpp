@@ -77,6 +77,24 @@ void OpenFileStorage(cv::FileStorage& fs, const std::string& text, const std::st
                            "expected an OpenCV FileStorage file (YAML, XML or JSON), got binary "
                            "data (a NUL byte)");
   }
+  // OpenCV 4.6's YAML parser never returns on a line that starts with "----" followed by more
+  // lines (fuzzing): a document marker is "---" and then a space or the end of the line, so such
+  // a line is refused here, before the parser sees it.
+  if (text[start] != '<' && text[start] != '{') {
+    for (std::size_t at = 0; at < text.size();) {
+      const std::size_t end = std::min(text.find('\n', at), text.size());
+      if (text.compare(at, 3, "---") == 0 && end - at > 3 && text[at + 3] != ' ' &&
+          text[at + 3] != '\t' && text[at + 3] != '\r') {
+        const int line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n')) + 1;
+        throw CalibrationError(path, "",
+                               "expected an OpenCV FileStorage file (YAML, XML or JSON), got line " +
+                                   std::to_string(line) +
+                                   " starting with '---' and more: a document marker is '---' "
+                                   "alone");
+      }
+      at = end + 1;
+    }
+  }
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception& e) {
@@ -84,6 +102,11 @@ void OpenFileStorage(cv::FileStorage& fs, const std::string& text, const std::st
         path, "",
         "expected an OpenCV FileStorage file (YAML, XML or JSON), got a parse error: " +
             CvMessage(e));
+  } catch (const std::exception&) {
+    // OpenCV's YAML parser lets std::length_error out of a damaged header (fuzzing).
+    throw CalibrationError(path, "",
+                           "expected an OpenCV FileStorage file (YAML, XML or JSON), got a file "
+                           "its parser fails on");
   }
   if (!fs.isOpened()) {
     throw CalibrationError(path, "",
@@ -158,6 +181,37 @@ Numbers ReadNumbers(const FileKeys::Found& f, const std::string& expected) {
       out.m.at<double>(0, i) = e.real();
     }
   } else if (n.isMap()) {
+    // cv::FileNode >> cv::Mat trusts rows and cols and allocates first: "rows: <" made it
+    // allocate 48 GB (fuzzing). The header is checked here, before OpenCV reads it.
+    const cv::FileNode rows = n["rows"], cols = n["cols"], dt = n["dt"], data = n["data"];
+    if (!rows.isInt() || !cols.isInt() || !dt.isString() || !data.isSeq()) {
+      throw CalibrationError(f.source, f.key,
+                             "expected " + expected +
+                                 ", got a mapping that is no !!opencv-matrix {rows, cols, dt, data}");
+    }
+    const int r = static_cast<int>(rows), c = static_cast<int>(cols);
+    const std::string type = dt.string();
+    if (r < 1 || r > 64 || c < 1 || c > 64) {
+      throw CalibrationError(f.source, f.key,
+                             "expected " + expected + ", got a matrix of " + ShapeText(r, c));
+    }
+    if (type.size() != 1 || std::string("ucwsifd").find(type[0]) == std::string::npos) {
+      throw CalibrationError(f.source, f.key,
+                             "expected " + expected + " of one channel (dt d or f), got dt '" +
+                                 OneLine(type.substr(0, 20)) + "'");
+    }
+    if (static_cast<int>(data.size()) != r * c) {
+      throw CalibrationError(f.source, f.key,
+                             "expected " + std::to_string(r * c) + " numbers in data (rows x cols), got " +
+                                 std::to_string(data.size()));
+    }
+    for (int i = 0; i < r * c; ++i) {
+      if (!data[i].isInt() && !data[i].isReal()) {
+        throw CalibrationError(f.source, f.key,
+                               "expected " + expected + ", got data whose element " +
+                                   std::to_string(i + 1) + " is " + Describe(data[i]));
+      }
+    }
     cv::Mat m;
     try {
       n >> m;
@@ -386,11 +440,17 @@ StereoCalibration ParseOpenCv(const FileKeys& keys) {
 StereoCalibration ParseGuarded(const FileKeys& keys) {
   try {
     return ParseOpenCv(keys);
+  } catch (const CalibrationError&) {
+    throw;
   } catch (const cv::Exception& e) {
     throw CalibrationError(keys.all_sources(), "",
                            "expected an OpenCV FileStorage calibration, got a value OpenCV cannot "
                            "read: " +
                                CvMessage(e));
+  } catch (const std::exception&) {
+    throw CalibrationError(keys.all_sources(), "",
+                           "expected an OpenCV FileStorage calibration, got a value OpenCV cannot "
+                           "read");
   }
 }
 

@@ -106,6 +106,12 @@ TEST(StrictYaml, DeepNestingAndHugeTextAreBoundedBeforeYamlCppRecurses) {
   EXPECT_GT(e.column(), 0) << e.what();
 }
 
+TEST(StrictYaml, AMultiLineValueIsShownOnOneLine) {
+  // Found by fuzz_config: the value "0\n\nx:hsv20" was printed raw, three lines.
+  const ConfigError e = Reject(std::string("0\n\nx:hsv20\n\n"));
+  EXPECT_NE(std::string(e.what()).find("got '0\\nx:hsv20'"), std::string::npos) << e.what();
+}
+
 TEST(StrictYaml, RejectsWhatItShouldOnlyStrictYamlWithoutConfig) {
   EXPECT_NO_THROW(LoadStrictYaml("a: [1, 2, {b: c}]\nd: 'x'\n"));
   EXPECT_THROW(LoadStrictYaml("a: 1\na: 2\n"), YamlStrictError);

@@ -183,7 +183,11 @@ TEST(HostileCalibration, OpenCvBytesNeverLetACvExceptionOut) {
        {std::string(""), std::string("\0\0\0", 3), std::string("%YAML:1.0\nK1: !!opencv-matrix\n  rows: 3\n"),
         std::string("<?xml version=\"1.0\"?><opencv_storage><K1 type_id=\"opencv-matrix\"><rows>-3"),
         std::string("{\"K1\": [1, 2"), std::string("%YAML:1.0\nK1: [1, 2, 3, 4, 5, 6, 7, 8, 9]\nK1: []\n"),
-        std::string("%YAML:1.0\n") + std::string(5000, '[')}) {
+        std::string("%YAML:1.0\n") + std::string(5000, '['),
+        // Found by fuzz_calibration_opencv: "rows: <" made OpenCV allocate 48 GB; a line of four
+        // dashes and more made its YAML parser loop for ever.
+        std::string("%YAML:1.0\nK1: !!opencv-matrix\n   rows: <\n   cols: 3\n   dt: d\n   data: [ 1 ]\n"),
+        std::string("%YAML:1.0\n----a:1.0\n----b\n   a:1, 0. ]")}) {
     const std::string what = ErrorOf<CalibrationError>([&] { ParseOpenCvStereoCalibration(text, "c.yml"); });
     EXPECT_EQ(what.rfind("c.yml", 0), 0u) << what;
     EXPECT_EQ(what.find("OpenCV(4"), std::string::npos) << what;
