@@ -105,7 +105,13 @@ endfunction()
 # Adds nothing (and says so) when a source file is missing: another helper's target may land
 # after this file does.
 function(qs_fuzz_target)
-  cmake_parse_arguments(F "" "NAME;SOURCE;CORPUS;DICT" "CORE;LIBS" ${ARGN})
+  cmake_parse_arguments(F "" "NAME;SOURCE;CORPUS;DICT" "CORE;LIBS;CORE_TARGETS" ${ARGN})
+  # CORE_TARGETS: whole core layers (quadsight_record, ...) instead of a list of sources. Such a
+  # target is replayed in the project's builds only: the standalone clang build compiles no layer.
+  if(F_CORE_TARGETS AND QS_FUZZ_STANDALONE)
+    message(NOTICE "fuzz target ${F_NAME} left out of the standalone build: it links ${F_CORE_TARGETS}")
+    return()
+  endif()
   set(sources "${CMAKE_CURRENT_SOURCE_DIR}/${F_SOURCE}")
   foreach(core_source IN LISTS F_CORE)
     list(APPEND sources "${QS_FUZZ_ROOT}/core/${core_source}")
@@ -129,6 +135,7 @@ function(qs_fuzz_target)
   if(NOT QS_FUZZ_STANDALONE)
     add_executable(fuzz_replay_${F_NAME} replay_main.cpp ${sources})
     qs_fuzz_link(fuzz_replay_${F_NAME} ${F_LIBS})
+    target_link_libraries(fuzz_replay_${F_NAME} PRIVATE ${F_CORE_TARGETS})
     target_include_directories(fuzz_replay_${F_NAME} PRIVATE "${QS_FUZZ_ROOT}")
     target_compile_options(fuzz_replay_${F_NAME} PRIVATE -UNDEBUG)
     target_link_libraries(fuzz_replay_${F_NAME} PRIVATE quadsight_warnings)
@@ -152,6 +159,7 @@ function(qs_fuzz_target)
     add_executable(fuzz_${F_NAME} "${CMAKE_CURRENT_SOURCE_DIR}/${F_SOURCE}" ${objects})
     target_include_directories(fuzz_${F_NAME} PRIVATE "${QS_FUZZ_ROOT}")
     qs_fuzz_link(fuzz_${F_NAME} ${F_LIBS})
+    target_link_libraries(fuzz_${F_NAME} PRIVATE ${F_CORE_TARGETS})
     target_compile_options(fuzz_${F_NAME} PRIVATE ${_qs_fuzz_warnings} ${_qs_fuzz_sanitize} -g -O1 -UNDEBUG)
     target_link_options(fuzz_${F_NAME} PRIVATE ${_qs_fuzz_sanitize})
     set_property(GLOBAL APPEND PROPERTY QS_FUZZ_MANIFEST "${F_NAME}|$<TARGET_FILE:fuzz_${F_NAME}>|${corpus}|${dict}")
@@ -191,6 +199,12 @@ qs_fuzz_target(NAME middlebury_calib SOURCE middlebury_calib_fuzz.cpp
 qs_fuzz_target(NAME image_list SOURCE image_list_fuzz.cpp
                CORE io/image_list.cpp io/pair_files.cpp ${_qs_base}
                CORPUS image_list)
+
+# The session file (core/record): its reader needs the pipeline, config and codec layers, too many
+# sources for the small clang build, so its corpus is replayed in every project build (and fuzzed
+# with -DQS_FUZZ=ON in a clang build of the whole project).
+qs_fuzz_target(NAME session_reader SOURCE session_reader_fuzz.cpp CORPUS session
+               CORE_TARGETS quadsight_record)
 
 get_property(_qs_fuzz_manifest GLOBAL PROPERTY QS_FUZZ_MANIFEST)
 if(QS_FUZZ)
