@@ -637,7 +637,7 @@ TEST(ChessboardCalibration, RejectsBadArgumentsNamingTheField) {
       InvalidArgumentOf([&] {
         CalibrateStereoFromChessboards(three, {9, 6}, 0.025);
       }),
-      "pairs: expected at least 3 pairs in which both images show the whole 9x6 board, got 0 of 3");
+      "pairs: expected at least 3 distinct pairs in which both images show the whole 9x6 board, got 0 of 3");
 }
 
 }  // namespace
