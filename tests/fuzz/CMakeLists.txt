@@ -48,10 +48,12 @@ set(_qs_fuzz_sanitize -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=
 set_property(GLOBAL PROPERTY QS_FUZZ_MANIFEST "")
 
 # The libraries a target may name in LIBS: found in the standalone project only when a target
-# needs them (qs_fuzz_require), taken from the whole project's find_package otherwise.
-#   yaml-cpp  OpenCV (core imgproc imgcodecs calib3d)  Eigen  SQLite3  zstd  lz4  JPEG  ZLIB
+# needs them (qs_fuzz_require); in the whole project those not visible here are found again.
+#   yaml-cpp  OpenCV (core imgproc imgcodecs calib3d)  Eigen  SQLite3  zstd  lz4  JPEG  PNG  ZLIB
 macro(qs_fuzz_require lib)
-  if(QS_FUZZ_STANDALONE)
+  # Also in the whole project: imported targets found in core/ (JPEG::JPEG, PNG::PNG) are not
+  # visible from this directory.
+  if(TRUE)
     if(lib STREQUAL "yaml-cpp" AND NOT TARGET yaml-cpp)
       find_package(yaml-cpp REQUIRED)
     elseif(lib STREQUAL "OpenCV" AND NOT OpenCV_FOUND)
@@ -62,6 +64,8 @@ macro(qs_fuzz_require lib)
       find_package(SQLite3 REQUIRED)
     elseif(lib STREQUAL "JPEG" AND NOT TARGET JPEG::JPEG)
       find_package(JPEG REQUIRED)
+    elseif(lib STREQUAL "PNG" AND NOT TARGET PNG::PNG)
+      find_package(PNG REQUIRED)
     elseif(lib STREQUAL "ZLIB" AND NOT TARGET ZLIB::ZLIB)
       find_package(ZLIB REQUIRED)
     elseif((lib STREQUAL "zstd" AND NOT TARGET PkgConfig::ZSTD) OR (lib STREQUAL "lz4" AND NOT TARGET PkgConfig::LZ4))
@@ -88,6 +92,8 @@ function(qs_fuzz_link target)
       target_link_libraries(${target} PRIVATE SQLite::SQLite3)
     elseif(lib STREQUAL "JPEG")
       target_link_libraries(${target} PRIVATE JPEG::JPEG)
+    elseif(lib STREQUAL "PNG")
+      target_link_libraries(${target} PRIVATE PNG::PNG)
     elseif(lib STREQUAL "ZLIB")
       target_link_libraries(${target} PRIVATE ZLIB::ZLIB)
     elseif(lib STREQUAL "zstd")
@@ -179,7 +185,7 @@ qs_fuzz_target(NAME image_header SOURCE image_header_fuzz.cpp CORE io/image_head
                CORPUS image_header)
 
 # Issue 19: the readers of user files. Each target compiles only the core sources it needs.
-set(_qs_base base/file_read.cpp base/number_format.cpp base/strict_number.cpp)
+set(_qs_base base/file_read.cpp base/atomic_file.cpp base/number_format.cpp base/strict_number.cpp)
 set(_qs_geometry geometry/rotation.cpp geometry/rigid_transform.cpp geometry/camera.cpp)
 # The config loader: strict YAML, every section, the round trip through ConfigToYaml.
 qs_fuzz_target(NAME config SOURCE config_fuzz.cpp
@@ -198,8 +204,8 @@ qs_fuzz_target(NAME calibration_ros SOURCE calibration_ros_fuzz.cpp
 qs_fuzz_target(NAME pfm SOURCE pfm_fuzz.cpp CORE io/pfm.cpp ${_qs_base}
                CORPUS pfm DICT pfm.dict LIBS OpenCV)
 qs_fuzz_target(NAME middlebury_calib SOURCE middlebury_calib_fuzz.cpp
-               CORE io/middlebury.cpp io/pfm.cpp ${_qs_base}
-               CORPUS middlebury_calib DICT middlebury.dict LIBS OpenCV)
+               CORE io/middlebury.cpp io/pfm.cpp io/image_file.cpp io/image_header.cpp ${_qs_base}
+               CORPUS middlebury_calib DICT middlebury.dict LIBS OpenCV JPEG PNG)
 qs_fuzz_target(NAME image_list SOURCE image_list_fuzz.cpp
                CORE io/image_list.cpp io/pair_files.cpp ${_qs_base}
                CORPUS image_list)
