@@ -3,6 +3,7 @@
 #   make test       install dependencies, build, run every test (ctest)
 #   make test-asan  the tests under AddressSanitizer + UndefinedBehaviorSanitizer (headless build)
 #   make bench      the benchmarks under tests/bench (each against OpenCV, in the same run)
+#   make soak       one simulated hour through the station runner, recording (SOAK_ARGS="--minutes 5")
 #   make smoke      the ground station under Xvfb for 300 frames, with --stats and a screenshot
 BUILD_DIR ?= build
 ASAN_DIR  ?= build-asan
@@ -11,7 +12,7 @@ CMAKE_FLAGS ?=
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 CONFIGURE = cmake -S . -B $(1) $(if $(wildcard $(1)/CMakeCache.txt),,$(GENERATOR)) --log-level=NOTICE
 
-.PHONY: all deps build run test test-asan fuzz bench smoke clean format
+.PHONY: all deps build run test test-asan fuzz bench soak smoke clean format
 
 all: build
 
@@ -40,6 +41,10 @@ fuzz: deps
 
 bench: build
 	@cmake --build $(BUILD_DIR) --target run_benchmarks
+
+soak: build
+	@cmake --build $(BUILD_DIR) --target soak_bench
+	@$(BUILD_DIR)/tests/bench/soak_bench $(SOAK_ARGS)
 
 smoke: build
 	@xvfb-run -a -s "-screen 0 1280x800x24" $(BUILD_DIR)/app/quadsight --frames 300 --stats \

@@ -41,6 +41,11 @@ target_link_libraries(frame_codec_bench PRIVATE PkgConfig::ZSTD)  # the fresh-co
 # the live camera path's added latency, two videos read live vs the simulation (issue 17)
 qs_add_bench(live_latency_bench live_latency_bench.cpp)
 target_compile_definitions(live_latency_bench PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# a simulated hour through the station runner with recording (issue 19): memory, latency, counters.
+# Not in run_benchmarks (an hour); `make soak` runs it.
+add_executable(soak_bench soak_bench.cpp)
+target_link_libraries(soak_bench PRIVATE quadsight_core quadsight_warnings)
+target_compile_definitions(soak_bench PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 get_property(_benches GLOBAL PROPERTY QS_BENCH_TARGETS)
 set(_run_cmds)
