@@ -23,6 +23,7 @@
 // --csv writes one row per simulated minute (rss, latency percentiles of that minute, counters).
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -42,6 +43,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+
+volatile std::sig_atomic_t g_stop = 0;  // SIGINT/SIGTERM: finish the frame, print what was measured
+extern "C" void OnSignal(int) { g_stop = 1; }
 
 double RssMiB() {
   std::ifstream f("/proc/self/status");
@@ -215,7 +219,17 @@ int main(int argc, char** argv) {
   const double rss_start = RssMiB();
   const auto wall0 = Clock::now();
 
-  while (frames_done < total_frames) {
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  auto print_window = [&](std::size_t index, const Window& w) {
+    const Percentiles t = Of(w.turn_ms), p = Of(w.pipeline_ms);
+    std::printf("window %zu (%lld frames): turn p50/p95/p99/max %.2f/%.2f/%.2f/%.2f ms, pipeline %.2f/%.2f/%.2f/%.2f ms;",
+                index + 1, static_cast<long long>(w.frames), t.p50, t.p95, t.p99, t.max, p.p50, p.p95, p.p99, p.max);
+    for (int k = 0; k < kCounterCount; ++k) std::printf(" %s %lld", kCounterNames[k], w.counters[k]);
+    std::printf("\n");
+    std::fflush(stdout);
+  };
+  while (frames_done < total_frames && !g_stop) {
     const auto t0 = Clock::now();
     runner.Pump();  // flat out: the simulation paces itself by its own clock
     const double turn_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -317,11 +331,18 @@ int main(int argc, char** argv) {
       }
       minute = Window{};
     }
-    if (w.frames == frames_per_window && frames_done < total_frames) windows.emplace_back();
+    if (w.frames == frames_per_window) {
+      print_window(windows.size() - 1, w);
+      if (frames_done < total_frames) windows.emplace_back();
+    }
     if (failed_run) break;
   }
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   if (windows.back().frames == 0) windows.pop_back();
+  if (g_stop) {
+    std::printf("interrupted after %lld frames (%.1f simulated min)\n", static_cast<long long>(frames_done),
+                static_cast<double>(frames_done) / rate_hz / 60.0);
+  }
 
   std::printf("\nper %.4g-minute window (latency in ms: the loop turn = source + pipeline + recorder tap; "
               "pipeline = its stages, without the source):\n", window_minutes);

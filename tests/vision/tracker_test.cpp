@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "core/geometry/rigs.h"
 #include "core/config/config.h"
@@ -83,6 +86,80 @@ TEST(LandmarkTracker, LosesTheLandmarkWhenItLeavesAndReacquiresItWhenItReturns) 
   EXPECT_EQ(state.state, TrackState::kTracking);
   // While the landmark stays in view, the ROI around the prediction is enough.
   EXPECT_GE(visible_roi, (visible - 3) * 8 / 10);
+}
+
+// What the ROI prediction is for (issue 19): a landmark moving 15-40 px a frame, on a line or a
+// curve, is found in the ROI around its predicted position frame after frame, never by a
+// full-frame reacquisition, and the ROI is centred on where the landmark really is. A tracker
+// whose ROI ignores the velocity fails here (its ROI trails the landmark by a whole frame's
+// motion) even though the full-frame fallback would still find the landmark every frame.
+TEST(LandmarkTracker, AFastLandmarkStaysInItsPredictedRoiFrameAfterFrame) {
+  const double radius_px = 8.0;
+  const cv::Size size(640, 480);
+  auto render = [&](const Eigen::Vector2d& c) {
+    cv::Mat image(size, CV_8UC3, cv::Scalar(90, 90, 90));
+    const int shift = 4;  // sub-pixel centre: 1/16 px
+    cv::circle(image, cv::Point(static_cast<int>(std::lround(c.x() * 16)), static_cast<int>(std::lround(c.y() * 16))),
+               static_cast<int>(std::lround(radius_px * 16)), cv::Scalar(30, 30, 200), cv::FILLED, cv::LINE_AA, shift);
+    return image;
+  };
+  struct Motion {
+    std::string name;
+    int frames;
+    std::function<Eigen::Vector2d(int)> at;  // the disk's centre in frame i (px)
+    double speed_px;                          // per frame
+    double curvature_px;                      // the constant-velocity prediction's own error per frame
+  };
+  const double kPi = 3.14159265358979323846;
+  auto circle = [&](double r, double step_rad, double phase) {
+    return [=](int i) {
+      const double a = phase + step_rad * i;
+      return Eigen::Vector2d(320 + r * std::cos(a), 240 + r * std::sin(a));
+    };
+  };
+  const std::vector<Motion> motions{
+      {"straight 15 px", 30, [](int i) { return Eigen::Vector2d(80.3 + 15.0 * i, 240.6); }, 15, 0},
+      {"straight 40 px diagonal", 12, [](int i) { return Eigen::Vector2d(80.2 + 32.0 * i, 80.7 + 24.0 * i); }, 40, 0},
+      // Second difference of a circle of radius r stepped by a: 2 r (1 - cos a).
+      {"circle 30 px", 40, circle(150, 0.2, 0.3), 30, 2 * 150 * (1 - std::cos(0.2))},
+      {"circle 40 px, the other way", 30, circle(160, -0.25, kPi), 40, 2 * 160 * (1 - std::cos(0.25))},
+  };
+  const LandmarkTracker tracker{HsvThresholds{}};
+  for (const Motion& m : motions) {
+    SCOPED_TRACE(m.name);
+    TrackerState state;
+    int in_roi = 0, reacquired = 0;
+    double worst_prediction_px = 0.0;
+    for (int i = 0; i < m.frames; ++i) {
+      const Eigen::Vector2d truth = m.at(i);
+      if (i > 0) ASSERT_NEAR((truth - m.at(i - 1)).norm(), m.speed_px, 0.05 * m.speed_px);
+      const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(i * 1e9 / 30));
+      const TrackResult r = tracker.Step(render(truth), t_ns, &state);
+      ASSERT_TRUE(r.found) << "frame " << i;
+      EXPECT_LT((r.landmark.centroid_px - truth).norm(), 0.3) << "frame " << i;
+      EXPECT_EQ(r.state, TrackState::kTracking);
+      // Frame 0 has no track and frame 1 no velocity yet: both may search the whole frame.
+      if (i < 2) continue;
+      ASSERT_FALSE(r.roi.empty()) << "frame " << i;
+      // The ROI is whole (never clipped by the image on these paths), so its centre is the
+      // prediction, to the pixel its corners were rounded to.
+      ASSERT_GT(r.roi.x, 0);
+      ASSERT_GT(r.roi.y, 0);
+      ASSERT_LT(r.roi.br().x, size.width);
+      ASSERT_LT(r.roi.br().y, size.height);
+      const Eigen::Vector2d roi_centre(r.roi.x + 0.5 * r.roi.width, r.roi.y + 0.5 * r.roi.height);
+      const double prediction_px = (roi_centre - truth).norm();
+      worst_prediction_px = std::max(worst_prediction_px, prediction_px);
+      EXPECT_LE(prediction_px, m.curvature_px + 1.5) << "frame " << i;
+      if (r.used_full_frame) ++reacquired;
+      else ++in_roi;
+      EXPECT_TRUE(r.roi.contains(cv::Point(static_cast<int>(truth.x()), static_cast<int>(truth.y()))));
+    }
+    EXPECT_EQ(reacquired, 0);
+    EXPECT_EQ(in_roi, m.frames - 2);
+    // Far less than a frame's motion: the ROI follows the landmark, it does not trail it.
+    EXPECT_LT(worst_prediction_px, 0.35 * m.speed_px);
+  }
 }
 
 TEST(LandmarkTracker, SearchesUntilFoundAndRejectsBadInput) {
