@@ -132,7 +132,9 @@ TEST(LandmarkTracker, AFastLandmarkStaysInItsPredictedRoiFrameAfterFrame) {
     double worst_prediction_px = 0.0;
     for (int i = 0; i < m.frames; ++i) {
       const Eigen::Vector2d truth = m.at(i);
-      if (i > 0) ASSERT_NEAR((truth - m.at(i - 1)).norm(), m.speed_px, 0.05 * m.speed_px);
+      if (i > 0) {
+        ASSERT_NEAR((truth - m.at(i - 1)).norm(), m.speed_px, 0.05 * m.speed_px);
+      }
       const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(i * 1e9 / 30));
       const TrackResult r = tracker.Step(render(truth), t_ns, &state);
       ASSERT_TRUE(r.found) << "frame " << i;
@@ -151,8 +153,11 @@ TEST(LandmarkTracker, AFastLandmarkStaysInItsPredictedRoiFrameAfterFrame) {
       const double prediction_px = (roi_centre - truth).norm();
       worst_prediction_px = std::max(worst_prediction_px, prediction_px);
       EXPECT_LE(prediction_px, m.curvature_px + 1.5) << "frame " << i;
-      if (r.used_full_frame) ++reacquired;
-      else ++in_roi;
+      if (r.used_full_frame) {
+        ++reacquired;
+      } else {
+        ++in_roi;
+      }
       EXPECT_TRUE(r.roi.contains(cv::Point(static_cast<int>(truth.x()), static_cast<int>(truth.y()))));
     }
     EXPECT_EQ(reacquired, 0);
