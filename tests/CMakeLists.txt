@@ -44,6 +44,8 @@ if(QS_BUILD_TESTS)
     pipeline/pipeline_test.cpp
     pipeline/source_registry_test.cpp
     pipeline/station_runner_test.cpp
+    # mutation checks (issue 19): what the tests above did not pin down (docs/mutation_checks.md)
+    pipeline/pipeline_mutation_test.cpp
     # vergence, monocular, fusion, pan-tilt tracking (issue 6)
     geometry/ray_triangulation_test.cpp
     estimation/vergence_test.cpp
