@@ -32,6 +32,7 @@ if(QS_BUILD_TESTS)
     sim/scene_test.cpp
     sim/pair_simulator_test.cpp
     sim/rig_loop_test.cpp
+    sim/rig_loop_memory_test.cpp  # the soak's leak (issue 19)
     # dynamics and flight control (issue 7)
     dynamics/quad_params_test.cpp
     dynamics/quad_model_test.cpp
@@ -46,6 +47,8 @@ if(QS_BUILD_TESTS)
     pipeline/station_runner_test.cpp
     # mutation checks (issue 19): what the tests above did not pin down (docs/mutation_checks.md)
     pipeline/pipeline_mutation_test.cpp
+    frames/frame_pair_mutation_test.cpp
+    record/session_writer_mutation_test.cpp
     # vergence, monocular, fusion, pan-tilt tracking (issue 6)
     geometry/ray_triangulation_test.cpp
     estimation/vergence_test.cpp
@@ -73,6 +76,7 @@ if(QS_BUILD_TESTS)
     sim/heads_loop_test.cpp
     # camera-pair sources (issue 17)
     hw/pair_matcher_test.cpp
+    hw/pair_matcher_mutation_test.cpp  # issue 19
     hw/camera_pair_test.cpp
   )
   # Tests that read third-party data from QS_DATA_DIR.

@@ -1,8 +1,62 @@
 #include "core/sim/rig_loop.h"
 
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 namespace qs {
+
+// One thread that runs one task at a time: Post, then Wait before anything the task reads goes.
+class RigBranchWorker {
+ public:
+  RigBranchWorker() : thread_([this] { Loop(); }) {}
+  ~RigBranchWorker() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+  RigBranchWorker(const RigBranchWorker&) = delete;
+  RigBranchWorker& operator=(const RigBranchWorker&) = delete;
+
+  void Post(std::function<void()> task) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      task_ = std::move(task);
+      has_task_ = true;
+      done_ = false;
+    }
+    wake_.notify_all();
+  }
+  void Wait() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_cv_.wait(lock, [&] { return done_; });
+  }
+
+ private:
+  void Loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [&] { return stop_ || has_task_; });
+      if (!has_task_) return;  // stopped
+      std::function<void()> task = std::move(task_);
+      has_task_ = false;
+      lock.unlock();
+      task();  // does not throw (Step's task catches)
+      lock.lock();
+      done_ = true;
+      done_cv_.notify_all();
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable wake_, done_cv_;
+  std::function<void()> task_;
+  bool has_task_ = false, done_ = true, stop_ = false;
+  std::thread thread_;  // last: started after the members it reads
+};
 
 bool RegionHolds(const cv::Rect& rendered, const cv::Rect& read, cv::Size frame) {
   if (rendered.empty()) return true;
@@ -112,7 +166,8 @@ RigLoopFrame SimulatedRigs::Step(const RigidTransform& X_WB, const AttitudeSampl
   };
   if (options_.stereo && options_.vergence && options_.parallel) {
     std::exception_ptr stereo_error;
-    std::thread stereo_thread([&] {
+    if (!worker_) worker_ = std::make_shared<RigBranchWorker>();
+    worker_->Post([&] {
       try {
         stereo_branch();
       } catch (...) {
@@ -122,10 +177,10 @@ RigLoopFrame SimulatedRigs::Step(const RigidTransform& X_WB, const AttitudeSampl
     try {
       vergence_branch();
     } catch (...) {
-      stereo_thread.join();
+      worker_->Wait();
       throw;
     }
-    stereo_thread.join();
+    worker_->Wait();
     if (stereo_error) std::rethrow_exception(stereo_error);
   } else {
     if (options_.stereo) stereo_branch();

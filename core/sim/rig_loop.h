@@ -17,13 +17,16 @@
 // the landmark's exact image in the truth (for a display).
 //
 // Units: s, m, rad; t_ns as in FramePair. Threads: with parallel, the stereo branch runs on a
-// second thread (the two rigs are independent until fusion). Throws what the renderer throws
+// second thread (the two rigs are independent until fusion), one kept for the object's life: a
+// thread started per frame cost OpenCV a per-thread slot that it never gave back (~0.8 kB a
+// frame, 90 MB an hour at 30 Hz; soak_bench found it). Throws what the renderer throws
 // (a camera at or below the floor).
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -81,6 +84,8 @@ struct RigLoopFrame {
   double h_true_stereo_m = 0.0, h_true_vergence_m = 0.0;  // truth of each rig's origin (scoring)
 };
 
+class RigBranchWorker;  // the stereo branch's thread (rig_loop.cpp)
+
 class SimulatedRigs {
  public:
   // pipeline and scene must outlive this object.
@@ -100,6 +105,7 @@ class SimulatedRigs {
   RigLoopOptions options_;
   StereoPairSimulator stereo_;
   SimulatedHeads heads_;
+  std::shared_ptr<RigBranchWorker> worker_;  // started by the first parallel Step
 };
 
 }  // namespace qs
