@@ -79,8 +79,20 @@ execute_process(COMMAND "${BASH}" -c "\"$0\" fly --scenario hover --duration 300
 if(NOT rc EQUAL 130)
   message(FATAL_ERROR "fly after two SIGINTs: exit ${rc}, expected 130\n${out}\n${err}")
 endif()
-expect_file_unchanged("${d2}/summary.json" "earlier summary")
-expect_file_unchanged("${d2}/trajectory.csv" "earlier trajectory\n")
+# The second SIGINT may land before or after the first one's group commit (the run may be quick
+# to finish its frame): either the earlier files are untouched, or the whole new group replaced
+# them, never a mix and never a cut file.
+file(READ "${d2}/summary.json" summary2)
+if(summary2 STREQUAL "earlier summary")
+  expect_file_unchanged("${d2}/trajectory.csv" "earlier trajectory\n")
+else()
+  string(FIND "${summary2}" "\"interrupted\": true" pos)
+  if(pos EQUAL -1)
+    message(FATAL_ERROR "fly after two SIGINTs: summary.json is neither the earlier one nor an interrupted run's:\n${summary2}")
+  endif()
+  expect_whole_csv("${d2}/trajectory.csv")
+  expect_whole_csv("${d2}/estimates.csv")
+endif()
 expect_no_temporaries("${d2}")
 
 # sweep: SIGINT finishes the heights in progress and writes sweep.csv with those, whole.

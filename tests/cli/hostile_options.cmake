@@ -29,7 +29,8 @@ hostile(EXPECT 2 CONTAINS "--speed;got 'nan'" ARGS replay "${WORK_DIR}/x.qsdb" -
 hostile(EXPECT 2 CONTAINS "--from;got '-1'" ARGS replay "${WORK_DIR}/x.qsdb" --from -1)
 
 # A range that the input narrows says why: the image is smaller than the window allows.
-file(WRITE "${WORK_DIR}/thin.pgm" "P2\n1 16\n255\n0 10 20 30 40 50 60 70 80 90 100 110 120 130 140 150\n")
+# A binary P5 image 1 px wide and 16 px high (the reader takes P5/P6, not ASCII P2).
+file(WRITE "${WORK_DIR}/thin.pgm" "P5\n1 16\n255\n0123456789ABCDEF")
 hostile(EXPECT 2 CONTAINS "--window 16: the image is 1 px wide, smaller than the 16 px minimum"
         ARGS shift "${WORK_DIR}/thin.pgm" "${WORK_DIR}/thin.pgm" --window 16)
 # --window 8 is refused by the parser: under 16 px no phase correlation is confident (a 50 px

@@ -317,14 +317,14 @@ TEST(FaultScenarios, StuckServo) {
 
 // Head 1's camera slips on its shaft (kept afterwards); the encoder does not see it. A large slip
 // (0.2 rad/s for 1 s) is confidently wrong for its first ~0.3 s, until the two rays diverge and
-// the vergence estimator refuses ("rays diverge"); the fusion's gate excludes it meanwhile. A small one (0.02 rad/s: 0.02 rad) passes every check of the vergence estimator and
+// the vergence estimator refuses ("the lines of sight are parallel or diverge"); the fusion's gate excludes it meanwhile. A small one (0.02 rad/s: 0.02 rad) passes every check of the vergence estimator and
 // makes it confidently wrong; the fusion's gate excludes it against stereo ("rejected: N
 // sigma") and the fused estimate stays right. The vergence estimate does not survive a small
 // slip; the fused one does, while stereo is there.
 TEST(FaultScenarios, SlippingServo) {
   {
     const std::vector<Frame> frames = Fly("servo_slip@1.5+1:head1=0.2");
-    const Outcome o = Check(frames, kFaultStartS, kFaultStartS + 1.0, "rays diverge", HeightSource::kStereo, true);
+    const Outcome o = Check(frames, kFaultStartS, kFaultStartS + 1.0, "diverge", HeightSource::kStereo, true);
     Print("servo_slip (0.2 rad)", o);
     EXPECT_GT(o.flagged, o.fault_frames / 3);
     EXPECT_LT(o.band, kBandM);
