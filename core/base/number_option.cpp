@@ -1,5 +1,7 @@
 #include "core/base/number_option.h"
 
+#include "core/base/strict_number.h"
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -83,40 +85,24 @@ namespace {
   throw InputError(name + ": expected " + range.Describe() + ", got '" + text + "'");
 }
 
-// Decimal text only: no leading blanks, no hex, no "nan"/"inf" words, nothing after the number.
-bool LooksDecimal(const std::string& text) {
-  if (text.empty()) return false;
-  for (char c : text) {
-    const bool ok = (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E';
-    if (!ok) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 double ParseNumberOption(const std::string& name, const std::string& text, const NumberRange& range) {
   if (range.integer) return static_cast<double>(ParseIntegerOption(name, text, range));
-  if (!LooksDecimal(text)) Refuse(name, text, range);
-  char* end = nullptr;
-  errno = 0;
-  const double x = std::strtod(text.c_str(), &end);
-  // ERANGE on overflow (1e999 -> inf); an underflow to 0 or a denormal is a number all the same.
-  if (end != text.c_str() + text.size() || !std::isfinite(x) || !range.Contains(x)) Refuse(name, text, range);
-  return x;
+  // The one decimal grammar of every file we read (core/base/strict_number.h): no hex, no
+  // inf/nan words, no leading zeros, nothing around the number; finite only.
+  const std::optional<double> x = ParseStrictDecimal(text);
+  if (!x || !range.Contains(*x)) Refuse(name, text, range);
+  return *x;
 }
 
 std::int64_t ParseIntegerOption(const std::string& name, const std::string& text, const NumberRange& range) {
-  std::int64_t v = 0;
-  const char* first = text.c_str();
-  const char* last = first + text.size();
-  if (first != last && *first == '+') ++first;
-  const std::from_chars_result r = std::from_chars(first, last, v);
-  if (text.empty() || r.ec != std::errc() || r.ptr != last) Refuse(name, text, range);
+  const std::optional<std::int64_t> v = ParseStrictInteger(text);
+  if (!v) Refuse(name, text, range);
   NumberRange as_integer = range;
   as_integer.integer = true;
-  if (!as_integer.Contains(static_cast<double>(v))) Refuse(name, text, as_integer);
-  return v;
+  if (!as_integer.Contains(static_cast<double>(*v))) Refuse(name, text, as_integer);
+  return *v;
 }
 
 std::string NarrowedRangeMessage(const std::string& name, const std::string& value_text, const std::string& why) {
