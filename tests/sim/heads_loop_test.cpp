@@ -29,7 +29,7 @@ struct Loop {
   PipelineState state;
   SimulatedHeadCameras* cameras = nullptr;
 
-  explicit Loop(const std::string& profile) {
+  explicit Loop(const std::string& profile, const HeadsSourceOptions& heads_options = {}) {
     config.vergence.servo_profile = profile;
     SimulatedPanTiltOptions so;
     so.profile = profile;
@@ -57,7 +57,7 @@ struct Loop {
     po.poc_surface = false;
     po.encoder = device->encoder_spec();  // the identify reply's noise model
     pipeline = std::make_unique<Pipeline>(config, po);
-    source = std::make_unique<HeadsSource>(std::move(cams), device, pipeline->vergence_rig(), true);
+    source = std::make_unique<HeadsSource>(std::move(cams), device, pipeline->vergence_rig(), true, heads_options);
   }
 
   struct Frame {
@@ -325,6 +325,63 @@ TEST(HeadsLoop, FootageThatDoesNotFollowTheHeadsHoldsTheServoAtTheLimits) {
     }
   }
   EXPECT_TRUE(reached) << "the frozen landmark should have driven a joint to its limit in 15 s";
+}
+
+}  // namespace
+}  // namespace qs
+
+namespace qs {
+namespace {
+
+// The visual servo steps with the time between the snapshots it is given, not a fixed period:
+// a landmark off-centre makes the step rate-limited (max_rate_rad_s x dt) and led by the
+// target's rate, so a dt taken wrong (twice, or the frame period instead of the true gap) moves
+// the command by a different amount. Checked against StepPanTiltTracking run by hand on the same
+// inputs (issue 19's mutation check: the servo's dt doubled passed every test before this one).
+TEST(HeadsLoop, TheServoStepsWithTheTimeBetweenSnapshots) {
+  // A slow servo with a wide wind-up margin: the rate limit (0.1 rad/s x dt) is what bounds
+  // each step. (With the defaults the margin binds, and dt cancels out of the feedforward.)
+  HeadsSourceOptions slow;
+  slow.tracking.max_rate_rad_s = 0.1;
+  slow.tracking.windup_margin_rad = 0.5;
+  Loop loop("14bit", slow);
+  std::optional<FramePair> pair = loop.source->Next();
+  ASSERT_TRUE(pair);
+  PipelineSnapshot snap = loop.pipeline->Step(*pair, &loop.state);
+  ASSERT_TRUE(snap.measured);
+  const HeadAngles measured = *snap.measured;
+  const VergenceRig& rig = loop.pipeline->vergence_rig();
+  const PinholeCamera camera(rig.camera);
+  // 10-17 px off the principal point and moving: a step of gain x error (about 0.01 rad) that
+  // the slow servo's rate limit cuts to max_rate x dt.
+  const Eigen::Vector2d pp(camera.intrinsics().cx_px, camera.intrinsics().cy_px);
+  const Eigen::Vector2d c1 = pp + Eigen::Vector2d(10.0, 8.0), c2 = pp + Eigen::Vector2d(14.0, 11.0);
+  snap.track_left.result.found = true;
+  snap.track_left.result.landmark.centroid_px = c1;
+  const PanTiltTrackingParams params = slow.tracking;
+
+  PanTiltTrackingState ref;
+  ref.command = measured.head1;
+  loop.source->OnSnapshot(snap);
+  StepPanTiltTracking(&ref, rig.head1, camera, true, c1, measured.head1,
+                      loop.source->frame_period_s(), params);
+  EXPECT_NEAR(loop.source->tracking(1).command.pan_rad, ref.command.pan_rad, 1e-12);
+  EXPECT_NEAR(loop.source->tracking(1).command.tilt_rad, ref.command.tilt_rad, 1e-12);
+
+  // The next snapshot 12 ms later (not a frame period): the step is max_rate x 12 ms. The
+  // encoders followed the first command (a servo that keeps up).
+  const JointAngles before = loop.source->tracking(1).command;
+  snap.t_ns += 12'000'000;
+  snap.measured->head1 = before;
+  snap.track_left.result.landmark.centroid_px = c2;
+  loop.source->OnSnapshot(snap);
+  StepPanTiltTracking(&ref, rig.head1, camera, true, c2, before, 0.012, params);
+  const JointAngles after = loop.source->tracking(1).command;
+  EXPECT_NEAR(after.pan_rad, ref.command.pan_rad, 1e-12);
+  EXPECT_NEAR(after.tilt_rad, ref.command.tilt_rad, 1e-12);
+  const double step = std::hypot(after.pan_rad - before.pan_rad, after.tilt_rad - before.tilt_rad);
+  EXPECT_GT(step, 0.5 * params.max_rate_rad_s * 0.012);  // rate-limited: it moved as far as allowed
+  EXPECT_LE(step, params.max_rate_rad_s * 0.012 * std::sqrt(2.0) + 1e-12);
 }
 
 }  // namespace
