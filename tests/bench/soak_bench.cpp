@@ -145,6 +145,15 @@ int main(int argc, char** argv) {
       if (end == v.c_str() || *end != '\0' || !std::isfinite(x) || x < lo) Usage((a + ": expected a number").c_str());
       return x;
     };
+    if (a == "--help" || a == "-h") {
+      std::printf(
+          "soak_bench: the station runner headless on the default simulated source for N simulated minutes\n"
+          "at 30 Hz (default 60), recording; prints RSS each minute, latency percentiles and counters per\n"
+          "window; exits 1 when memory grows past --rss-bound-mb (default 32) or a counter keeps growing.\n"
+          "usage: soak_bench [--minutes N] [--window-minutes N] [--no-record] [--frames lossless|jpeg:Q|none]\n"
+          "                  [--dir DIR] [--rss-bound-mb M] [--csv FILE]\n");
+      return 0;
+    }
     if (a == "--minutes") minutes = number(0.05);
     else if (a == "--window-minutes") window_minutes = number(0.05);
     else if (a == "--rss-bound-mb") rss_bound_mb = number(0);
