@@ -6,6 +6,7 @@
 #       none of the raw library texts below. Leaves ${out} and ${err} in the caller's scope.
 #   hostile_gui(...)  the same with the GUI's binary (skipped when GUI is not set).
 #   expect_file_unchanged(path text)  fails unless path holds exactly text.
+#   expect_no_temporaries(dir)  fails when an AtomicFile temporary (*.tmp-*) is left in dir.
 foreach(v CLI SOURCE_DIR WORK_DIR)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "hostile: -D${v}=... is required")
@@ -71,5 +72,12 @@ function(expect_file_unchanged path text)
   file(READ "${path}" now)
   if(NOT now STREQUAL text)
     message(FATAL_ERROR "${path} was changed by a failed command")
+  endif()
+endfunction()
+
+function(expect_no_temporaries dir)
+  file(GLOB left_over "${dir}/*.tmp-*")
+  if(left_over)
+    message(FATAL_ERROR "temporaries left behind: ${left_over}")
   endif()
 endfunction()

@@ -6,13 +6,6 @@
 include("${CMAKE_CURRENT_LIST_DIR}/hostile_common.cmake")
 find_program(BASH bash REQUIRED)
 
-function(expect_no_temporaries dir)
-  file(GLOB left_over "${dir}/*.tmp-*")
-  if(left_over)
-    message(FATAL_ERROR "temporaries left behind: ${left_over}")
-  endif()
-endfunction()
-
 # Every row of a CSV has the header's number of fields and the file ends with a newline.
 function(expect_whole_csv path)
   file(READ "${path}" text)

@@ -4,13 +4,6 @@
 # and no temporary is left behind.
 include("${CMAKE_CURRENT_LIST_DIR}/hostile_common.cmake")
 
-function(expect_no_temporaries dir)
-  file(GLOB left_over "${dir}/*.tmp-*")
-  if(left_over)
-    message(FATAL_ERROR "temporaries left behind: ${left_over}")
-  endif()
-endfunction()
-
 # render: right.png cannot be written (a folder of that name); left.png and truth.json of an
 # earlier run stay as they were (render used to replace left.png and then fail).
 set(r "${WORK_DIR}/render")
