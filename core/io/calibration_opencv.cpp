@@ -77,20 +77,28 @@ void OpenFileStorage(cv::FileStorage& fs, const std::string& text, const std::st
                            "expected an OpenCV FileStorage file (YAML, XML or JSON), got binary "
                            "data (a NUL byte)");
   }
-  // OpenCV 4.6's YAML parser never returns on a line that starts with "----" followed by more
-  // lines (fuzzing): a document marker is "---" and then a space or the end of the line, so such
-  // a line is refused here, before the parser sees it.
+  // OpenCV 4.6's YAML parser never returns on some inputs (fuzzing): a line that starts with
+  // "----" followed by more lines, and a node tag at the start of a line ("!x y" and more lines).
+  // OpenCV writes neither: its document marker is "---" alone and its tags ("!!opencv-matrix")
+  // follow a key. So in YAML text, a line that starts with "---" must be "---" alone, and no
+  // line may start with a tag; such files are refused here, before the parser sees them.
   if (text[start] != '<' && text[start] != '{') {
+    auto refuse = [&](std::size_t at, const std::string& what) {
+      const int line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n')) + 1;
+      throw CalibrationError(path, "",
+                             "expected an OpenCV FileStorage file (YAML, XML or JSON), got line " +
+                                 std::to_string(line) + " " + what);
+    };
     for (std::size_t at = 0; at < text.size();) {
       const std::size_t end = std::min(text.find('\n', at), text.size());
-      if (text.compare(at, 3, "---") == 0 && end - at > 3 && text[at + 3] != ' ' &&
-          text[at + 3] != '\t' && text[at + 3] != '\r') {
-        const int line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n')) + 1;
-        throw CalibrationError(path, "",
-                               "expected an OpenCV FileStorage file (YAML, XML or JSON), got line " +
-                                   std::to_string(line) +
-                                   " starting with '---' and more: a document marker is '---' "
-                                   "alone");
+      const std::size_t first = text.find_first_not_of(" \t", at);
+      if (text.compare(at, 3, "---") == 0) {
+        const std::size_t rest = text.find_first_not_of(" \t\r", at + 3);
+        if (rest < end && text[rest] != '#') {
+          refuse(at, "starting with '---' and more: a document marker is '---' alone");
+        }
+      } else if (first < end && text[first] == '!') {
+        refuse(at, "starting with a tag ('!'): tags such as !!opencv-matrix follow a key");
       }
       at = end + 1;
     }

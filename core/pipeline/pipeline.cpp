@@ -131,6 +131,8 @@ void PipelineOptions::Validate() const {
     throw std::invalid_argument("pipeline.max_disparity_px: expected 0 (automatic) or 1..1024");
   }
   if (encoder) encoder->Validate();
+  stereo_uncertainty.Validate("pipeline.stereo_uncertainty.");
+  heads_uncertainty.Validate("pipeline.heads_uncertainty.");
 }
 
 double PipelineSnapshot::total_latency_ms() const {

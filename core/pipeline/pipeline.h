@@ -57,6 +57,7 @@
 #include "core/estimation/stereo_height.h"
 #include "core/estimation/vergence.h"
 #include "core/frames/frame_pair.h"
+#include "core/estimation/calibration_uncertainty.h"
 #include "core/vision/disparity.h"
 #include "core/vision/hsv_thresholds.h"
 #include "core/vision/tracker.h"
@@ -83,6 +84,10 @@ struct PipelineOptions {
   // and `height --calib`). Their cameras are also the monocular estimator's.
   std::optional<StereoRig> stereo_rig;
   std::optional<VergenceRig> vergence_rig;
+  // How well those rigs are known (core/estimation/calibration_uncertainty.h): a calibration's
+  // own uncertainty, or the realistic profile's. All zero: unknown (no systematic term).
+  StereoCalibrationUncertainty stereo_uncertainty;
+  HeadsCalibrationUncertainty heads_uncertainty;
 
   void Validate() const;  // throws std::invalid_argument naming the field
 };

@@ -10,7 +10,10 @@
 # the executions and the coverage. Exit status: 0 when no target failed; 1 when one crashed, leaked,
 # timed out or ran out of memory (the input that did it is printed, BUILD_DIR/artifacts/<target>/);
 # 2 on bad usage or a failed build.
-# Environment: CXX (default clang++-14), JOBS (default 2), FUZZ_FLAGS (more libFuzzer flags).
+# Environment: CXX (default clang++-14), JOBS (default 2), FUZZ_FLAGS (more libFuzzer flags),
+# FUZZ_SEED (libFuzzer's -seed; unset: a new random seed each run). CI sets FUZZ_SEED so that its
+# bounded run explores the same inputs each time (a slower machine a prefix of them): a new
+# finding then comes from a change to the code, not from the draw. `make fuzz` leaves it unset.
 set -euo pipefail
 
 usage() {
@@ -65,6 +68,7 @@ while IFS='|' read -r name binary seeds dict; do
   args=(-max_total_time="$seconds" -timeout=5 -rss_limit_mb=2048 -print_final_stats=1
         -artifact_prefix="$artifacts/")
   if [[ -n "$dict" ]]; then args+=(-dict="$dict"); fi
+  if [[ -n "${FUZZ_SEED:-}" ]]; then args+=(-seed="$FUZZ_SEED"); fi
   # shellcheck disable=SC2206
   if [[ -n "${FUZZ_FLAGS:-}" ]]; then args+=($FUZZ_FLAGS); fi
   # The writable corpus first, the committed seeds after it (libFuzzer only reads those).

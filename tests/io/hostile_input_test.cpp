@@ -185,9 +185,11 @@ TEST(HostileCalibration, OpenCvBytesNeverLetACvExceptionOut) {
         std::string("{\"K1\": [1, 2"), std::string("%YAML:1.0\nK1: [1, 2, 3, 4, 5, 6, 7, 8, 9]\nK1: []\n"),
         std::string("%YAML:1.0\n") + std::string(5000, '['),
         // Found by fuzz_calibration_opencv: "rows: <" made OpenCV allocate 48 GB; a line of four
-        // dashes and more made its YAML parser loop for ever.
+        // dashes and more made its YAML parser loop for ever, and so did a tag that starts a
+        // line (the document's root tagged), after "---" or on a line of its own.
         std::string("%YAML:1.0\nK1: !!opencv-matrix\n   rows: <\n   cols: 3\n   dt: d\n   data: [ 1 ]\n"),
-        std::string("%YAML:1.0\n----a:1.0\n----b\n   a:1, 0. ]")}) {
+        std::string("%YAML:1.0\n----a:1.0\n----b\n   a:1, 0. ]"), std::string("%YAML:1.\n--- !. -.\nP --\n\n"),
+        std::string("%YAML:1.\n---\n!. -.\nP --\n\n")}) {
     const std::string what = ErrorOf<CalibrationError>([&] { ParseOpenCvStereoCalibration(text, "c.yml"); });
     EXPECT_EQ(what.rfind("c.yml", 0), 0u) << what;
     EXPECT_EQ(what.find("OpenCV(4"), std::string::npos) << what;
