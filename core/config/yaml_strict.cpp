@@ -3,6 +3,7 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 
+#include <algorithm>
 #include <map>
 #include <sstream>
 #include <utility>
@@ -17,7 +18,7 @@ int Column(const YAML::Mark& m) { return m.is_null() ? 0 : m.column + 1; }
 // Checks the event stream before any tree is built.
 class StrictChecker : public YAML::EventHandler {
  public:
-  explicit StrictChecker(int max_depth) : max_depth_(max_depth) {}
+  explicit StrictChecker(const YamlLimits& limits) : max_depth_(limits.max_depth), allowed_tags_(limits.allowed_tags) {}
 
   void OnDocumentStart(const YAML::Mark& mark) override {
     if (++documents_ > 1) Fail(mark, "", "expected one YAML document, got a second ('---')");
@@ -101,7 +102,8 @@ class StrictChecker : public YAML::EventHandler {
       Fail(mark, Path(), "anchors (&name) are not supported: write the value out");
   }
   void CheckTag(const YAML::Mark& mark, const std::string& tag) const {
-    if (!tag.empty() && tag != "?" && tag != "!")
+    if (!tag.empty() && tag != "?" && tag != "!" &&
+        std::find(allowed_tags_.begin(), allowed_tags_.end(), tag) == allowed_tags_.end())
       Fail(mark, Path(), "explicit tags ('" + tag + "') are not supported");
   }
 
@@ -141,6 +143,7 @@ class StrictChecker : public YAML::EventHandler {
   }
 
   int max_depth_;
+  std::vector<std::string> allowed_tags_;
   int documents_ = 0;
   std::vector<Frame> stack_;
 };
@@ -160,7 +163,7 @@ YAML::Node LoadStrictYaml(const std::string& text, const YamlLimits& limits) {
     {
       std::istringstream in(text);
       YAML::Parser parser(in);
-      StrictChecker checker(limits.max_depth);
+      StrictChecker checker(limits);
       while (parser.HandleNextDocument(checker)) {
       }
     }

@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace qs {
 
@@ -35,6 +36,9 @@ class YamlStrictError : public std::runtime_error {
 struct YamlLimits {
   std::size_t max_bytes = std::size_t{1} << 20;  // configs and camera_info files are a few KB
   int max_depth = 32;                            // nested mappings and sequences
+  // Explicit tags accepted as they are (as yaml-cpp expands them: "!!opencv-matrix" is
+  // "tag:yaml.org,2002:opencv-matrix"); any other tag is refused.
+  std::vector<std::string> allowed_tags;
 };
 
 YAML::Node LoadStrictYaml(const std::string& text, const YamlLimits& limits = {});

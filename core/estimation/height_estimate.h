@@ -20,11 +20,11 @@ struct HeightEstimate {
   bool valid = false;
   double h_m = 0.0;      // z_W of the rig origin (m); 0 when invalid
   double sigma_m = 0.0;  // standard deviation (m); 0 when invalid
+  std::string reason;    // why invalid ("" when valid)
   // The part of sigma_m (in quadrature, <= sigma_m) that is fixed over a flight: a calibration's
   // errors, which more frames do not average away (the fusion filter keeps it as a floor). 0:
   // none known.
   double sigma_systematic_m = 0.0;
-  std::string reason;    // why invalid ("" when valid)
 };
 
 // Beyond any room and any landmark a ground station tracks: a larger height is the product of

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/base/file_read.h"
+#include "core/config/yaml_strict.h"
 #include "core/io/calibration_detail.h"
 
 namespace qs {
@@ -101,6 +102,29 @@ void OpenFileStorage(cv::FileStorage& fs, const std::string& text, const std::st
         refuse(at, "starting with a tag ('!'): tags such as !!opencv-matrix follow a key");
       }
       at = end + 1;
+    }
+  }
+  // OpenCV's YAML parser also loops for ever on some malformed block structure (fuzzing:
+  // "   d: d\n -0 --\nK1"). So YAML text is first checked by the strict YAML reader every
+  // other file goes through (core/config/yaml_strict.h, with OpenCV's matrix tags allowed): a
+  // file it refuses never reaches OpenCV, and one it accepts is well-formed YAML.
+  if (text[start] != '<' && text[start] != '{') {
+    std::string yaml = text;
+    if (yaml.compare(start, 5, "%YAML") == 0) {
+      // OpenCV's "%YAML:1.0" is not a YAML directive: the line is OpenCV's header, drop it.
+      const std::size_t eol = yaml.find('\n', start);
+      yaml.replace(0, eol == std::string::npos ? yaml.size() : eol, "");
+    }
+    YamlLimits limits;
+    limits.max_bytes = kMaxTextFileBytes;
+    limits.allowed_tags = {"tag:yaml.org,2002:opencv-matrix", "tag:yaml.org,2002:opencv-nd-matrix"};
+    try {
+      LoadStrictYaml(yaml, limits);
+    } catch (const YamlStrictError& e) {
+      std::string where = e.line() > 0 ? "line " + std::to_string(e.line()) + ": " : "";
+      throw CalibrationError(path, e.field(),
+                             "expected an OpenCV FileStorage file (YAML, XML or JSON), got " + where +
+                                 OneLine(e.message()));
     }
   }
   try {

@@ -195,8 +195,8 @@ qs_fuzz_target(NAME config SOURCE config_fuzz.cpp
 # The two calibration readers and the sanity gate they share (StereoCalibration::Validate).
 qs_fuzz_target(NAME calibration_opencv SOURCE calibration_opencv_fuzz.cpp
                CORE io/calibration_opencv.cpp io/calibration.cpp io/calibration_detail.cpp
-                    ${_qs_base} ${_qs_geometry}
-               CORPUS calibration_opencv DICT yaml.dict LIBS OpenCV Eigen)
+                    config/yaml_strict.cpp ${_qs_base} ${_qs_geometry}
+               CORPUS calibration_opencv DICT yaml.dict LIBS yaml-cpp OpenCV Eigen)
 qs_fuzz_target(NAME calibration_ros SOURCE calibration_ros_fuzz.cpp
                CORE io/calibration_ros.cpp io/calibration.cpp io/calibration_detail.cpp
                     config/yaml_strict.cpp ${_qs_base} ${_qs_geometry}
