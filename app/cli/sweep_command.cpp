@@ -1,8 +1,10 @@
 // `quadsight-cli sweep --system stereo|vergence|monocular|fused|all --heights A:B:STEP --frames N
-//  [--profile default|paper] [--lighting indoor|outdoor] [--seed S] [--threads T] --out DIR`:
+//  [--profile default|paper|realistic] [--budget] [--lighting indoor|outdoor] [--seed S] [--threads T] --out DIR`:
 // the paper's Figure 15 headless (core/sim/hover_sweep.h). Writes DIR/sweep.csv and DIR/sweep.png
 // (RMSE against height for each system, a band of the RMSE's own statistical uncertainty, the
 // reported sigma dashed, the paper's points overlaid), with a progress bar on stderr.
+// --budget (realistic profile only): the error budget (RunErrorBudget, docs/error_budget.md),
+// DIR/budget.csv and DIR/budget.png (per system, each effect's share of the variance, stacked).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -12,7 +14,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
+#include <optional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -30,7 +34,8 @@ namespace {
 
 struct SweepCommandOptions {
   std::string system = "all", heights = "0.5:4.5:0.25", profile = "default", lighting, config_path, out_dir;
-  int frames = 50;
+  std::optional<int> frames;  // default 50 (the budget: 20)
+  bool budget = false;
   std::int64_t seed = 1;
   int threads = 0;  // 0: all cores
 };
@@ -68,6 +73,9 @@ void Progress(int done, int total, double seconds) {
   std::fflush(stderr);
 }
 
+int RunBudgetCommand(const SweepCommandOptions& o, const Config& config, const std::vector<HeightSource>& systems,
+                     const std::vector<double>& heights, const std::filesystem::path& dir, int threads);
+
 int RunSweepCommand(const SweepCommandOptions& o) {
   std::vector<HeightSource> systems;
   if (o.system == "all") {
@@ -98,21 +106,26 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   } catch (const std::invalid_argument& e) {
     return Fail(std::string("--") + e.what());
   }
+  if (o.budget && o.profile != "realistic")
+    return Fail("--budget: expected --profile realistic (the budget is of the realistic rig's effects), got '" +
+                o.profile + "'");
   const std::filesystem::path dir(o.out_dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) return Fail("--out: cannot create the folder " + o.out_dir);
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (o.budget) return RunBudgetCommand(o, *config, systems, heights, dir, threads);
+  const int frames = o.frames.value_or(50);
 
   SweepOptions so;
   so.systems = systems;
-  so.frames = o.frames;
+  so.frames = frames;
   so.seed = static_cast<std::uint64_t>(o.seed);
   so.camera_rate_hz = config->simulation.camera_rate_hz;
   // Ctrl-C: the heights in progress finish, the rest are left out; sweep.csv and sweep.png then
   // hold the finished ones, whole.
   InterruptScope interrupt;
   so.stop = [] { return InterruptScope::Requested(); };
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   std::vector<SweepRow> rows;
@@ -196,7 +209,7 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   series.push_back(key2);
   PlotOptions po;
   po.title = "Height error against height (" + profile.name + " profile, " + config->simulation.lighting + ", " +
-             std::to_string(o.frames) + " frames per height)";
+             std::to_string(frames) + " frames per height)";
   po.x_label = "true height (m)";
   po.y_label = "height error, RMSE (m)";
   po.log_y = true;
@@ -219,8 +232,127 @@ int RunSweepCommand(const SweepCommandOptions& o) {
     return kInterruptedExit;
   }
   std::printf("sweep %s profile: %zu heights x %zu systems, %d frames each, %d threads, %.1f s -> %s, %s\n",
-              profile.name.c_str(), heights.size(), systems.size(), o.frames, threads, elapsed(), csv_path.c_str(),
+              profile.name.c_str(), heights.size(), systems.size(), frames, threads, elapsed(), csv_path.c_str(),
               png_path.c_str());
+  return 0;
+}
+
+cv::Scalar EffectColor(std::size_t i) {
+  static const cv::Scalar colors[] = {{170, 170, 170}, {40, 40, 200}, {30, 140, 240}, {40, 200, 220}, {60, 170, 60},
+                                      {200, 160, 40},  {180, 60, 30}, {160, 60, 160}, {120, 90, 200}, {90, 90, 90}};
+  return colors[i % (sizeof colors / sizeof colors[0])];
+}
+
+int RunBudgetCommand(const SweepCommandOptions& o, const Config& config, const std::vector<HeightSource>& systems,
+                     const std::vector<double>& heights, const std::filesystem::path& dir, int threads) {
+  SweepOptions so;
+  so.systems = systems;
+  so.frames = o.frames.value_or(20);
+  so.seed = static_cast<std::uint64_t>(o.seed);
+  so.camera_rate_hz = config.simulation.camera_rate_hz;
+  InterruptScope interrupt;
+  so.stop = [] { return InterruptScope::Requested(); };
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  std::vector<BudgetRow> rows;
+  const std::vector<std::string> effects = BudgetEffects();
+  try {
+    Progress(0, static_cast<int>(heights.size() * effects.size()), 0);
+    rows = RunErrorBudget(config, heights, so, threads, [&](int done, int total) { Progress(done, total, elapsed()); });
+  } catch (const std::exception& e) {
+    return Fail(e.what());
+  }
+  const std::string csv_path = (dir / "budget.csv").string();
+  AtomicFile csv_file(csv_path);
+  interrupt.Track(csv_file);
+  std::ostream& csv = csv_file.stream();
+  csv << "effect,system,h_true_m,n_valid,rmse_m,bias_m,sigma_reported_m\n";
+  auto stat = [](const SweepRow& r, double x) {
+    if (r.n_valid == 0 || !std::isfinite(x)) return std::string("n/a");
+    char b[32];
+    std::snprintf(b, sizeof b, "%.9g", x);
+    return std::string(b);
+  };
+  // rmse[effect][system][height index], NaN where there is none.
+  std::map<std::string, std::map<std::string, std::vector<double>>> rmse;
+  std::map<double, std::size_t> height_index;
+  for (std::size_t i = 0; i < heights.size(); ++i) height_index[heights[i]] = i;
+  for (const BudgetRow& b : rows) {
+    const SweepRow& r = b.row;
+    char line[256];
+    std::snprintf(line, sizeof line, "%s,%s,%.6g,%d,", b.effect.c_str(), r.system.c_str(), r.h_true_m, r.n_valid);
+    csv << line << stat(r, r.rmse_m) << "," << stat(r, r.bias_m) << "," << stat(r, r.sigma_reported_m) << "\n";
+    auto& v = rmse[b.effect][r.system];
+    v.resize(heights.size(), std::numeric_limits<double>::quiet_NaN());
+    if (r.n_valid > 0) v[height_index[r.h_true_m]] = r.rmse_m;
+  }
+  // One panel per system: at each height, the ideal rig's variance and each effect's excess over
+  // it (RMSE_effect^2 - RMSE_ideal^2, 0 when the effect did not raise it), as shares of their
+  // sum; above each bar the RMSE with every effect on.
+  std::vector<cv::Mat> panels;
+  for (HeightSource s : systems) {
+    const std::string name = HeightSourceName(s);
+    BarChart chart;
+    chart.title = name + ": share of the height variance per effect (realistic rig, " + std::to_string(so.frames) +
+                  " frames per height); above: RMSE with all effects";
+    chart.x_label = "true height (m)";
+    chart.y_label = "share of variance (%)";
+    chart.width_px = 1280;
+    chart.height_px = 400;
+    for (double h : heights) {
+      char b[16];
+      std::snprintf(b, sizeof b, "%g", h);
+      chart.categories.push_back(b);
+    }
+    const std::vector<double>& ideal = rmse["ideal"][name];
+    std::vector<double> total(heights.size(), 0.0);
+    std::vector<BarLayer> layers;
+    for (std::size_t e = 0; e + 1 < effects.size(); ++e) {  // "all" is the note, not a layer
+      BarLayer layer;
+      layer.label = effects[e];
+      layer.color = EffectColor(e);
+      const std::vector<double>& v = rmse[effects[e]][name];
+      for (std::size_t i = 0; i < heights.size(); ++i) {
+        const double r = i < v.size() ? v[i] : std::numeric_limits<double>::quiet_NaN();
+        const double r0 = i < ideal.size() ? ideal[i] : std::numeric_limits<double>::quiet_NaN();
+        double x = e == 0 ? r * r : r * r - r0 * r0;
+        if (!std::isfinite(x) || x < 0) x = 0;
+        layer.values.push_back(x);
+        total[i] += x;
+      }
+      layers.push_back(layer);
+    }
+    for (BarLayer& l : layers)
+      for (std::size_t i = 0; i < heights.size(); ++i) l.values[i] = total[i] > 0 ? 100.0 * l.values[i] / total[i] : 0.0;
+    chart.layers = layers;
+    const std::vector<double>& all = rmse["all"][name];
+    for (std::size_t i = 0; i < heights.size(); ++i) {
+      char b[32];
+      const double r = i < all.size() ? all[i] : std::numeric_limits<double>::quiet_NaN();
+      if (std::isfinite(r)) {
+        std::snprintf(b, sizeof b, r < 0.01 ? "%.2f mm" : "%.1f cm", r < 0.01 ? 1000 * r : 100 * r);
+      } else {
+        std::snprintf(b, sizeof b, "n/a");
+      }
+      chart.notes.push_back(b);
+    }
+    panels.push_back(RenderStackedBars(chart));
+  }
+  const std::string png_path = (dir / "budget.png").string();
+  try {
+    WritePanelsPng(png_path, panels);
+  } catch (const std::exception& e) {
+    return Fail(e.what());
+  }
+  csv_file.Commit();
+  if (InterruptScope::Requested()) {
+    std::fprintf(stderr, "quadsight-cli sweep: interrupted; wrote the finished runs to %s\n", csv_path.c_str());
+    return kInterruptedExit;
+  }
+  std::printf("budget: %zu runs (ideal, %zu effects, all) x %zu heights x %zu systems, %d frames each, %d threads, "
+              "%.1f s -> %s, %s\n",
+              effects.size(), effects.size() - 2, heights.size(), systems.size(), so.frames, threads, elapsed(),
+              csv_path.c_str(), png_path.c_str());
   return 0;
 }
 
@@ -233,16 +365,24 @@ void RegisterSweepCommand(CLI::App& app, Action& action) {
                   "stereo, vergence, monocular, fused or all (default; with --profile paper: stereo and vergence)");
   cmd->add_option("--heights", o->heights, "A:B:STEP in m (default 0.5:4.5:0.25)");
   app::AddInteger(cmd, "--frames", &o->frames, NumberRange::Integer(1, 100000),
-                  "scored frames per height at the camera rate (default 50)");
-  cmd->add_option("--profile", o->profile, "default (our methods) or paper (the paper's hardware and methods, "
-                                           "docs/paper_profile.md)");
+                  "scored frames per height at the camera rate (default 50; with --budget 20, since the budget "
+                  "runs the sweep 10 times); the realistic profile shares them among 10 flights per height");
+  cmd->add_option("--profile", o->profile,
+                  "default (our methods), paper (the paper's hardware and methods, docs/paper_profile.md) or "
+                  "realistic (our methods on a rig a user can build: calibration error, unsynchronised "
+                  "exposures, rolling shutter, blur, defocus, MJPG, exposure mismatch, flicker; "
+                  "docs/error_budget.md)");
+  cmd->add_flag("--budget", o->budget,
+                "with --profile realistic: the error budget, the sweep once with no effect, once per effect "
+                "alone and once with all; writes budget.csv (effect,system,h_true_m,n_valid,rmse_m,bias_m,"
+                "sigma_reported_m) and budget.png instead of sweep.csv and sweep.png");
   cmd->add_option("--lighting", o->lighting, "indoor or outdoor (default: the config's)");
   app::AddInteger(cmd, "--seed", &o->seed, NumberRange::Integer(0, std::nullopt),
                   "seed of the hover motion and the sensor noise (default 1)");
   app::AddInteger(cmd, "--threads", &o->threads, NumberRange::Integer(0, 256),
                   "worker threads (default 0: all cores); the numbers do not depend on it");
   cmd->add_option("--config", o->config_path, "configuration (default built-in)");
-  cmd->add_option("--out", o->out_dir, "folder for sweep.csv and sweep.png")->required();
+  cmd->add_option("--out", o->out_dir, "folder for sweep.csv and sweep.png (budget.csv and budget.png)")->required();
   cmd->callback([&action, o] { action = [o] { return RunSweepCommand(*o); }; });
 }
 

@@ -251,4 +251,103 @@ void WritePlotPng(const std::string& path, const std::vector<PlotSeries>& series
   WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
 }
 
+cv::Mat RenderStackedBars(const BarChart& c) {
+  cv::Mat img(c.height_px, c.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
+  const std::size_t n = c.categories.size();
+  auto value = [](const BarLayer& l, std::size_t i) {
+    const double v = i < l.values.size() ? l.values[i] : 0.0;
+    return std::isfinite(v) && v > 0 ? v : 0.0;
+  };
+  double top_value = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double sum = 0;
+    for (const BarLayer& l : c.layers) sum += value(l, i);
+    top_value = std::max(top_value, sum);
+  }
+  if (!(top_value > 0)) top_value = 1;
+  Axis ay;
+  ay.lo = 0;
+  ay.hi = top_value * 1.08;
+  int legend_w = 0;
+  if (c.legend)
+    for (const BarLayer& l : c.layers) legend_w = std::max(legend_w, cv::getTextSize(l.label, kFont, 0.45, 1, nullptr).width);
+  const int left = 80, right = c.legend ? legend_w + 50 : 20, top = c.title.empty() ? 20 : 45, bottom = 55;
+  const cv::Rect area(left, top, std::max(10, c.width_px - left - right), std::max(10, c.height_px - top - bottom));
+  auto Y = [&](double v) { return area.y + area.height - static_cast<int>(std::lround((v - ay.lo) / (ay.hi - ay.lo) * area.height)); };
+  for (double t : Ticks(ay)) {
+    const int y = Y(t);
+    cv::line(img, {area.x, y}, {area.x + area.width, y}, cv::Scalar(225, 225, 225), 1);
+    const std::string s = TickText(t);
+    const cv::Size ts = cv::getTextSize(s, kFont, 0.45, 1, nullptr);
+    cv::putText(img, s, {area.x - ts.width - 6, y + ts.height / 2}, kFont, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::rectangle(img, area, cv::Scalar(0, 0, 0), 1);
+  const double slot = n > 0 ? static_cast<double>(area.width) / static_cast<double>(n) : area.width;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int x0 = area.x + static_cast<int>(std::lround(slot * (static_cast<double>(i) + 0.15)));
+    const int x1 = area.x + static_cast<int>(std::lround(slot * (static_cast<double>(i) + 0.85)));
+    double base = 0;
+    for (const BarLayer& l : c.layers) {
+      const double v = value(l, i);
+      if (v > 0) cv::rectangle(img, cv::Point(x0, Y(base + v)), cv::Point(x1, Y(base)), l.color, cv::FILLED);
+      base += v;
+    }
+    const cv::Size ts = cv::getTextSize(c.categories[i], kFont, 0.4, 1, nullptr);
+    cv::putText(img, c.categories[i], {(x0 + x1 - ts.width) / 2, area.y + area.height + 16}, kFont, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    if (i < c.notes.size() && !c.notes[i].empty()) {
+      const cv::Size ns = cv::getTextSize(c.notes[i], kFont, 0.33, 1, nullptr);
+      cv::putText(img, c.notes[i], {(x0 + x1 - ns.width) / 2, Y(base) - 4}, kFont, 0.33, cv::Scalar(0, 0, 0), 1,
+                  cv::LINE_AA);
+    }
+  }
+  if (!c.title.empty()) cv::putText(img, c.title, {left, 28}, kFont, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (!c.x_label.empty()) {
+    const cv::Size ts = cv::getTextSize(c.x_label, kFont, 0.5, 1, nullptr);
+    cv::putText(img, c.x_label, {area.x + (area.width - ts.width) / 2, c.height_px - 12}, kFont, 0.5,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  if (!c.y_label.empty()) {
+    cv::Mat label(24, std::max(1, area.height), CV_8UC3, cv::Scalar(255, 255, 255));
+    const cv::Size ts = cv::getTextSize(c.y_label, kFont, 0.5, 1, nullptr);
+    cv::putText(label, c.y_label, {std::max(0, (label.cols - ts.width) / 2), 17}, kFont, 0.5, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+    cv::Mat rotated;
+    cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+    rotated.copyTo(img(cv::Rect(4, area.y, rotated.cols, rotated.rows)));
+  }
+  if (c.legend) {
+    int y = area.y + 8;
+    for (auto it = c.layers.rbegin(); it != c.layers.rend(); ++it) {  // top layer first, as stacked
+      cv::rectangle(img, cv::Point(area.x + area.width + 12, y), cv::Point(area.x + area.width + 26, y + 12), it->color,
+                    cv::FILLED);
+      cv::putText(img, it->label, {area.x + area.width + 32, y + 11}, kFont, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      y += 20;
+    }
+  }
+  return img;
+}
+
+void WritePanelsPng(const std::string& path, const std::vector<cv::Mat>& panels) {
+  int w = 1;
+  for (const cv::Mat& p : panels) w = std::max(w, p.cols);
+  std::vector<cv::Mat> padded;
+  for (const cv::Mat& p : panels) {
+    cv::Mat q(p.rows, w, CV_8UC3, cv::Scalar(255, 255, 255));
+    p.copyTo(q(cv::Rect(0, 0, p.cols, p.rows)));
+    padded.push_back(q);
+  }
+  cv::Mat img = padded.empty() ? cv::Mat(1, 1, CV_8UC3, cv::Scalar(255, 255, 255)) : cv::Mat();
+  if (!padded.empty()) cv::vconcat(padded, img);
+  std::vector<uchar> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", img, bytes);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) throw std::runtime_error(path + ": cannot encode the PNG");
+  WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
+}
+
 }  // namespace qs

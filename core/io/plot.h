@@ -41,4 +41,24 @@ struct PlotOptions {
 cv::Mat RenderPlot(const std::vector<PlotSeries>& series, const PlotOptions& options);  // CV_8UC3
 void WritePlotPng(const std::string& path, const std::vector<PlotSeries>& series, const PlotOptions& options);
 
+// A stacked bar chart: one bar per category, made of one segment per layer (the first at the
+// bottom). Values below 0 or not finite are drawn as 0; the y axis is linear from 0.
+struct BarLayer {
+  std::string label;
+  cv::Scalar color{0, 0, 0};  // BGR
+  std::vector<double> values;  // one per category
+};
+struct BarChart {
+  std::string title, x_label, y_label;
+  std::vector<std::string> categories;
+  std::vector<BarLayer> layers;
+  std::vector<std::string> notes;  // optional text above each bar (same length as categories)
+  int width_px = 960, height_px = 420;
+  bool legend = true;  // right of the axes
+};
+cv::Mat RenderStackedBars(const BarChart& chart);  // CV_8UC3
+// Panels stacked top to bottom (widths padded to the widest) into one PNG, written atomically;
+// throws std::runtime_error naming the path when it cannot be written.
+void WritePanelsPng(const std::string& path, const std::vector<cv::Mat>& panels);
+
 }  // namespace qs

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <thread>
@@ -11,6 +12,7 @@
 #include "core/sim/ahrs.h"
 #include "core/sim/pair_simulator.h"
 #include "core/sim/rig_loop.h"
+#include "core/sim/servo.h"
 
 namespace qs {
 namespace {
@@ -70,7 +72,17 @@ SweepProfile SweepProfile::Named(const std::string& name, const Config& config) 
     p.vergence_method = VergenceMethod::kClosedForm;
     return p;
   }
-  throw std::invalid_argument("profile: expected default or paper, got '" + name + "'");
+  if (name == "realistic") {
+    p.servo_profile = config.vergence.servo_profile;
+    p.realism = RealismProfile::Realistic();
+    // 10 flights of 10 settling frames each: 10 draws of the calibration error per height, and
+    // 5 scored frames each from the default 50 (the time budget: 17 heights x 50 frames in
+    // <= 60 s on two cores).
+    p.flights = 10;
+    p.settle_frames = 10;
+    return p;
+  }
+  throw std::invalid_argument("profile: expected default, paper or realistic, got '" + name + "'");
 }
 
 PipelineOptions SweepProfile::pipeline_options() const {
@@ -79,6 +91,13 @@ PipelineOptions SweepProfile::pipeline_options() const {
   o.poc_surface = false;
   o.stereo_subpixel = stereo_subpixel;
   o.vergence_method = vergence_method;
+  o.stereo_uncertainty = realism.StereoUncertainty();
+  o.heads_uncertainty = realism.HeadsUncertainty();
+  if (realism.calibration.on) {  // the mount's play is a known mechanical spec, like the encoder's step
+    EncoderSpec spec = ServoParams::Profile(servo_profile).encoder();
+    spec.backlash_rad += realism.calibration.backlash_rad;
+    o.encoder = spec;
+  }
   return o;
 }
 
@@ -109,43 +128,59 @@ std::vector<SweepRow> RunSweepHeight(const Config& base_config, const Scene& sce
   const Pipeline pipeline(config, profile.pipeline_options());
   RigLoopOptions rig_options;
   rig_options.parallel = false;  // the sweep runs its heights in parallel instead
-  SimulatedRigs rigs(config, pipeline, scene, rig_options);
   const double dt = 1.0 / options.camera_rate_hz;
   const std::uint64_t height_seed = Mix(options.seed, static_cast<std::uint64_t>(std::llround(height_m * 1e6)));
-  const HoverMotion motion(pipeline.stereo_rig().X_BS, height_m, height_seed);
-  // The AHRS flies along the hover's own motion from 30 s before the first frame, so that its
-  // filter has settled (the gyro bias learnt) as a flight controller's has by the time a hover
-  // is measured.
-  KinematicImu imu(AhrsParamsForImu(config.simulation.imu), Mix(height_seed, 0xA11CE5ull));
-  imu.Reset(-30'000'000'000, motion.X_WB(-30.0));
-  auto pose_at = [&](std::int64_t t) { return motion.X_WB(1e-9 * static_cast<double>(t)); };
-
-  rigs.Start(motion.X_WB(0));
-  PipelineState state;
+  const int flights = std::max(1, std::min(profile.flights, options.frames));
+  const int settle = profile.settle_frames >= 0 ? profile.settle_frames : options.settle_frames;
+  const bool realistic = profile.realism.AnyOn() || profile.flights > 1;
   Accumulator acc[4];
-  for (int i = 0; i < options.settle_frames + options.frames; ++i) {
-    const double t = i * dt;
-    const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-    imu.AdvanceTo(t_ns, pose_at);
-    const RigidTransform X_WB = motion.X_WB(t);
-    const std::uint64_t seed = Mix(height_seed, static_cast<std::uint64_t>(i));
-    const RigLoopFrame f = rigs.Step(X_WB, imu.Sample(), t_ns, seed, Mix(seed, 7), dt, &state);
-    if (i < options.settle_frames) continue;
-    const double ht = f.h_true_stereo_m;
-    // Every source is scored at the stereo rig's origin, as fused (the vergence rig's estimate
-    // moved there with the attitude), except the vergence rig's own, against its own truth.
-    for (const HeightEstimate& e : f.fusion.inputs) {
-      if (e.source == HeightSource::kStereo) acc[0].Add(e.valid, e.h_m, ht, e.sigma_m);
-      if (e.source == HeightSource::kMonocular) acc[2].Add(e.valid, e.h_m, ht, e.sigma_m);
+  for (int flight = 0; flight < flights; ++flight) {
+    // One flight is the old sweep exactly (its seed is the height's); more flights each get
+    // their own hover, noise and draw of the fixed errors.
+    const std::uint64_t flight_seed = flights == 1 ? height_seed : Mix(height_seed, 0xF117u + static_cast<std::uint64_t>(flight));
+    const int frames = options.frames / flights + (flight < options.frames % flights ? 1 : 0);
+    const RealismDraw draw = DrawRealism(profile.realism, dt, Mix(flight_seed, 0xD7A3ull));
+    std::optional<SimulatedRigs> rigs;
+    if (realistic) {
+      rigs.emplace(config, pipeline, scene, rig_options, profile.realism, draw);
+    } else {
+      rigs.emplace(config, pipeline, scene, rig_options);
     }
-    bool vergence_scored = false;
-    for (const HeightEstimate& e : f.vergence->estimates) {
-      if (e.source != HeightSource::kVergence) continue;
-      acc[1].Add(e.valid, e.h_m, f.h_true_vergence_m, e.sigma_m);
-      vergence_scored = true;
+    const HoverMotion motion(pipeline.stereo_rig().X_BS, height_m, flight_seed);
+    // The AHRS flies along the hover's own motion from 30 s before the first frame, so that its
+    // filter has settled (the gyro bias learnt) as a flight controller's has by the time a hover
+    // is measured.
+    KinematicImu imu(AhrsParamsForImu(config.simulation.imu), Mix(flight_seed, 0xA11CE5ull));
+    imu.Reset(-30'000'000'000, motion.X_WB(-30.0));
+    auto pose_at = [&](std::int64_t t) { return motion.X_WB(1e-9 * static_cast<double>(t)); };
+    auto pose_at_s = [&](double t) { return motion.X_WB(t); };
+
+    rigs->Start(motion.X_WB(0));
+    PipelineState state;
+    for (int i = 0; i < settle + frames; ++i) {
+      const double t = i * dt;
+      const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+      imu.AdvanceTo(t_ns, pose_at);
+      const std::uint64_t seed = Mix(flight_seed, static_cast<std::uint64_t>(i));
+      const RigLoopFrame f = realistic ? rigs->StepFlight(pose_at_s, imu.Sample(), t_ns, seed, Mix(seed, 7), dt, &state)
+                                       : rigs->Step(motion.X_WB(t), imu.Sample(), t_ns, seed, Mix(seed, 7), dt, &state);
+      if (i < settle) continue;
+      const double ht = f.h_true_stereo_m;
+      // Every source is scored at the stereo rig's origin, as fused (the vergence rig's estimate
+      // moved there with the attitude), except the vergence rig's own, against its own truth.
+      for (const HeightEstimate& e : f.fusion.inputs) {
+        if (e.source == HeightSource::kStereo) acc[0].Add(e.valid, e.h_m, ht, e.sigma_m);
+        if (e.source == HeightSource::kMonocular) acc[2].Add(e.valid, e.h_m, ht, e.sigma_m);
+      }
+      bool vergence_scored = false;
+      for (const HeightEstimate& e : f.vergence->estimates) {
+        if (e.source != HeightSource::kVergence) continue;
+        acc[1].Add(e.valid, e.h_m, f.h_true_vergence_m, e.sigma_m);
+        vergence_scored = true;
+      }
+      if (!vergence_scored) acc[1].Add(false, 0.0, f.h_true_vergence_m, 0.0);
+      acc[3].Add(f.fusion.fused.valid, f.fusion.fused.h_m, ht, f.fusion.fused.sigma_m);
     }
-    if (!vergence_scored) acc[1].Add(false, 0.0, f.h_true_vergence_m, 0.0);
-    acc[3].Add(f.fusion.fused.valid, f.fusion.fused.h_m, ht, f.fusion.fused.sigma_m);
   }
   std::vector<SweepRow> rows;
   for (HeightSource s : options.systems) {
@@ -208,6 +243,39 @@ std::vector<SweepRow> RunSweep(const Config& config, const SweepProfile& profile
   std::vector<SweepRow> rows;
   for (auto& v : per) rows.insert(rows.end(), v.begin(), v.end());
   return rows;
+}
+
+}  // namespace qs
+
+namespace qs {
+
+std::vector<std::string> BudgetEffects() {
+  std::vector<std::string> e{"ideal"};
+  for (const std::string& n : RealismProfile::EffectNames()) e.push_back(n);
+  e.push_back("all");
+  return e;
+}
+
+std::vector<BudgetRow> RunErrorBudget(const Config& config, const std::vector<double>& heights_m,
+                                      const SweepOptions& options, int threads,
+                                      const std::function<void(int, int)>& progress) {
+  const std::vector<std::string> effects = BudgetEffects();
+  const int total = static_cast<int>(effects.size() * heights_m.size());
+  std::vector<BudgetRow> out;
+  int base = 0;
+  for (const std::string& effect : effects) {
+    SweepProfile profile = SweepProfile::Named("realistic", config);
+    profile.realism = effect == "ideal" ? RealismProfile::Ideal()
+                      : effect == "all" ? RealismProfile::Realistic()
+                                        : RealismProfile::Only(effect);
+    const std::vector<SweepRow> rows = RunSweep(config, profile, heights_m, options, threads, [&](int done, int) {
+      if (progress) progress(base + done, total);
+    });
+    for (const SweepRow& r : rows) out.push_back({effect, r});
+    base += static_cast<int>(heights_m.size());
+    if (options.stop && options.stop()) break;
+  }
+  return out;
 }
 
 }  // namespace qs

@@ -9,7 +9,10 @@
 // Profiles (SweepProfile::Named): "default" is this project's methods (sub-pixel POC stereo,
 // 14-bit heads with the refined two-ray estimator); "paper" is hardware and methods like the
 // paper's, assumption by assumption in docs/paper_profile.md (whole-pixel matching, AX-12
-// servos, the closed form).
+// servos, the closed form); "realistic" is the default methods on the realistic rig
+// (core/sim/realism.h, docs/error_budget.md): a calibration error is drawn per flight, so each
+// height flies `flights` flights (10), each with its own draw, hover phases and noise, and the
+// scored frames are shared among them; RMSE, bias and the reported sigma are over all of them.
 //
 // Determinism: a height's numbers depend only on (config, profile, height, frames, seed), not
 // on which thread runs it or in which order, so a sweep gives the same numbers for a seed
@@ -25,6 +28,7 @@
 #include "core/estimation/height_estimate.h"
 #include "core/geometry/rigid_transform.h"
 #include "core/pipeline/pipeline.h"
+#include "core/sim/realism.h"
 #include "core/sim/scene.h"
 
 namespace qs {
@@ -34,12 +38,15 @@ struct SweepProfile {
   bool stereo_subpixel = true;
   std::string servo_profile = "14bit";
   VergenceMethod vergence_method = VergenceMethod::kRefined;
+  RealismProfile realism;  // Ideal() but for "realistic"
+  int flights = 1;         // per height; the scored frames are shared among them
+  int settle_frames = -1;  // per flight; -1: SweepOptions::settle_frames
 
   // The pipeline options and config of this profile (the servo profile is the config's).
   PipelineOptions pipeline_options() const;
   Config Apply(const Config& config) const;
 
-  // "default" or "paper"; throws std::invalid_argument naming both for anything else.
+  // "default", "paper" or "realistic"; throws std::invalid_argument naming them for anything else.
   static SweepProfile Named(const std::string& name, const Config& config);
 };
 
@@ -86,5 +93,19 @@ std::vector<SweepRow> RunSweepHeight(const Config& config, const Scene& scene, c
 std::vector<SweepRow> RunSweep(const Config& config, const SweepProfile& profile, const std::vector<double>& heights_m,
                                const SweepOptions& options, int threads,
                                const std::function<void(int, int)>& progress = {});
+
+// The error budget (issue 18): the realistic profile's sweep once with no effect ("ideal"), once
+// per effect alone (RealismProfile::EffectNames(), in that order) and once with all ("all"); the
+// same seeds in every run, so each run's draws and noise are the others' (DrawRealism draws every
+// effect's numbers whatever is on). Rows: effect-major, then as RunSweep's. progress(done, total)
+// counts heights over all runs. options.stop leaves out what RunSweep leaves out.
+struct BudgetRow {
+  std::string effect;  // "ideal", an effect name, or "all"
+  SweepRow row;
+};
+std::vector<std::string> BudgetEffects();  // "ideal", the effects, "all"
+std::vector<BudgetRow> RunErrorBudget(const Config& config, const std::vector<double>& heights_m,
+                                      const SweepOptions& options, int threads,
+                                      const std::function<void(int, int)>& progress = {});
 
 }  // namespace qs

@@ -1,5 +1,6 @@
 #include "core/sim/renderer.h"
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cstring>
 #include <cmath>
@@ -314,6 +315,13 @@ void SensorModel::Validate() const {
   require(jpeg_quality >= 0 && jpeg_quality <= 100, "jpeg_quality", "an integer in [0, 100]");
   require(std::isfinite(exposure_time_s) && exposure_time_s >= 0, "exposure_time_s", "a time >= 0 s");
   require(supersampling >= 4 && supersampling <= 16, "supersampling", "an integer in [4, 16]");
+  require(std::isfinite(row_time_s) && row_time_s >= 0 && row_time_s <= 1e-3, "row_time_s", "a row time in [0, 1 ms]");
+  require(std::isfinite(defocus_sigma_px) && defocus_sigma_px >= 0 && defocus_sigma_px <= 20, "defocus_sigma_px",
+          "a PSF sigma in [0, 20] px");
+  for (int c = 0; c < 3; ++c) {
+    require(std::isfinite(channel_gain_bgr[c]) && channel_gain_bgr[c] > 0 && channel_gain_bgr[c] < 10,
+            "channel_gain_bgr", "gains in (0, 10)");
+  }
 }
 
 CameraRenderer::CameraRenderer(const CameraIntrinsics& intrinsics) : camera_(intrinsics) {
@@ -333,45 +341,80 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
                             std::uint64_t seed, cv::Mat* image, cv::Mat* landmark_coverage,
                             const CameraMotion* motion, const cv::Rect& region) const {
   sensor.Validate();
-  const Eigen::Vector3d& p = X_WC.translation();
-  if (!(p.z() > 0.0)) {
+  if (!(X_WC.translation().z() > 0.0)) {
     throw std::invalid_argument("camera pose: the camera must be above the floor (z_W > 0), got z_W = " +
-                                std::to_string(p.z()) + " m");
+                                std::to_string(X_WC.translation().z()) + " m");
   }
   const CameraIntrinsics& k = camera_.intrinsics();
   const int w = k.width_px, h = k.height_px;
-  const Eigen::Matrix3d& R = X_WC.rotation();
+  Eigen::Matrix3d R = X_WC.rotation();  // of the row being rendered (rolling shutter)
+  Eigen::Vector3d p = X_WC.translation();
   const RigidTransform X_CW = X_WC.inverse();
 
-  // Patches in drawing order: distractors, then the landmark on top.
+  // Rolling shutter: row v is seen from the pose at v * row_time_s after row 0's.
+  const bool rolling = sensor.row_time_s > 0 && motion != nullptr;
+  auto pose_of_row = [&](int v) {
+    if (!rolling) return X_WC;
+    const double dt = v * sensor.row_time_s;
+    const Eigen::Vector3d wt = motion->w_WC_C * dt;
+    const double angle = wt.norm();
+    const Eigen::Matrix3d dR =
+        angle > 0 ? Eigen::AngleAxisd(angle, wt / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    return RigidTransform(X_WC.rotation() * dR, X_WC.translation() + motion->v_WC_W * dt);
+  };
+  const RigidTransform X_WC_last = pose_of_row(h - 1);
+  if (rolling && !(X_WC_last.translation().z() > 0.0)) {
+    throw std::invalid_argument("camera pose: the camera must stay above the floor during the readout");
+  }
+
+  // Patches in drawing order: distractors, then the landmark on top. With a rolling shutter the
+  // box holds the patch as seen from the first and the last row's poses.
   std::vector<PatchRaster> patches;
-  for (const FloorPatch& d : scene.distractors) {
+  auto add_patch = [&](const FloorPatch& d, bool is_landmark) {
     PatchRaster r;
     r.patch = &d;
-    if (PatchBox(d, camera_, X_CW, &r)) patches.push_back(r);
-  }
-  {
-    PatchRaster r;
-    r.patch = &scene.landmark;
-    r.is_landmark = true;
-    if (PatchBox(scene.landmark, camera_, X_CW, &r)) patches.push_back(r);
-  }
+    r.is_landmark = is_landmark;
+    bool any = PatchBox(d, camera_, X_CW, &r);
+    if (rolling) {
+      PatchRaster r2 = r;
+      if (PatchBox(d, camera_, X_WC_last.inverse(), &r2)) {
+        if (!any) r = r2;
+        r.x0 = std::min(r.x0, r2.x0);
+        r.y0 = std::min(r.y0, r2.y0);
+        r.x1 = std::max(r.x1, r2.x1);
+        r.y1 = std::max(r.y1, r2.y1);
+        any = true;
+      }
+    }
+    if (any) patches.push_back(r);
+  };
+  for (const FloorPatch& d : scene.distractors) add_patch(d, false);
+  add_patch(scene.landmark, true);
 
   const FloorTexture& tex = scene.floor;
   const Lighting& light = scene.lighting;
   const double f_px = std::sqrt(k.fx_px * k.fy_px);
   const int ss = sensor.supersampling;
 
-  // Per-frame constants of the hot loop, in float.
-  const float r00 = static_cast<float>(R(0, 0)), r01 = static_cast<float>(R(0, 1)), r02 = static_cast<float>(R(0, 2));
-  const float r10 = static_cast<float>(R(1, 0)), r11 = static_cast<float>(R(1, 1)), r12 = static_cast<float>(R(1, 2));
-  const float r20 = static_cast<float>(R(2, 0)), r21 = static_cast<float>(R(2, 1)), r22 = static_cast<float>(R(2, 2));
+  // Per-frame constants of the hot loop, in float (per row with a rolling shutter: set_row_pose).
+  float r00 = static_cast<float>(R(0, 0)), r01 = static_cast<float>(R(0, 1)), r02 = static_cast<float>(R(0, 2));
+  float r10 = static_cast<float>(R(1, 0)), r11 = static_cast<float>(R(1, 1)), r12 = static_cast<float>(R(1, 2));
+  float r20 = static_cast<float>(R(2, 0)), r21 = static_cast<float>(R(2, 1)), r22 = static_cast<float>(R(2, 2));
   // The float floor coordinates X, Y of the hot loop are relative to an origin (ox, oy): a whole
   // number of texture periods near the camera, so they stay small (float keeps 1/100 texel) and
   // the texture lookup needs no reduction.
   const double ox = tex.period_m() * std::floor(p.x() / tex.period_m());
   const double oy = tex.period_m() * std::floor(p.y() / tex.period_m());
-  const float px = static_cast<float>(p.x() - ox), py = static_cast<float>(p.y() - oy), pz = static_cast<float>(p.z());
+  float px = static_cast<float>(p.x() - ox), py = static_cast<float>(p.y() - oy), pz = static_cast<float>(p.z());
+  auto set_row_pose = [&](int v) {
+    const RigidTransform X = pose_of_row(v);
+    R = X.rotation();
+    p = X.translation();
+    r00 = static_cast<float>(R(0, 0)), r01 = static_cast<float>(R(0, 1)), r02 = static_cast<float>(R(0, 2));
+    r10 = static_cast<float>(R(1, 0)), r11 = static_cast<float>(R(1, 1)), r12 = static_cast<float>(R(1, 2));
+    r20 = static_cast<float>(R(2, 0)), r21 = static_cast<float>(R(2, 1)), r22 = static_cast<float>(R(2, 2));
+    px = static_cast<float>(p.x() - ox), py = static_cast<float>(p.y() - oy), pz = static_cast<float>(p.z());
+  };
   const float footprint_scale = static_cast<float>(1.0 / (f_px * tex.texel_m()));
   std::vector<TextureLevel> levels;
   for (int i = 0; i < tex.levels(); ++i) {
@@ -390,8 +433,12 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   const float vig = static_cast<float>(sensor.vignetting / r_corner2);
   std::vector<float> du2(static_cast<std::size_t>(w));
   for (int u = 0; u < w; ++u) du2[static_cast<std::size_t>(u)] = static_cast<float>((u - k.cx_px) * (u - k.cx_px));
-  const float ib = light.illumination_bgr[0], ig = light.illumination_bgr[1], ir = light.illumination_bgr[2];
-  const float hb = light.haze_bgr[0], hg = light.haze_bgr[1], hr = light.haze_bgr[2];
+  const cv::Vec3d& wb = sensor.channel_gain_bgr;
+  const float ib = static_cast<float>(light.illumination_bgr[0] * wb[0]);
+  const float ig = static_cast<float>(light.illumination_bgr[1] * wb[1]);
+  const float ir = static_cast<float>(light.illumination_bgr[2] * wb[2]);
+  const float hb = static_cast<float>(light.haze_bgr[0] * wb[0]), hg = static_cast<float>(light.haze_bgr[1] * wb[1]);
+  const float hr = static_cast<float>(light.haze_bgr[2] * wb[2]);
   const float gx = static_cast<float>(light.gradient_per_m.x()), gy = static_cast<float>(light.gradient_per_m.y());
   const float g0 = static_cast<float>(1.0 + light.gradient_per_m.x() * ox + light.gradient_per_m.y() * oy);
 
@@ -424,7 +471,9 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   std::vector<cv::Vec4f> albedo(W);
   std::vector<float> gain_row(W), light_row(W);
   std::vector<float> cov_row(W);
-  const bool blur = sensor.motion_blur && motion && sensor.exposure_time_s > 0;
+  const bool motion_blur = sensor.motion_blur && motion && sensor.exposure_time_s > 0;
+  const bool defocus = sensor.defocus_sigma_px > 0;
+  const bool blur = motion_blur || defocus;  // the radiance goes through a float buffer and a filter
   cv::Mat blur_buffer;
   if (blur) blur_buffer.create(h, w, CV_32FC4);
   if (landmark_coverage) landmark_coverage->create(h, w, CV_32F);
@@ -499,6 +548,7 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   };
 
   for (int v = v0; v < v1; ++v) {
+    if (rolling) set_row_pose(v);
     const cv::Vec2f* rxy = ray_xy_.ptr<cv::Vec2f>(v);
     // 1. Floor point of every pixel (float; vectorisable).
     for (std::size_t u = U0; u < U1; ++u) {
@@ -607,8 +657,9 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
 
   if (blur) {
     // Image motion of the principal point's floor point during the exposure.
+    if (rolling) set_row_pose(0);  // the smear is the reference pose's (row 0)
     double Xc, Yc;
-    if (floor_point(0.0, 0.0, &Xc, &Yc)) {
+    if (motion_blur && floor_point(0.0, 0.0, &Xc, &Yc)) {
       const Eigen::Vector3d p_CQ = X_CW * Eigen::Vector3d(Xc, Yc, 0.0);
       const Eigen::Vector3d dp_C = -motion->w_WC_C.cross(p_CQ) - X_CW.rotation() * motion->v_WC_W;
       const double z = p_CQ.z();
@@ -618,6 +669,10 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
       if (smear.norm() > 0.25) {
         cv::filter2D(blur_buffer, blur_buffer, -1, MotionKernel(smear), cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
       }
+    }
+    if (defocus) {
+      cv::GaussianBlur(blur_buffer, blur_buffer, cv::Size(), sensor.defocus_sigma_px, sensor.defocus_sigma_px,
+                       cv::BORDER_REPLICATE);
     }
     const std::vector<float> ones(W, 1.0f), zeros(W, 0.0f);
     for (int v = 0; v < h; ++v) {

@@ -1,5 +1,6 @@
 // CameraRenderer: exact-geometry images of the floor scene for one camera model, then the
-// sensor (vignetting, shot and read noise, optional motion blur and MJPG compression).
+// sensor (vignetting, shot and read noise, optional motion blur, defocus, rolling shutter,
+// per-channel gain and MJPG compression).
 //
 // Geometry: each pixel's ray (from the undistorted normalized coordinates, precomputed per
 // camera, so distortion is applied exactly as core/geometry/camera.h models it) meets the floor
@@ -36,6 +37,10 @@ struct SensorModel {
   bool motion_blur = false;
   double exposure_time_s = 0.008;
   int supersampling = 8;         // samples per axis at patch edges
+  // Realistic-rig effects (core/sim/realism.h); the defaults are off.
+  double row_time_s = 0.0;        // rolling shutter: row v exposes v * row_time_s after row 0 (needs a motion)
+  double defocus_sigma_px = 0.0;  // Gaussian point-spread function before the noise; 0 = sharp
+  cv::Vec3d channel_gain_bgr{1.0, 1.0, 1.0};  // white balance: per-channel gain on top of exposure
 
   static SensorModel FromConfig(const SensorConfig& config);
   // No noise, no vignetting, no compression: the exact image, for geometry tests.
@@ -43,7 +48,7 @@ struct SensorModel {
   void Validate() const;  // throws std::invalid_argument naming the field
 };
 
-// Velocity of the camera during the exposure, for motion blur.
+// Velocity of the camera during the exposure, for motion blur and the rolling shutter.
 struct CameraMotion {
   Eigen::Vector3d v_WC_W = Eigen::Vector3d::Zero();  // m/s, expressed in W
   Eigen::Vector3d w_WC_C = Eigen::Vector3d::Zero();  // rad/s, expressed in C
@@ -58,11 +63,13 @@ class CameraRenderer {
   // Renders `scene` seen from X_WC into *image (CV_8UC3 BGR, width x height of the camera).
   // landmark_coverage, when given, receives the fraction of each pixel covered by the landmark
   // (CV_32F, before sensor effects): the ground-truth mask. motion is used when
-  // sensor.motion_blur is set. region, when not empty, renders only the pixels in it (its
+  // sensor.motion_blur is set, and for a rolling shutter (sensor.row_time_s > 0): X_WC is then
+  // the pose of row 0's exposure and row v is rendered from X_WC moved on with `motion` for
+  // v * row_time_s (velocity and angular velocity constant over the readout). region, when not empty, renders only the pixels in it (its
   // columns grown out to multiples of 16 px), with exactly the bytes a
   // whole-frame render gives them, and leaves the rest of the image (and of the coverage) zero:
   // for consumers that read only part of the frame, such as a tracker on its ROI. With motion
-  // blur or compression, or a region outside the image, the whole frame is rendered. Throws std::invalid_argument when the
+  // blur, defocus or compression, or a region outside the image, the whole frame is rendered. Throws std::invalid_argument when the
   // camera is not above the floor (p_WC.z <= 0) or the sensor is invalid.
   void Render(const Scene& scene, const RigidTransform& X_WC, const SensorModel& sensor,
               std::uint64_t seed, cv::Mat* image, cv::Mat* landmark_coverage = nullptr,

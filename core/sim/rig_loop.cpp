@@ -1,5 +1,7 @@
 #include "core/sim/rig_loop.h"
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -91,6 +93,11 @@ RigResult StepRenderedRig(const Pipeline& pipeline, PipelineState* state, FrameP
 SimulatedHeads::SimulatedHeads(const VergenceRig& rig, const SensorModel& sensor, const std::string& servo_profile)
     : servos_(HeadServos::FromProfile(servo_profile)), sim_(rig, sensor) {}
 
+SimulatedHeads::SimulatedHeads(const VergenceRig& rig, const SensorModel& sensor, const HeadServos& servos)
+    : servos_(servos), sim_(rig, sensor) {
+  for (std::size_t j = 0; j < 4; ++j) servos_.joint[j].Validate("heads.joint" + std::to_string(j) + ".");
+}
+
 void SimulatedHeads::Start(const RigidTransform& X_WB, const Eigen::Vector3d& c_W) {
   const VergenceRig& rig = sim_.rig();
   const Eigen::Vector3d p_SL = (X_WB * rig.X_BS).inverse() * c_W;
@@ -121,9 +128,14 @@ FramePair SimulatedHeads::Render(const Scene& scene, const RigidTransform& X_WB,
   return sim_.Render(scene, X_WB, CameraAngles(), EncoderAngles(), t_ns, seed, regions);
 }
 
+FramePair SimulatedHeads::Render(const Scene& scene, const PairExposure& exposure, std::uint64_t seed,
+                                 const std::array<cv::Rect, 2>& regions) const {
+  return sim_.Render(scene, exposure, CameraAngles(), EncoderAngles(), seed, regions);
+}
+
 void SimulatedHeads::RenderWhole(const Scene& scene, const FramePair& pair, std::uint64_t seed, int camera,
-                                 cv::Mat* image) const {
-  sim_.RenderWhole(scene, pair, seed, camera, image);
+                                 cv::Mat* image, const CameraMotion* motion) const {
+  sim_.RenderWhole(scene, pair, seed, camera, image, motion);
 }
 
 void SimulatedHeads::Control(const RigResult& heads, double dt_s) {
@@ -143,14 +155,38 @@ void SimulatedHeads::Control(const RigResult& heads, double dt_s) {
   }
 }
 
+namespace {
+HeadServos DrawnServos(const Config& config, const RealismDraw& draw) {
+  HeadServos servos = HeadServos::FromProfile(config.vergence.servo_profile, draw.encoder_offset_rad);
+  for (ServoParams& j : servos.joint) j.backlash_rad += draw.backlash_rad;
+  return servos;
+}
+}  // namespace
+
 SimulatedRigs::SimulatedRigs(const Config& config, const Pipeline& pipeline, const Scene& scene,
                              const RigLoopOptions& options)
-    : pipeline_(pipeline),
+    : sensor_(SensorModel::FromConfig(config.sensor)),
+      pipeline_(pipeline),
       scene_(scene),
       options_(options),
-      stereo_(pipeline.stereo_rig(), SensorModel::FromConfig(config.sensor)),
-      heads_(pipeline.vergence_rig(), SensorModel::FromConfig(config.sensor), config.vergence.servo_profile) {
+      stereo_(pipeline.stereo_rig(), sensor_),
+      heads_(pipeline.vergence_rig(), sensor_, config.vergence.servo_profile) {
   // The disk's exact image costs about a frame of tracking; only a display shows it.
+  stereo_.set_disk_truth(options.whole_frames);
+  heads_.set_disk_truth(options.whole_frames);
+}
+
+SimulatedRigs::SimulatedRigs(const Config& config, const Pipeline& pipeline, const Scene& scene,
+                             const RigLoopOptions& options, const RealismProfile& realism, const RealismDraw& draw)
+    : sensor_(SensorModel::FromConfig(config.sensor)),
+      realism_(realism),
+      draw_(draw),
+      pipeline_(pipeline),
+      scene_(scene),
+      options_(options),
+      stereo_(pipeline.stereo_rig(), sensor_, draw.stereo),
+      heads_(pipeline.vergence_rig(), sensor_, DrawnServos(config, draw)) {
+  realism.Validate();
   stereo_.set_disk_truth(options.whole_frames);
   heads_.set_disk_truth(options.whole_frames);
 }
@@ -162,33 +198,77 @@ void SimulatedRigs::Start(const RigidTransform& X_WB) {
 RigLoopFrame SimulatedRigs::Step(const RigidTransform& X_WB, const AttitudeSample& attitude, std::int64_t t_ns,
                                  std::uint64_t stereo_seed, std::uint64_t vergence_seed, double dt_s,
                                  PipelineState* state, const CameraMotion* motion) {
+  return StepExposure(PairExposure::Synchronised(X_WB, t_ns), attitude, stereo_seed, vergence_seed, dt_s, state,
+                      motion);
+}
+
+RigLoopFrame SimulatedRigs::StepFlight(const std::function<RigidTransform(double)>& pose_at,
+                                       const AttitudeSample& attitude, std::int64_t t_ns, std::uint64_t stereo_seed,
+                                       std::uint64_t vergence_seed, double dt_s, PipelineState* state) {
+  PairExposure e;
+  e.t_left_ns = t_ns;
+  e.t_right_ns = t_ns + static_cast<std::int64_t>(std::llround(draw_.right_delay_s * 1e9));
+  const double t_left = 1e-9 * static_cast<double>(e.t_left_ns), t_right = 1e-9 * static_cast<double>(e.t_right_ns);
+  e.X_WB_left = pose_at(t_left);
+  e.X_WB_right = pose_at(t_right);
+  if (realism_ && (realism_->rolling_shutter.on || realism_->motion_blur.on)) {
+    constexpr double h = 1e-3;
+    const RigidTransform a = pose_at(t_left - h), b = pose_at(t_left + h);
+    BodyVelocity v;
+    v.v_WB_W = (b.translation() - a.translation()) / (2 * h);
+    const Eigen::AngleAxisd d(a.rotation().transpose() * b.rotation());  // in B
+    v.w_WB_B = d.axis() * d.angle() / (2 * h);
+    e.velocity = v;
+  }
+  return StepExposure(e, attitude, stereo_seed, vergence_seed, dt_s, state, nullptr);
+}
+
+RigLoopFrame SimulatedRigs::StepExposure(const PairExposure& e, const AttitudeSample& attitude,
+                                         std::uint64_t stereo_seed, std::uint64_t vergence_seed, double dt_s,
+                                         PipelineState* state, const CameraMotion* legacy_motion) {
   RigLoopFrame f;
+  const std::int64_t t_ns = e.t_left_ns;
   const bool regions = options_.regions && !options_.whole_frames;
+  if (realism_) {
+    const SensorModel l = RealisticSensor(sensor_, *realism_, draw_, 0, 1e-9 * static_cast<double>(e.t_left_ns));
+    const SensorModel r = RealisticSensor(sensor_, *realism_, draw_, 1, 1e-9 * static_cast<double>(e.t_right_ns));
+    stereo_.set_sensors(l, r);
+    heads_.set_sensors(l, r);
+  }
   auto stereo_branch = [&] {
     std::array<cv::Rect, 2> rendered{};
     if (regions) rendered = pipeline_.PredictReads(RigKind::kStereo, *state, t_ns);
-    f.stereo_pair = stereo_.Render(scene_, X_WB, t_ns, stereo_seed, motion, rendered);
+    std::array<std::optional<CameraMotion>, 2> motion{stereo_.MotionOf(e, 0), stereo_.MotionOf(e, 1)};
+    if (legacy_motion) motion = {*legacy_motion, *legacy_motion};
+    auto motion_of = [&](int c) { return motion[static_cast<std::size_t>(c)] ? &*motion[static_cast<std::size_t>(c)] : nullptr; };
+    if (legacy_motion) {
+      f.stereo_pair = stereo_.Render(scene_, e.X_WB_left, t_ns, stereo_seed, legacy_motion, rendered);
+    } else {
+      f.stereo_pair = stereo_.Render(scene_, e, stereo_seed, rendered);
+    }
     f.stereo_pair.attitude = attitude;
     f.h_true_stereo_m = f.stereo_pair.truth->height_m;
     if (image_fault_) {
       for (int c = 0; c < 2; ++c) image_fault_(RigKind::kStereo, c, &f.stereo_pair);
     }
     f.stereo = StepRenderedRig(pipeline_, state, &f.stereo_pair, &rendered, [&](int camera, cv::Mat* image) {
-      stereo_.RenderWhole(scene_, f.stereo_pair, stereo_seed, camera, image, motion);
+      stereo_.RenderWhole(scene_, f.stereo_pair, stereo_seed, camera, image, motion_of(camera));
       if (image_fault_) image_fault_(RigKind::kStereo, camera, &f.stereo_pair);
     });
   };
   auto vergence_branch = [&] {
     std::array<cv::Rect, 2> rendered{};
     if (regions) rendered = pipeline_.PredictReads(RigKind::kVergence, *state, t_ns);
-    f.vergence_pair = heads_.Render(scene_, X_WB, t_ns, vergence_seed, rendered);
+    const std::array<std::optional<CameraMotion>, 2> motion{heads_.MotionOf(e, 0), heads_.MotionOf(e, 1)};
+    f.vergence_pair = heads_.Render(scene_, e, vergence_seed, rendered);
     f.vergence_pair.attitude = attitude;
     f.h_true_vergence_m = f.vergence_pair.truth->height_m;
     if (image_fault_) {
       for (int c = 0; c < 2; ++c) image_fault_(RigKind::kVergence, c, &f.vergence_pair);
     }
     f.vergence = StepRenderedRig(pipeline_, state, &f.vergence_pair, &rendered, [&](int camera, cv::Mat* image) {
-      heads_.RenderWhole(scene_, f.vergence_pair, vergence_seed, camera, image);
+      const auto& m = motion[static_cast<std::size_t>(camera)];
+      heads_.RenderWhole(scene_, f.vergence_pair, vergence_seed, camera, image, m ? &*m : nullptr);
       if (image_fault_) image_fault_(RigKind::kVergence, camera, &f.vergence_pair);
     });
   };

@@ -34,6 +34,7 @@
 #include "core/control/pantilt_tracking.h"
 #include "core/pipeline/pipeline.h"
 #include "core/sim/pair_simulator.h"
+#include "core/sim/realism.h"
 #include "core/sim/scene.h"
 #include "core/sim/servo_heads.h"
 
@@ -60,11 +61,19 @@ struct HeadFaults {
 class SimulatedHeads {
  public:
   SimulatedHeads(const VergenceRig& rig, const SensorModel& sensor, const std::string& servo_profile);
+  SimulatedHeads(const VergenceRig& rig, const SensorModel& sensor, const HeadServos& servos);
   // At rest, fixating the floor point c_W from X_WB (the heads were tracking before t = 0).
   void Start(const RigidTransform& X_WB, const Eigen::Vector3d& c_W);
   FramePair Render(const Scene& scene, const RigidTransform& X_WB, std::int64_t t_ns, std::uint64_t seed,
                    const std::array<cv::Rect, 2>& regions = {}) const;
-  void RenderWhole(const Scene& scene, const FramePair& pair, std::uint64_t seed, int camera, cv::Mat* image) const;
+  FramePair Render(const Scene& scene, const PairExposure& exposure, std::uint64_t seed,
+                   const std::array<cv::Rect, 2>& regions = {}) const;
+  void RenderWhole(const Scene& scene, const FramePair& pair, std::uint64_t seed, int camera, cv::Mat* image,
+                   const CameraMotion* motion = nullptr) const;
+  std::optional<CameraMotion> MotionOf(const PairExposure& exposure, int camera) const {
+    return sim_.MotionOf(exposure, CameraAngles(), camera);
+  }
+  void set_sensors(const SensorModel& head1, const SensorModel& head2) { sim_.set_sensors(head1, head2); }
   // The pan-tilt loops on the heads' tracks, then the servos over dt_s.
   void Control(const RigResult& heads, double dt_s);
   void set_disk_truth(bool on) { sim_.set_disk_truth(on); }
@@ -108,11 +117,24 @@ class SimulatedRigs {
  public:
   // pipeline and scene must outlive this object.
   SimulatedRigs(const Config& config, const Pipeline& pipeline, const Scene& scene, const RigLoopOptions& options);
+  // The realistic rig (core/sim/realism.h): the stereo pair rendered with the true cameras of
+  // `draw` (the pipeline keeps its nominal rig), the heads' servos with the drawn encoder
+  // offsets and backlash, each camera's sensor from `realism` (StepFlight sets them per frame).
+  SimulatedRigs(const Config& config, const Pipeline& pipeline, const Scene& scene, const RigLoopOptions& options,
+                const RealismProfile& realism, const RealismDraw& draw);
   void Start(const RigidTransform& X_WB);
   // motion: the body's velocity during the exposure (motion blur), or nullptr.
   RigLoopFrame Step(const RigidTransform& X_WB, const AttitudeSample& attitude, std::int64_t t_ns,
                     std::uint64_t stereo_seed, std::uint64_t vergence_seed, double dt_s, PipelineState* state,
                     const CameraMotion* motion = nullptr);
+
+  // A frame of a flight: the left camera (head 1) exposes at t_ns, the right (head 2) at t_ns +
+  // the drawn delay (unsync), each at the body's pose pose_at(t) then (t in s); with a rolling
+  // shutter or motion blur the body's velocity comes from pose_at by central differences
+  // (+-1 ms). The FramePairs carry both exposure times.
+  RigLoopFrame StepFlight(const std::function<RigidTransform(double)>& pose_at, const AttitudeSample& attitude,
+                          std::int64_t t_ns, std::uint64_t stereo_seed, std::uint64_t vergence_seed, double dt_s,
+                          PipelineState* state);
 
   const StereoRig& stereo_rig() const { return stereo_.rig(); }
   const VergenceRig& vergence_rig() const { return heads_.rig(); }
@@ -121,7 +143,13 @@ class SimulatedRigs {
   void set_head_faults(const HeadFaults& faults) { heads_.set_faults(faults); }
 
  private:
+  RigLoopFrame StepExposure(const PairExposure& exposure, const AttitudeSample& attitude, std::uint64_t stereo_seed,
+                            std::uint64_t vergence_seed, double dt_s, PipelineState* state,
+                            const CameraMotion* stereo_motion);
   ImageFaultHook image_fault_;
+  SensorModel sensor_;                     // the config's
+  std::optional<RealismProfile> realism_;  // the realistic rig's sensors, set per frame
+  RealismDraw draw_;
   const Pipeline& pipeline_;
   const Scene& scene_;
   RigLoopOptions options_;

@@ -1,0 +1,270 @@
+// The realistic rig (core/sim/realism.h): each effect checked against physics or against a
+// direct rendering of what it claims to render, and the error budget's shape.
+#include "core/sim/realism.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <set>
+
+#include "core/config/config.h"
+#include "core/pipeline/pipeline.h"
+#include "core/sim/hover_sweep.h"
+#include "core/sim/pair_simulator.h"
+#include "core/sim/rig_loop.h"
+
+namespace qs {
+namespace {
+
+// Centroid (x, y) of the landmark's red in a BGR image: moments of max(0, R - max(G, B)).
+Eigen::Vector2d RedCentroid(const cv::Mat& bgr) {
+  double m0 = 0, mx = 0, my = 0;
+  for (int v = 0; v < bgr.rows; ++v) {
+    const cv::Vec3b* row = bgr.ptr<cv::Vec3b>(v);
+    for (int u = 0; u < bgr.cols; ++u) {
+      const double w = std::max(0, static_cast<int>(row[u][2]) - std::max(row[u][0], row[u][1]) - 40);
+      m0 += w;
+      mx += w * u;
+      my += w * v;
+    }
+  }
+  return m0 > 0 ? Eigen::Vector2d(mx / m0, my / m0) : Eigen::Vector2d(-1, -1);
+}
+
+Eigen::Vector2d CoverageCentroid(const cv::Mat& coverage) {
+  const cv::Moments m = cv::moments(coverage);
+  return {m.m10 / m.m00, m.m01 / m.m00};
+}
+
+AttitudeSample Level(std::int64_t t_ns, const RigidTransform& X_WB) {
+  AttitudeSample a;
+  a.t_ns = t_ns;
+  a.R_WB = X_WB.rotation();
+  a.tilt_sigma_rad = 1e-3;
+  a.yaw_sigma_rad = 1e-2;
+  a.valid = true;
+  return a;
+}
+
+TEST(Realism, RotationAboutYShiftsTheDisparityByFocalTimesAngleAndThePipelineKeepsTheNominalRig) {
+  const Config config;
+  const Scene scene = Scene::FromConfig(config);
+  const Pipeline pipeline(config, PipelineOptions{});
+  const StereoRig& rig = pipeline.stereo_rig();
+  const double angle = 2e-3;  // rad about y_S: f * angle = 1.1 px
+  StereoRigError error;
+  error.rotation_rad = Eigen::Vector3d(0, angle, 0);
+  const RigidTransform X_WB = BodyPoseForRigHeight(rig.X_BS, 0, 0, 2.0, 0, 0, 0);
+  const StereoPairSimulator nominal(rig, SensorModel::Ideal()), rotated(rig, SensorModel::Ideal(), error);
+  const FramePair a = nominal.Render(scene, X_WB, 0, 1), b = rotated.Render(scene, X_WB, 0, 1);
+  const double d_nominal = RedCentroid(a.left).x() - RedCentroid(a.right).x();
+  const double d_rotated = RedCentroid(b.left).x() - RedCentroid(b.right).x();
+  // A right camera turned by +angle about its (down) y axis sees the scene moved left by f angle.
+  EXPECT_NEAR(d_rotated - d_nominal, rig.camera.fx_px * angle, 0.05 * rig.camera.fx_px * angle);
+  EXPECT_NEAR(b.truth->disparity_px - a.truth->disparity_px, rig.camera.fx_px * angle, 0.02);
+
+  // Through SimulatedRigs and the pipeline: the estimator keeps the nominal rig, so its height
+  // moves by -h d(d)/d = -h^2 angle / b (5 cm here) instead of staying at the truth.
+  RealismProfile only = RealismProfile::Only("calibration");
+  RealismDraw draw;
+  draw.stereo = error;
+  RigLoopOptions options;
+  options.parallel = false;
+  options.vergence = false;
+  SimulatedRigs ideal_rigs(config, pipeline, scene, options, RealismProfile::Ideal(), RealismDraw{});
+  SimulatedRigs real_rigs(config, pipeline, scene, options, only, draw);
+  EXPECT_EQ(real_rigs.stereo_rig().baseline_m, rig.baseline_m);
+  EXPECT_EQ(real_rigs.stereo_rig().camera.fx_px, rig.camera.fx_px);
+  PipelineState s0, s1;
+  double h0 = 0, h1 = 0;
+  auto pose = [&](double) { return X_WB; };
+  for (int i = 0; i < 3; ++i) {
+    const std::int64_t t = i * 33'333'333;
+    const RigLoopFrame f0 = ideal_rigs.StepFlight(pose, Level(t, X_WB), t, 5, 6, 1.0 / 30, &s0);
+    const RigLoopFrame f1 = real_rigs.StepFlight(pose, Level(t, X_WB), t, 5, 6, 1.0 / 30, &s1);
+    ASSERT_TRUE(f0.stereo && f1.stereo);
+    for (const HeightEstimate& e : f0.stereo->estimates)
+      if (e.source == HeightSource::kStereo && e.valid) h0 = e.h_m;
+    for (const HeightEstimate& e : f1.stereo->estimates)
+      if (e.source == HeightSource::kStereo && e.valid) h1 = e.h_m;
+  }
+  const double expected = -2.0 * 2.0 * angle / rig.baseline_m;
+  EXPECT_NEAR(h0, 2.0, 0.002);
+  EXPECT_NEAR(h1 - h0, expected, 0.1 * std::abs(expected));
+}
+
+TEST(Realism, UnsyncRendersTheRightCameraAtItsOwnTime) {
+  const Config config;
+  const Scene scene = Scene::FromConfig(config);
+  const Pipeline pipeline(config, PipelineOptions{});
+  const RealismProfile profile = RealismProfile::Only("unsync");
+  const RealismDraw draw = DrawRealism(profile, 1.0 / 30, 42);
+  ASSERT_GT(draw.right_delay_s, 0.0);
+  ASSERT_LT(draw.right_delay_s, 1.0 / 30);
+  RigLoopOptions options;
+  options.parallel = false;
+  options.regions = false;  // whole frames, to compare with a direct rendering
+  SimulatedRigs rigs(config, pipeline, scene, options, profile, draw);
+  // Moving sideways at 0.5 m/s: the right camera's pose differs from the left's by 0.5 * delay.
+  auto pose = [&](double t) { return BodyPoseForRigHeight(pipeline.stereo_rig().X_BS, 0.5 * t, 0, 1.5, 0, 0, 0); };
+  rigs.Start(pose(0));
+  PipelineState state;
+  const std::int64_t t_ns = 100'000'000;
+  const RigLoopFrame f = rigs.StepFlight(pose, Level(t_ns, pose(0.1)), t_ns, 11, 12, 1.0 / 30, &state);
+  const std::int64_t delay_ns = std::llround(draw.right_delay_s * 1e9);
+  EXPECT_EQ(f.stereo_pair.t_left_ns, t_ns);
+  EXPECT_EQ(f.stereo_pair.t_right_ns - f.stereo_pair.t_left_ns, delay_ns);
+  EXPECT_EQ(f.vergence_pair.t_right_ns - f.vergence_pair.t_left_ns, delay_ns);
+
+  const StereoPairSimulator direct(pipeline.stereo_rig(), SensorModel::FromConfig(config.sensor));
+  const double t_right = 1e-9 * static_cast<double>(t_ns + delay_ns);
+  const FramePair at_right = direct.Render(scene, pose(t_right), t_ns + delay_ns, 11);
+  const FramePair at_left = direct.Render(scene, pose(0.1), t_ns, 11);
+  EXPECT_EQ(cv::norm(f.stereo_pair.right, at_right.right, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(f.stereo_pair.left, at_left.left, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(f.stereo_pair.right, at_left.right, cv::NORM_INF), 0.0) << "the delay moved nothing";
+}
+
+TEST(Realism, RollingShutterShiftsTheLandmarkBySpeedTimesRowTime) {
+  const Config config;
+  const Scene scene = Scene::FromConfig(config);
+  const CameraIntrinsics k;
+  const CameraRenderer renderer(k);
+  SensorModel gs = SensorModel::Ideal();
+  SensorModel rs = gs;
+  rs.row_time_s = 32e-6;
+  CameraMotion motion;
+  const double speed = 2.0, z = 1.2;  // m/s along x_W (= x_C), m above the floor
+  motion.v_WC_W = Eigen::Vector3d(speed, 0, 0);
+  const Eigen::Matrix3d R_WC = Eigen::Vector3d(1, -1, -1).asDiagonal();  // looking down, x_C = x_W
+  for (double y_m : {0.0, -0.15}) {  // landmark near the centre row, then lower in the image
+    const RigidTransform X_WC(R_WC, Eigen::Vector3d(0, y_m, z));
+    cv::Mat img, cov_gs, cov_rs;
+    renderer.Render(scene, X_WC, gs, 1, &img, &cov_gs, &motion);
+    renderer.Render(scene, X_WC, rs, 1, &img, &cov_rs, &motion);
+    const Eigen::Vector2d c_gs = CoverageCentroid(cov_gs), c_rs = CoverageCentroid(cov_rs);
+    // Row v sees the camera moved by speed * v * row_time: the floor moves by -f that / z px.
+    const double expected = -k.fx_px * speed * rs.row_time_s * c_gs.y() / z;
+    EXPECT_NEAR(c_rs.x() - c_gs.x(), expected, 0.03 * std::abs(expected)) << "landmark row " << c_gs.y();
+    EXPECT_NEAR(c_rs.y(), c_gs.y(), 0.05);
+  }
+}
+
+TEST(Realism, ProfilesSwitchExactlyTheirEffectsAndValidateNamesTheField) {
+  for (const std::string& name : RealismProfile::EffectNames()) {
+    const RealismProfile p = RealismProfile::Only(name);
+    int on = 0;
+    for (const std::string& other : RealismProfile::EffectNames()) on += p.IsOn(other) ? 1 : 0;
+    EXPECT_EQ(on, 1) << name;
+    EXPECT_TRUE(p.IsOn(name));
+    EXPECT_TRUE(RealismProfile::Realistic().IsOn(name));
+    EXPECT_FALSE(RealismProfile::Ideal().IsOn(name));
+  }
+  EXPECT_THROW(RealismProfile::Only("sunspots"), std::invalid_argument);
+  auto message = [](RealismProfile p) {
+    try {
+      p.Validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  RealismProfile p = RealismProfile::Realistic();
+  EXPECT_EQ(message(p), "");
+  p.rolling_shutter.row_time_s = -1e-6;
+  EXPECT_NE(message(p).find("realism.rolling_shutter.row_time_s"), std::string::npos) << message(p);
+  p = RealismProfile::Realistic();
+  p.calibration.stereo.rotation_rad.y() = std::nan("");
+  EXPECT_NE(message(p).find("rotation_rad.y"), std::string::npos) << message(p);
+  p = RealismProfile::Realistic();
+  p.unsync.max_offset_frames = 1.5;
+  EXPECT_NE(message(p).find("realism.unsync.max_offset_frames"), std::string::npos);
+  p = RealismProfile::Realistic();
+  p.mjpg.quality = 0;
+  EXPECT_NE(message(p).find("realism.mjpg.quality"), std::string::npos);
+  p = RealismProfile::Realistic();
+  p.flicker.depth = 1.0;
+  EXPECT_NE(message(p).find("realism.flicker.depth"), std::string::npos);
+}
+
+TEST(Realism, DrawsAreDeterministicAndIndependentOfTheOtherSwitches) {
+  const RealismProfile all = RealismProfile::Realistic();
+  const RealismDraw a = DrawRealism(all, 1.0 / 30, 7), b = DrawRealism(all, 1.0 / 30, 7), c = DrawRealism(all, 1.0 / 30, 8);
+  EXPECT_EQ(a.stereo.rotation_rad, b.stereo.rotation_rad);
+  EXPECT_EQ(a.right_delay_s, b.right_delay_s);
+  EXPECT_NE(a.stereo.rotation_rad, c.stereo.rotation_rad);
+  // Only one effect on: its numbers are those of the all-on draw, the rest neutral.
+  const RealismDraw cal = DrawRealism(RealismProfile::Only("calibration"), 1.0 / 30, 7);
+  EXPECT_EQ(cal.stereo.rotation_rad, a.stereo.rotation_rad);
+  EXPECT_EQ(cal.encoder_offset_rad, a.encoder_offset_rad);
+  EXPECT_EQ(cal.right_delay_s, 0.0);
+  EXPECT_EQ(cal.right_gain, 1.0);
+  const RealismDraw unsync = DrawRealism(RealismProfile::Only("unsync"), 1.0 / 30, 7);
+  EXPECT_EQ(unsync.right_delay_s, a.right_delay_s);
+  EXPECT_EQ(unsync.stereo.rotation_rad, Eigen::Vector3d::Zero());
+  // Over many flights the rotation about y has the profile's standard deviation (0.11 deg).
+  double s2 = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) s2 += std::pow(DrawRealism(all, 1.0 / 30, 1000 + i).stereo.rotation_rad.y(), 2);
+  EXPECT_NEAR(std::sqrt(s2 / n), all.calibration.stereo.rotation_rad.y(), 0.05 * all.calibration.stereo.rotation_rad.y());
+}
+
+TEST(Realism, FlickerGainIsTheMeanOfTheLightOverTheExposure) {
+  RealismProfile::Flicker f;
+  // Numerical mean of 1 + depth cos(2 pi 100 t + phase) over 8 ms.
+  for (double t0 : {0.0, 0.0123, 0.031}) {
+    double sum = 0;
+    const int n = 8000;
+    for (int i = 0; i < n; ++i) {
+      const double t = t0 + 0.008 * (i + 0.5) / n;
+      sum += 1 + f.depth * std::cos(2 * 3.14159265358979323846 * 100 * t + 0.4);
+    }
+    EXPECT_NEAR(FlickerGain(f, 0.4, t0, 0.008), sum / n, 1e-6);
+  }
+  // An exposure of a whole period (10 ms) sees no flicker.
+  EXPECT_NEAR(FlickerGain(f, 0.4, 0.0071, 0.010), 1.0, 1e-12);
+}
+
+TEST(Realism, BudgetHasARowPerEffectSystemAndHeightAndCalibrationCostsStereoAccuracyFar) {
+  const Config config;
+  SweepOptions o;
+  o.frames = 2;  // 2 flights of 1 scored frame per height
+  const std::vector<double> heights{1.0, 4.5};
+  int last = 0;
+  const std::vector<BudgetRow> rows = RunErrorBudget(config, heights, o, 2, [&](int done, int total) {
+    EXPECT_EQ(total, 20);
+    last = done;
+  });
+  EXPECT_EQ(last, 20);
+  const std::vector<std::string> effects = BudgetEffects();
+  ASSERT_EQ(effects.size(), 10u);
+  ASSERT_EQ(rows.size(), effects.size() * heights.size() * 4);
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].effect, effects[i / 8]);
+    EXPECT_EQ(rows[i].row.h_true_m, heights[(i / 4) % 2]);
+    seen.insert(rows[i].effect + "/" + rows[i].row.system);
+  }
+  EXPECT_EQ(seen.size(), 40u);
+  auto rmse = [&](const std::string& effect, const std::string& system, double h) {
+    for (const BudgetRow& b : rows)
+      if (b.effect == effect && b.row.system == system && b.row.h_true_m == h) return b.row.rmse_m;
+    return -1.0;
+  };
+  // Two draws of a 0.11 deg (about y) calibration error at 4.5 m: centimetres, where the ideal
+  // rig is at millimetres.
+  EXPECT_GT(rmse("calibration", "stereo", 4.5), 3 * rmse("ideal", "stereo", 4.5));
+  EXPECT_GT(rmse("calibration", "stereo", 4.5), 0.01);
+  // Deterministic for the seed.
+  SweepProfile profile = SweepProfile::Named("realistic", config);
+  const Scene scene = Scene::FromConfig(config);
+  const std::vector<SweepRow> a = RunSweepHeight(config, scene, profile, 1.0, o);
+  const std::vector<SweepRow> b = RunSweepHeight(config, scene, profile, 1.0, o);
+  ASSERT_EQ(a.size(), 4u);
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].rmse_m, b[i].rmse_m);
+}
+
+}  // namespace
+}  // namespace qs
