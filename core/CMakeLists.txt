@@ -130,6 +130,7 @@ qs_layer(sim DEPS hw pipeline control dynamics config frames estimation vision g
   sim/scene.cpp
   sim/renderer.cpp
   sim/pair_simulator.cpp
+  sim/realism.cpp
   sim/rig_loop.cpp
   sim/servo.cpp
   sim/servo_heads.cpp
