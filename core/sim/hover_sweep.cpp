@@ -75,11 +75,11 @@ SweepProfile SweepProfile::Named(const std::string& name, const Config& config) 
   if (name == "realistic") {
     p.servo_profile = config.vergence.servo_profile;
     p.realism = RealismProfile::Realistic();
-    // 10 flights of 10 settling frames each: 10 draws of the calibration error per height, and
-    // 5 scored frames each from the default 50 (the time budget: 17 heights x 50 frames in
-    // <= 60 s on two cores).
+    // 10 flights of 5 settling frames each (the trackers lock on in 1-2 frames, the heads start
+    // fixating): 10 draws of the calibration error per height, and 5 scored frames each from
+    // the default 50 (the time budget: 17 heights x 50 frames in <= 60 s on two cores).
     p.flights = 10;
-    p.settle_frames = 10;
+    p.settle_frames = 5;
     return p;
   }
   throw std::invalid_argument("profile: expected default, paper or realistic, got '" + name + "'");

@@ -474,8 +474,7 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   const bool motion_blur = sensor.motion_blur && motion && sensor.exposure_time_s > 0;
   const bool defocus = sensor.defocus_sigma_px > 0;
   const bool blur = motion_blur || defocus;  // the radiance goes through a float buffer and a filter
-  cv::Mat blur_buffer;
-  if (blur) blur_buffer.create(h, w, CV_32FC4);
+  cv::Mat blur_buffer;  // the radiance of the rows and columns rendered (work_cols, below)
   if (landmark_coverage) landmark_coverage->create(h, w, CV_32F);
   image->create(h, w, CV_8UC3);
 
@@ -486,15 +485,50 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
   // rendered.
   const cv::Rect frame_rect(0, 0, w, h);
   cv::Rect reg = region.empty() ? frame_rect : (region & frame_rect);
-  if (blur || sensor.jpeg_quality > 0 || reg.empty()) reg = frame_rect;
+  if (reg.empty()) reg = frame_rect;
+  // The smear of motion blur: the image motion of the principal point's floor point during the
+  // exposure (of the reference pose, row 0's).
+  Eigen::Vector2d smear = Eigen::Vector2d::Zero();
+  if (motion_blur) {
+    double Xc, Yc;
+    if (floor_point(0.0, 0.0, &Xc, &Yc)) {
+      const Eigen::Vector3d p_CQ = X_CW * Eigen::Vector3d(Xc, Yc, 0.0);
+      const Eigen::Vector3d dp_C = -motion->w_WC_C.cross(p_CQ) - X_CW.rotation() * motion->v_WC_W;
+      const double z = p_CQ.z();
+      const Eigen::Vector2d du(k.fx_px * (dp_C.x() * z - p_CQ.x() * dp_C.z()) / (z * z),
+                               k.fy_px * (dp_C.y() * z - p_CQ.y() * dp_C.z()) / (z * z));
+      smear = du * sensor.exposure_time_s;
+    }
+  }
+  const bool smeared = motion_blur && smear.norm() > 0.25;
+  // Filters and compression mix neighbouring pixels: a region is then rendered with a margin
+  // (the filters' support, and for MJPG 16 px more on the 16-px MCU grid, whose decoded pixels
+  // depend on the neighbouring blocks' chroma only), filtered and compressed there, and only
+  // the region is kept: its bytes are those of a whole frame (to float rounding in the filters).
+  int margin = 0;
+  if (smeared) margin += static_cast<int>(std::ceil(0.5 * smear.norm())) + 3;
+  if (defocus) margin += static_cast<int>(std::ceil(4.0 * sensor.defocus_sigma_px)) + 2;
+  if (sensor.jpeg_quality > 0) margin += 16;
+  cv::Rect work = reg;
+  if (margin > 0 && reg != frame_rect) {
+    const int x0 = std::max(0, (reg.x - margin) / 16 * 16), y0 = std::max(0, (reg.y - margin) / 16 * 16);
+    const int x1 = std::min(w, (reg.x + reg.width + margin + 15) / 16 * 16);
+    const int y1 = std::min(h, (reg.y + reg.height + margin + 15) / 16 * 16);
+    work = cv::Rect(x0, y0, x1 - x0, y1 - y0);
+  }
   const bool partial = reg != frame_rect;
-  const int v0 = reg.y, v1 = reg.y + reg.height;
-  const std::size_t U0 = static_cast<std::size_t>(reg.x / 16 * 16);
-  const std::size_t U1 = std::min(W, static_cast<std::size_t>((reg.x + reg.width + 15) / 16 * 16));
+  const int v0 = work.y, v1 = work.y + work.height;
+  const std::size_t U0 = static_cast<std::size_t>(work.x / 16 * 16);
+  const std::size_t U1 = std::min(W, static_cast<std::size_t>((work.x + work.width + 15) / 16 * 16));
+  // What is kept: the region, its columns out to multiples of 16 px.
+  const int keep_x0 = reg.x / 16 * 16, keep_x1 = std::min(w, (reg.x + reg.width + 15) / 16 * 16);
+  const cv::Rect keep(keep_x0, reg.y, keep_x1 - keep_x0, reg.height);
   if (partial) {
     image->setTo(cv::Scalar::all(0));
     if (landmark_coverage) landmark_coverage->setTo(cv::Scalar::all(0));
   }
+  const cv::Rect work_cols(static_cast<int>(U0), v0, static_cast<int>(U1 - U0), v1 - v0);
+  if (blur) blur_buffer.create(work_cols.height, work_cols.width, CV_32FC4);
 
   // Sensor noise: one 64-bit draw gives the 12-bit Gaussian table indices of five pixels.
   const GaussTriples& gauss = GaussTable();
@@ -648,42 +682,47 @@ void CameraRenderer::Render(const Scene& scene, const RigidTransform& X_WC, cons
     if (!blur) {
       finish_row(v, albedo.data(), illum, light_row.data(), haze, gain_row.data());
     } else {
-      cv::Vec4f* rad = blur_buffer.ptr<cv::Vec4f>(v);
-      for (std::size_t u = 0; u < W; ++u) {
-        rad[u] = albedo[u].mul(illum) * light_row[u] + haze * gain_row[u];
+      cv::Vec4f* rad = blur_buffer.ptr<cv::Vec4f>(v - v0);
+      for (std::size_t u = U0; u < U1; ++u) {
+        rad[u - U0] = albedo[u].mul(illum) * light_row[u] + haze * gain_row[u];
       }
     }
   }
 
   if (blur) {
-    // Image motion of the principal point's floor point during the exposure.
-    if (rolling) set_row_pose(0);  // the smear is the reference pose's (row 0)
-    double Xc, Yc;
-    if (motion_blur && floor_point(0.0, 0.0, &Xc, &Yc)) {
-      const Eigen::Vector3d p_CQ = X_CW * Eigen::Vector3d(Xc, Yc, 0.0);
-      const Eigen::Vector3d dp_C = -motion->w_WC_C.cross(p_CQ) - X_CW.rotation() * motion->v_WC_W;
-      const double z = p_CQ.z();
-      const Eigen::Vector2d du(k.fx_px * (dp_C.x() * z - p_CQ.x() * dp_C.z()) / (z * z),
-                               k.fy_px * (dp_C.y() * z - p_CQ.y() * dp_C.z()) / (z * z));
-      const Eigen::Vector2d smear = du * sensor.exposure_time_s;
-      if (smear.norm() > 0.25) {
-        cv::filter2D(blur_buffer, blur_buffer, -1, MotionKernel(smear), cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
-      }
-    }
+    cv::Mat& sub = blur_buffer;  // the filters see only what was rendered
+    if (smeared) cv::filter2D(sub, sub, -1, MotionKernel(smear), cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
     if (defocus) {
-      cv::GaussianBlur(blur_buffer, blur_buffer, cv::Size(), sensor.defocus_sigma_px, sensor.defocus_sigma_px,
-                       cv::BORDER_REPLICATE);
+      cv::GaussianBlur(sub, sub, cv::Size(), sensor.defocus_sigma_px, sensor.defocus_sigma_px, cv::BORDER_REPLICATE);
     }
     const std::vector<float> ones(W, 1.0f), zeros(W, 0.0f);
-    for (int v = 0; v < h; ++v) {
-      finish_row(v, blur_buffer.ptr<cv::Vec4f>(v), cv::Vec4f(1, 1, 1, 0), ones.data(), cv::Vec4f(0, 0, 0, 0), zeros.data());
+    std::vector<cv::Vec4f> row(W);
+    for (int v = v0; v < v1; ++v) {
+      std::copy(blur_buffer.ptr<cv::Vec4f>(v - v0), blur_buffer.ptr<cv::Vec4f>(v - v0) + (U1 - U0),
+                row.begin() + static_cast<std::ptrdiff_t>(U0));
+      finish_row(v, row.data(), cv::Vec4f(1, 1, 1, 0), ones.data(), cv::Vec4f(0, 0, 0, 0), zeros.data());
     }
   }
 
   if (sensor.jpeg_quality > 0) {
     std::vector<uchar> buffer;
-    cv::imencode(".jpg", *image, buffer, {cv::IMWRITE_JPEG_QUALITY, sensor.jpeg_quality});
-    *image = cv::imdecode(buffer, cv::IMREAD_COLOR);
+    if (!partial) {
+      cv::imencode(".jpg", *image, buffer, {cv::IMWRITE_JPEG_QUALITY, sensor.jpeg_quality});
+      *image = cv::imdecode(buffer, cv::IMREAD_COLOR);
+    } else {
+      cv::imencode(".jpg", (*image)(work_cols), buffer, {cv::IMWRITE_JPEG_QUALITY, sensor.jpeg_quality});
+      cv::imdecode(buffer, cv::IMREAD_COLOR).copyTo((*image)(work_cols));
+    }
+  }
+  if (partial && work_cols != keep) {  // the margin goes: the rest of the image stays zero
+    const cv::Mat kept = (*image)(keep).clone();
+    (*image)(work_cols).setTo(cv::Scalar::all(0));
+    kept.copyTo((*image)(keep));
+    if (landmark_coverage) {
+      const cv::Mat kc = (*landmark_coverage)(keep).clone();
+      (*landmark_coverage)(work_cols).setTo(cv::Scalar::all(0));
+      kc.copyTo((*landmark_coverage)(keep));
+    }
   }
 }
 

@@ -69,7 +69,10 @@ class CameraRenderer {
   // columns grown out to multiples of 16 px), with exactly the bytes a
   // whole-frame render gives them, and leaves the rest of the image (and of the coverage) zero:
   // for consumers that read only part of the frame, such as a tracker on its ROI. With motion
-  // blur, defocus or compression, or a region outside the image, the whole frame is rendered. Throws std::invalid_argument when the
+  // blur, defocus or compression the region is rendered with a margin (the filters' support, the
+  // MJPG 16-px blocks and their neighbours) that is then cleared: its bytes are a whole frame's
+  // but where the filters' float rounding differs (at most 1 DN, rarely). A region outside the
+  // image renders the whole frame. Throws std::invalid_argument when the
   // camera is not above the floor (p_WC.z <= 0) or the sensor is invalid.
   void Render(const Scene& scene, const RigidTransform& X_WC, const SensorModel& sensor,
               std::uint64_t seed, cv::Mat* image, cv::Mat* landmark_coverage = nullptr,

@@ -268,3 +268,35 @@ TEST(Realism, BudgetHasARowPerEffectSystemAndHeightAndCalibrationCostsStereoAccu
 
 }  // namespace
 }  // namespace qs
+
+namespace qs {
+namespace {
+
+TEST(Realism, RegionsWithBlurDefocusAndMjpgHoldTheWholeFramesBytes) {
+  const Config config;
+  const Scene scene = Scene::FromConfig(config);
+  const CameraRenderer renderer{CameraIntrinsics{}};
+  SensorModel s = SensorModel::FromConfig(config.sensor);
+  s.motion_blur = true;
+  s.exposure_time_s = 0.008;
+  s.defocus_sigma_px = 0.7;
+  s.jpeg_quality = 80;
+  s.row_time_s = 32e-6;
+  CameraMotion motion;
+  motion.v_WC_W = Eigen::Vector3d(0.4, 0.2, 0);
+  const RigidTransform X_WC(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix(), Eigen::Vector3d(0.02, 0.01, 1.0));
+  cv::Mat whole, part;
+  renderer.Render(scene, X_WC, s, 3, &whole, nullptr, &motion);
+  const cv::Rect region(250, 170, 140, 130);
+  renderer.Render(scene, X_WC, s, 3, &part, nullptr, &motion, region);
+  cv::Mat diff;
+  cv::absdiff(whole(region), part(region), diff);
+  double max_diff = 0;
+  cv::minMaxLoc(diff.reshape(1), nullptr, &max_diff);
+  EXPECT_LE(max_diff, 1.0);
+  EXPECT_LT(cv::countNonZero(diff.reshape(1)), static_cast<int>(0.01 * region.area() * 3));
+  EXPECT_EQ(cv::countNonZero(part(cv::Rect(0, 0, 200, 100)).reshape(1)), 0) << "outside the region stays zero";
+}
+
+}  // namespace
+}  // namespace qs
