@@ -191,6 +191,12 @@ if(QS_BUILD_TESTS)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_contract.cmake)
   set_tests_properties(cli_contract PROPERTIES ENVIRONMENT "QS_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
 
+  # The realistic rig's error budget from the command line (issue 18).
+  add_test(NAME cli_sweep_budget
+           COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:quadsight-cli> -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_budget
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_budget.cmake)
+  set_tests_properties(cli_sweep_budget PROPERTIES ENVIRONMENT "QS_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/texture_cache")
+
   # Hostile inputs (issue 19): one script per area, tests/cli/hostile_<area>.cmake, each a ctest
   # cli_hostile_<area> with the helpers of tests/cli/hostile_common.cmake.
   file(GLOB hostile_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_*.cmake)

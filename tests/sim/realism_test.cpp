@@ -231,20 +231,20 @@ TEST(Realism, BudgetHasARowPerEffectSystemAndHeightAndCalibrationCostsStereoAccu
   const Config config;
   SweepOptions o;
   o.frames = 2;  // 2 flights of 1 scored frame per height
-  const std::vector<double> heights{1.0, 4.5};
+  const std::vector<double> heights{4.5};  // the CLI test (tests/cli/sweep_budget.cmake) flies two
   int last = 0;
   const std::vector<BudgetRow> rows = RunErrorBudget(config, heights, o, 2, [&](int done, int total) {
-    EXPECT_EQ(total, 20);
+    EXPECT_EQ(total, 10);
     last = done;
   });
-  EXPECT_EQ(last, 20);
+  EXPECT_EQ(last, 10);
   const std::vector<std::string> effects = BudgetEffects();
   ASSERT_EQ(effects.size(), 10u);
   ASSERT_EQ(rows.size(), effects.size() * heights.size() * 4);
   std::set<std::string> seen;
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    EXPECT_EQ(rows[i].effect, effects[i / 8]);
-    EXPECT_EQ(rows[i].row.h_true_m, heights[(i / 4) % 2]);
+    EXPECT_EQ(rows[i].effect, effects[i / 4]);
+    EXPECT_EQ(rows[i].row.h_true_m, 4.5);
     seen.insert(rows[i].effect + "/" + rows[i].row.system);
   }
   EXPECT_EQ(seen.size(), 40u);
