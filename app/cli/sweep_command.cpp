@@ -346,7 +346,7 @@ int RunBudgetCommand(const SweepCommandOptions& o, const Config& config, const s
   }
   csv_file.Commit();
   if (InterruptScope::Requested()) {
-    std::fprintf(stderr, "quadsight-cli sweep: interrupted; wrote the finished runs to %s\n", csv_path.c_str());
+    std::fprintf(stderr, "\nquadsight-cli sweep: interrupted; wrote the finished runs to %s\n", csv_path.c_str());
     return kInterruptedExit;
   }
   std::printf("budget: %zu runs (ideal, %zu effects, all) x %zu heights x %zu systems, %d frames each, %d threads, "

@@ -80,6 +80,7 @@ SweepProfile SweepProfile::Named(const std::string& name, const Config& config) 
     // the default 50 (the time budget: 17 heights x 50 frames in <= 60 s on two cores).
     p.flights = 10;
     p.settle_frames = 5;
+    p.realistic_imu = true;  // a real rig's attitude is an AHRS's, in every run of the budget
     return p;
   }
   throw std::invalid_argument("profile: expected default, paper or realistic, got '" + name + "'");
@@ -104,6 +105,7 @@ PipelineOptions SweepProfile::pipeline_options() const {
 Config SweepProfile::Apply(const Config& config) const {
   Config c = config;
   c.vergence.servo_profile = servo_profile;
+  if (realistic_imu) c.simulation.imu = "default";
   return c;
 }
 

@@ -41,6 +41,7 @@ struct SweepProfile {
   RealismProfile realism;  // Ideal() but for "realistic"
   int flights = 1;         // per height; the scored frames are shared among them
   int settle_frames = -1;  // per flight; -1: SweepOptions::settle_frames
+  bool realistic_imu = false;  // the AHRS "default" (core/sim/ahrs.h) whatever the config says
 
   // The pipeline options and config of this profile (the servo profile is the config's).
   PipelineOptions pipeline_options() const;
