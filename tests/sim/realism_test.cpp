@@ -300,3 +300,39 @@ TEST(Realism, RegionsWithBlurDefocusAndMjpgHoldTheWholeFramesBytes) {
 
 }  // namespace
 }  // namespace qs
+
+namespace qs {
+namespace {
+
+TEST(Realism, ExposureMismatchAndFlickerScaleTheRightCamerasChannels) {
+  const Config config;
+  const Scene scene = Scene::FromConfig(config);
+  const CameraRenderer renderer{CameraIntrinsics{}};
+  const SensorModel base = SensorModel::Ideal();
+  const RealismProfile profile = RealismProfile::Only("exposure_mismatch");
+  const RealismDraw draw = DrawRealism(profile, 1.0 / 30, 5);
+  const SensorModel left = RealisticSensor(base, profile, draw, 0, 0.0);
+  const SensorModel right = RealisticSensor(base, profile, draw, 1, 0.0);
+  EXPECT_EQ(left.exposure, base.exposure);
+  const RigidTransform X_WC(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix(), Eigen::Vector3d(0.4, 0.3, 1.0));
+  cv::Mat a, b;
+  renderer.Render(scene, X_WC, left, 1, &a);
+  renderer.Render(scene, X_WC, right, 1, &b);
+  const cv::Scalar ma = cv::mean(a), mb = cv::mean(b);
+  for (int c = 0; c < 3; ++c) {
+    // The floor is far from saturation: each channel's mean scales by the gain times its own.
+    EXPECT_NEAR(mb[c] / ma[c], draw.right_gain * draw.right_channel_gain_bgr[c], 0.01) << "channel " << c;
+  }
+  // Flicker: both cameras, by the light's mean over their own exposure.
+  const RealismProfile flicker = RealismProfile::Only("flicker");
+  const RealismDraw fd = DrawRealism(flicker, 1.0 / 30, 5);
+  const SensorModel f0 = RealisticSensor(base, flicker, fd, 0, 0.010);
+  EXPECT_NEAR(f0.exposure / base.exposure, FlickerGain(flicker.flicker, fd.flicker_phase_rad, 0.010, 0.008), 1e-12);
+  // The documented amplitude (docs/error_budget.md): +-4.7 % after an 8 ms exposure of 20 % flicker.
+  double peak = 0;
+  for (int i = 0; i < 1000; ++i) peak = std::max(peak, std::abs(FlickerGain(flicker.flicker, 0.0, i * 1e-5, 0.008) - 1.0));
+  EXPECT_NEAR(peak, 0.047, 0.0005);
+}
+
+}  // namespace
+}  // namespace qs
