@@ -82,7 +82,7 @@ struct RealismProfile {
   } defocus;
   struct Mjpg {
     bool on = false;
-    int quality = 80;  // libjpeg quality; UVC webcams' MJPG streams decode to quality ~75-85 tables
+    int quality = 80;  // libjpeg quality; an assumption for a UVC webcam's MJPG stream (typically 75-85)
   } mjpg;
   struct ExposureMismatch {
     bool on = false;
@@ -94,9 +94,9 @@ struct RealismProfile {
   } exposure_mismatch;
   struct Flicker {
     bool on = false;
-    // Light modulated at 2 x mains_hz with depth `depth`: 20 % for fluorescent tubes on
-    // magnetic ballasts or cheap LED drivers (IEEE 1789-2015 reports 10-40 % for such), 50 Hz
-    // mains. Integrated over an 8 ms exposure this is a per-frame gain of +-4.7 %, which beats
+    // Light modulated at 2 x mains_hz with depth `depth` (= "percent flicker"): 20 %, an
+    // assumption inside the range of magnetic-ballast fluorescent tubes and cheap LED drivers
+    // (roughly 10-40 %; the kind of data IEEE 1789-2015 surveys), 50 Hz mains. Integrated over an 8 ms exposure this is a per-frame gain of +-4.7 %, which beats
     // with the 30 Hz frame rate (a 10 Hz pattern).
     double depth = 0.20;
     double mains_hz = 50.0;
