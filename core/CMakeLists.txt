@@ -78,6 +78,7 @@ qs_layer(frames DEPS geometry SOURCES
   frames/frame_pair.cpp)
 qs_layer(pipeline DEPS estimation frames config vision geometry SOURCES
   pipeline/pipeline.cpp
+  pipeline/exposure_sync.cpp
   pipeline/source_registry.cpp
   pipeline/station_runner.cpp)
 qs_layer(dynamics PRIVATE_LIBS yaml-cpp SOURCES

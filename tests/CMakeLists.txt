@@ -47,6 +47,7 @@ if(QS_BUILD_TESTS)
     sim/scenario_test.cpp
     sim/simulated_source_test.cpp
     pipeline/pipeline_test.cpp
+    pipeline/exposure_sync_test.cpp
     pipeline/source_registry_test.cpp
     pipeline/station_runner_test.cpp
     # mutation checks (issue 19): what the tests above did not pin down (docs/mutation_checks.md)

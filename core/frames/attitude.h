@@ -19,6 +19,11 @@ struct AttitudeSample {
   bool valid = false;
   bool has_vertical_accel = false;
   double a_z_W_mps2 = 0.0;  // vertical acceleration of B in W (gravity removed, z up), when has_vertical_accel
+  // The body's angular rate (rad/s, in B) as the flight controller reports it (its gyro less its
+  // bias estimate: MAVLink ATTITUDE's rollspeed, pitchspeed, yawspeed), when has_rate. The
+  // estimators use it to bring the two cameras' exposures to one time (unsynchronised cameras).
+  bool has_rate = false;
+  Eigen::Vector3d w_WB_B = Eigen::Vector3d::Zero();
 };
 
 }  // namespace qs

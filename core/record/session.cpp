@@ -127,6 +127,7 @@ HeadAngles HeadsFrom(const In& in, const char* key) {
 json Attitude(const AttitudeSample& a) {
   json j{{"valid", a.valid}, {"t_ns", a.t_ns}, {"R_WB", Mat3(a.R_WB)}, {"tilt_sigma_rad", a.tilt_sigma_rad},
          {"yaw_sigma_rad", a.yaw_sigma_rad}, {"has_vertical_accel", a.has_vertical_accel}, {"a_z_W_mps2", a.a_z_W_mps2}};
+  if (a.has_rate) j["w_WB_B"] = Vec(a.w_WB_B);  // absent in sessions recorded before it existed
   return j;
 }
 AttitudeSample AttitudeFrom(const In& in) {
@@ -138,6 +139,10 @@ AttitudeSample AttitudeFrom(const In& in) {
   a.yaw_sigma_rad = in.D("yaw_sigma_rad");
   a.has_vertical_accel = in.B("has_vertical_accel");
   a.a_z_W_mps2 = in.D("a_z_W_mps2");
+  if (in.Has("w_WB_B")) {
+    a.has_rate = true;
+    a.w_WB_B = in.V<3>("w_WB_B");
+  }
   return a;
 }
 

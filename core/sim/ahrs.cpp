@@ -251,6 +251,8 @@ AttitudeSample SimulatedAhrs::Sample(std::int64_t t_ns) const {
   out.yaw_sigma_rad = YawSigma(state_.time_since_reset_s);
   out.has_vertical_accel = state_.steps > 0;
   out.a_z_W_mps2 = state_.a_z_W_mps2;
+  out.has_rate = state_.steps > 0;
+  out.w_WB_B = state_.w_B_measured;
   return out;
 }
 
