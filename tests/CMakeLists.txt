@@ -58,6 +58,7 @@ if(QS_BUILD_TESTS)
     estimation/vergence_calibration_test.cpp
     estimation/monocular_test.cpp
     estimation/fusion_test.cpp
+    estimation/calibration_uncertainty_test.cpp  # issue 18: calibration uncertainty into sigma
     estimation/height_estimate_test.cpp
     control/pantilt_tracking_test.cpp
     # height from the user's images (issue 10)
@@ -95,6 +96,7 @@ if(QS_BUILD_TESTS)
     vision/disparity_data_test.cpp
     vision/threshold_suggestion_data_test.cpp
     io/calibration_data_test.cpp
+    io/calibration_bootstrap_test.cpp  # issue 18: the calibration's bootstrap uncertainty
     io/image_height_data_test.cpp
     # dynamics data tests (issue 7)
     dynamics/quad_params_data_test.cpp

@@ -1,6 +1,8 @@
 // `quadsight-cli calibrate --pairs DIR --board 9x6 --square 0.025 --out F.yml`: stereo
 // calibration from chessboard pairs (leftNN / rightNN images matched by the rest of their name),
-// written in OpenCV's FileStorage format, with a short report on stdout.
+// written in OpenCV's FileStorage format, with a short report on stdout. The calibration's
+// uncertainty (a bootstrap over the views, chessboard_calibration.h) is written with it under
+// `uncertainty`; `height --calib` and the live sources put it into every estimate's sigma.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -35,6 +37,8 @@ struct CalibrateOptions {
   double square_m = 0.0;
   std::string out_path;
   bool force = false;  // write a calibration above the quality thresholds anyway
+  int bootstrap_rounds = 50;  // 0: no uncertainty written
+  std::uint64_t seed = 1;
 };
 
 int Fail(const std::string& message) {
@@ -129,6 +133,18 @@ int RunCalibrate(const CalibrateOptions& o) {
                     names[static_cast<std::size_t>(r.duplicate_of[i])].key + ")";
     }
   }
+  std::optional<CalibrationBootstrap> bootstrap;
+  if (o.bootstrap_rounds > 0) {
+    try {
+      CalibrationBootstrapOptions bo;
+      bo.rounds = o.bootstrap_rounds;
+      bo.seed = o.seed;
+      bootstrap = BootstrapStereoCalibration(r, bo);
+      r.calibration.uncertainty = bootstrap->uncertainty;
+    } catch (const std::invalid_argument& e) {
+      return Fail(std::string("--bootstrap: ") + e.what());
+    }
+  }
   const std::string problem = CalibrationQualityProblem(r);
   if (!problem.empty() && !o.force) {
     return Fail("calibration refused, " + o.out_path + " not written: " + problem +
@@ -158,7 +174,22 @@ int RunCalibrate(const CalibrateOptions& o) {
                 r.epipolar_error_mean_px, r.epipolar_error_max_px);
   std::cout << line;
   std::snprintf(line, sizeof line, "baseline: %.5f m\n", r.calibration.baseline_m());
-  std::cout << line << "wrote " << o.out_path << "\n";
+  std::cout << line;
+  if (bootstrap) {
+    const StereoCalibrationUncertainty& u = bootstrap->uncertainty;
+    std::snprintf(line, sizeof line,
+                  "uncertainty (bootstrap, %d rounds, seed %llu, %.2f s): focal %.3f %%, baseline %.3f %%, "
+                  "principal point %.2f px,\n",
+                  bootstrap->rounds, static_cast<unsigned long long>(o.seed), bootstrap->seconds, 100 * u.focal_rel,
+                  100 * u.baseline_rel, u.principal_px);
+    std::cout << line;
+    std::snprintf(line, sizeof line,
+                  "  rotation about x %.4f deg, y %.4f deg, z %.4f deg; disparity offset at infinity %.3f px\n",
+                  u.rotation_rad.x() * 180 / M_PI, u.rotation_rad.y() * 180 / M_PI, u.rotation_rad.z() * 180 / M_PI,
+                  bootstrap->disparity_offset_px);
+    std::cout << line;
+  }
+  std::cout << "wrote " << o.out_path << "\n";
   return 0;
 }
 
@@ -168,7 +199,8 @@ void RegisterCalibrateCommand(CLI::App& app, Action& action) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* cmd = app.add_subcommand("calibrate",
                                      "Stereo calibration from chessboard pairs (leftNN/rightNN "
-                                     "images), written in OpenCV's format");
+                                     "images), written in OpenCV's format (K1 D1 K2 D2 R T R1 R2 P1 P2 Q, "
+                                     "image size, rms) with its bootstrap uncertainty (key uncertainty)");
   cmd->add_option("--pairs", o->pairs_dir,
                   "folder of left*/right* .png or .jpg images, paired by the rest of the name")
       ->required();
@@ -176,6 +208,15 @@ void RegisterCalibrateCommand(CLI::App& app, Action& action) {
   app::AddNumber(cmd, "--square", &o->square_m, SquareRange(), "side of a chessboard square, e.g. 0.025")->required();
   cmd->add_option("--out", o->out_path, "calibration file to write (.yml, .xml or .json)")
       ->required();
+  cmd->add_option("--bootstrap", o->bootstrap_rounds,
+                  "bootstrap rounds for the calibration's uncertainty (views resampled with replacement, each "
+                  "round one cv::stereoCalibrate; 0: none). Written under `uncertainty`: standard deviations of "
+                  "the rectified focal length and the baseline (fractions), each camera's principal point (px), "
+                  "the right camera's rotation about the rectified x, y, z (rad)")
+      ->check(CLI::Range(0, 100000))
+      ->default_val(50);
+  cmd->add_option("--seed", o->seed, "seed of the bootstrap's draws (the same seed, the same uncertainty)")
+      ->default_val(1);
   cmd->add_flag("--force", o->force,
                 "write the calibration even when its rms reprojection error exceeds 1 px or its "
                 "rectified epipolar error 2 px (refused otherwise, exit 2)");

@@ -126,6 +126,7 @@ ImageHeightResult RunPairOrThrow(const HeightOptions& o, const Setup& s, const s
     }
     StereoHeightOptions so;
     so.landmark_radius_m = s.config.landmark.radius_m;
+    if (s.calib) so.calibration = s.calib->uncertainty;  // its propagated part of sigma (systematic)
     return StereoHeightFromImages(left, right, rig, s.rectifier.get(), s.hsv, s.R_WB, so);
   }
   VergenceRig rig = s.config.MakeVergenceRig();
@@ -258,6 +259,7 @@ int RunSource(const HeightOptions& o) {
     PipelineOptions options;
     options.dense_disparity = false;
     options.stereo_rig = source.stereo_rig();
+    options.stereo_uncertainty = source.stereo_uncertainty();  // the calibration's, into sigma
     pipeline = std::make_unique<Pipeline>(*config, options);
   };
   TableOutput table("--out", o.out_path);

@@ -65,4 +65,61 @@ struct HeadsCalibrationUncertainty {
   }
 };
 
+// The systematic height error (1 sigma) that a stereo calibration's uncertainty leaves in one
+// estimate, first order, term by term (each term independent; total in quadrature).
+//
+// Derivation. The estimator (stereo_height.h) computes, from the left pixel (u, v), the
+// disparity d = u - u_r, the rectified focal length f and principal point (cx, cy), the baseline b:
+//   p_S = (b / d) (u - cx, v - cy, f) + (-b/2, 0, 0),   h = n . p_S,  n = -(row z of R_WS)
+// (h = -(R_WS p_S).z). With x = (u - cx) / f, y = (v - cy) / f and x_r = x - d / f:
+//  - focal, f -> f (1 + e): (u - cx) b / d and (v - cy) b / d do not contain f, only the depth
+//    Z = f b / d does: dp_S = (0, 0, Z e), so dh = n_z Z e.
+//  - baseline, b -> b (1 + e): p_S scales as a whole, dh = h e.
+//  - a disparity offset dd (what the rotation and the principal point below produce):
+//    dp_S/dd = -(p_S + (b/2, 0, 0)) / d, so dh = a dd with a = -(h + n_x b / 2) / d.
+//  - the right camera rotated by a small theta about the rectified axes: a point q = Z (x_r, y, 1)
+//    of the right camera moves to q - theta x q, its image by
+//      dx_r = -theta_y (1 + x_r^2) + theta_z y + theta_x x_r y,
+//    so the disparity by dd = f [theta_y (1 + x_r^2) - theta_z y - theta_x x_r y]: about y_S an
+//    offset of f theta_y px (1 px for 0.1 deg at f = 554 px, 24 cm at 4.5 m), about z_S the row
+//    offset from the principal point times theta_z, about x_S a product term (x_S's main effect,
+//    f theta_x px of row misalignment, moves no height: it only fails the epipolar check).
+//    The rows (dy = -theta_x (1 + y^2) + ...) do not enter the height.
+//  - the principal point, each camera's cx, cy off by independent e (sigma principal_px each):
+//    the disparity is off by e_lx - e_rx, and the left back-projection by (b / d) (e_lx, e_ly, 0):
+//      dh = a (e_lx - e_rx) + (b / d) (n_x e_lx + n_y e_ly),
+//    variance sigma^2 [(a + b n_x / d)^2 + a^2 + (b n_y / d)^2]  (the sqrt(2) on the disparity).
+// Checked against a Monte Carlo with the exact geometry (project through perturbed cameras, run
+// the estimator) in tests/estimation/calibration_uncertainty_test.cpp.
+struct StereoSystematicSigma {
+  double focal_m = 0.0, baseline_m = 0.0, principal_m = 0.0;
+  Eigen::Vector3d rotation_m = Eigen::Vector3d::Zero();  // about x_S, y_S, z_S
+  double total_m = 0.0;                                  // all in quadrature
+};
+
+// f_px, baseline_m, disparity_px > 0: the rectified rig and this estimate; xy_left: the left
+// landmark pixel's normalised coordinates ((u - cx) / f, (v - cy) / f); p_SL: the landmark in S;
+// R_WS: the rig's attitude.
+inline StereoSystematicSigma StereoSystematicHeightSigma(const StereoCalibrationUncertainty& u, double f_px,
+                                                         double baseline_m, double disparity_px,
+                                                         const Eigen::Vector2d& xy_left, const Eigen::Vector3d& p_SL,
+                                                         const Eigen::Matrix3d& R_WS) {
+  StereoSystematicSigma s;
+  const double b = baseline_m, d = disparity_px, f = f_px;
+  const Eigen::Vector3d n = -R_WS.row(2).transpose();
+  const double h = n.dot(p_SL);
+  const double a = -(h + n.x() * b / 2) / d;  // dh / dd
+  const double x = xy_left.x(), y = xy_left.y(), x_r = x - d / f;
+  s.focal_m = std::abs(n.z() * p_SL.z()) * u.focal_rel;
+  s.baseline_m = std::abs(h) * u.baseline_rel;
+  s.rotation_m = Eigen::Vector3d(std::abs(a * f * x_r * y) * u.rotation_rad.x(),
+                                 std::abs(a * f * (1 + x_r * x_r)) * u.rotation_rad.y(),
+                                 std::abs(a * f * y) * u.rotation_rad.z());
+  const double g = b / d;
+  s.principal_m = u.principal_px * std::sqrt((a + g * n.x()) * (a + g * n.x()) + a * a + g * g * n.y() * n.y());
+  s.total_m = std::sqrt(s.focal_m * s.focal_m + s.baseline_m * s.baseline_m + s.principal_m * s.principal_m +
+                        s.rotation_m.squaredNorm());
+  return s;
+}
+
 }  // namespace qs

@@ -1,5 +1,6 @@
 #include "core/estimation/fusion.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -10,6 +11,20 @@ namespace {
 bool Usable(const HeightEstimate& e) {
   return e.valid && std::isfinite(e.h_m) && std::isfinite(e.sigma_m) && e.sigma_m > 0;
 }
+
+// The systematic part of a usable estimate, within [0, sigma_m].
+double SystematicOf(const HeightEstimate& e) {
+  return std::isfinite(e.sigma_systematic_m) && e.sigma_systematic_m > 0 ? std::min(e.sigma_systematic_m, e.sigma_m) : 0.0;
+}
+
+// Its random variance: sigma_m^2 - systematic^2 (exactly sigma_m^2 without a systematic part),
+// kept above a small share of sigma_m^2 so that a source all systematic is not taken as exact.
+double RandomVariance(const HeightEstimate& e) {
+  const double sys = SystematicOf(e);
+  return std::max(e.sigma_m * e.sigma_m - sys * sys, 1e-4 * e.sigma_m * e.sigma_m);
+}
+
+int SourceIndex(HeightSource s) { return static_cast<int>(s); }
 
 void Symmetrize(Eigen::Matrix3d* P) { *P = 0.5 * (*P + P->transpose()).eval(); }
 
@@ -69,6 +84,7 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     }
   }
 
+  for (const HeightEstimate* e : usable) s.sigma_sys_m[SourceIndex(e->source)] = SystematicOf(*e);
   // Monocular measurements see h + b; the bias gets its prior with the first one.
   for (const HeightEstimate* e : usable) {
     if (e->source != HeightSource::kMonocular) continue;
@@ -87,13 +103,18 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     bool others = false;
     for (const HeightEstimate* e : usable) others = others || e->source != HeightSource::kMonocular;
     double w = 0, wh = 0;
+    Eigen::Vector4d w_sys = Eigen::Vector4d::Zero();
     for (const HeightEstimate* e : usable) {
       const bool mono = e->source == HeightSource::kMonocular;
       if (mono && others) continue;
-      const double wi = 1.0 / (e->sigma_m * e->sigma_m + (mono ? bias_var : 0.0));
+      const double wi = 1.0 / (RandomVariance(*e) + (mono ? bias_var : 0.0));
       w += wi;
       wh += wi * (e->h_m - (mono ? s.x(2) : 0.0));
+      w_sys[SourceIndex(e->source)] += wi;
     }
+    s.W_sys.row(0) = (w_sys / w).transpose();
+    s.W_sys.row(1).setZero();
+    if (!s.bias_initialized) s.W_sys.row(2).setZero();
     s.initialized = true;
     s.t_ns = t_ns;
     s.x(0) = wh / w;
@@ -135,6 +156,7 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
         s.P = P;
         Symmetrize(&s.P);
         s.t_ns = t_ns;
+        s.W_sys = (F * s.W_sys).eval();
       }
     }
     // Update, one source at a time.
@@ -145,12 +167,16 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
       SourceReport& r = out.sources[i];
       if (!r.valid) continue;
       const HeightEstimate& e = *usable[k++];
-      const double R = e.sigma_m * e.sigma_m;
+      const double R = RandomVariance(e);
       const bool mono = e.source == HeightSource::kMonocular;
       const Eigen::RowVector3d H(1.0, 0.0, mono ? 1.0 : 0.0);
       const double S = (H * s.P * H.transpose())(0, 0) + R;
       const double y = e.h_m - (H * s.x)(0, 0);
-      r.nis = y * y / S;
+      // The innovation's systematic variance: this source's error less the state's share of all.
+      Eigen::RowVector4d c = -(H * s.W_sys);
+      c[SourceIndex(e.source)] += 1.0;
+      const double S_sys = c.cwiseProduct(s.sigma_sys_m.transpose()).squaredNorm();
+      r.nis = y * y / (S + S_sys);
       if (!(r.nis <= p.gate_sigma * p.gate_sigma)) {
         r.reason = Format("rejected: %.1f sigma from the prediction (gate %.1f)", std::sqrt(r.nis), p.gate_sigma);
         continue;
@@ -163,6 +189,9 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
       s.x = x;
       s.P = P;
       Symmetrize(&s.P);
+      Eigen::Matrix<double, 3, 4> W = IKH * s.W_sys;
+      W.col(SourceIndex(e.source)) += K;
+      s.W_sys = W;
       r.used = true;
       any_used = true;
       info += 1.0 / (R + (mono ? bias_var : 0.0));
@@ -186,7 +215,12 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
   if (fresh && s.x.allFinite() && s.P(0, 0) > 0) {
     out.estimate.valid = true;
     out.estimate.h_m = s.x(0);
+    const double sys = s.W_sys.row(0).cwiseProduct(s.sigma_sys_m.transpose()).norm();
     out.estimate.sigma_m = std::sqrt(s.P(0, 0));
+    if (sys > 0 && std::isfinite(sys)) {
+      out.estimate.sigma_systematic_m = sys;
+      out.estimate.sigma_m = std::hypot(out.estimate.sigma_m, sys);
+    }
     out.velocity_m_s = s.x(1);
   } else {
     std::string why;

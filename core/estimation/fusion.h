@@ -16,6 +16,17 @@
 // every measurement was rejected, the filter restarts from the measurements (a real jump, or a
 // diverged filter). Two sources of one step disagree when they differ by more than
 // disagreement_sigma combined sigmas; the output says which.
+// Systematic errors (HeightEstimate::sigma_systematic_m: a calibration's, fixed over a flight)
+// are not averaged away. The filter runs on each source's random part, R = sigma_m^2 -
+// sigma_systematic_m^2, so P_hh is the fused random variance and shrinks with frames as before;
+// beside it the filter carries W (HeightFusionState::W_sys), how much of each source's
+// systematic error every state component holds: start W_h = the start's weights; predict W <- F
+// W; update with source j and gain K, W <- (I - K H) W + K e_j^T (exact for the linear filter:
+// a bias of b_j in every measurement of source j moves the state by W e_j b_j). The fused
+// systematic sigma is sqrt(sum_j (W_hj sys_j)^2), the sources' errors independent, sys_j the
+// latest of source j: one source gives W_hj = 1, its whole systematic sigma, however many frames.
+// The fused sigma_m is both in quadrature; the gate adds the innovation's systematic variance
+// sum_i ((e_j - H W)_i sys_i)^2. With no systematic part the filter is exactly the one above.
 // All sources must refer to the same point (the rigs' origins coincide in the default mounts;
 // otherwise the caller moves each to a common point first).
 //
@@ -71,6 +82,11 @@ struct HeightFusionState {
   double monocular_sigma_m = 0.0;                 // latest monocular sigma, scales b's random walk
   std::int64_t last_update_ns = 0;
   int rejected_steps = 0;                // consecutive steps with every measurement rejected
+  // How much of each source's systematic error (columns: HeightSource stereo, vergence,
+  // monocular, fused) each state component (h, v, b) holds, and each source's latest systematic
+  // sigma (m); see the header.
+  Eigen::Matrix<double, 3, 4> W_sys = Eigen::Matrix<double, 3, 4>::Zero();
+  Eigen::Vector4d sigma_sys_m = Eigen::Vector4d::Zero();
 };
 
 struct SourceReport {

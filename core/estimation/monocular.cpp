@@ -8,7 +8,9 @@
 namespace qs {
 
 HeightEstimate MonocularMeasurement::ToHeightEstimate(std::int64_t t_ns) const {
-  return MakeHeightEstimate(t_ns, HeightSource::kMonocular, valid, height_m, sigma_height_m, reason);
+  HeightEstimate e = MakeHeightEstimate(t_ns, HeightSource::kMonocular, valid, height_m, sigma_height_m, reason);
+  if (e.valid) e.sigma_systematic_m = sigma_systematic_height_m;
+  return e;
 }
 
 MonocularHeightEstimator::MonocularHeightEstimator(const CameraIntrinsics& camera, const MonocularHeightOptions& options)
@@ -23,6 +25,8 @@ MonocularHeightEstimator::MonocularHeightEstimator(const CameraIntrinsics& camer
   require(std::isfinite(options.area_floor_px2) && options.area_floor_px2 >= 0, "area_floor_px2", "a value >= 0 (px^2)");
   require(std::isfinite(options.min_radius_px) && options.min_radius_px > 0, "min_radius_px", "a value > 0 (px)");
   require(std::isfinite(options.border_margin_px) && options.border_margin_px >= 0, "border_margin_px", "a value >= 0 (px)");
+  require(std::isfinite(options.focal_rel_sigma) && options.focal_rel_sigma >= 0 && options.focal_rel_sigma <= 0.5,
+          "focal_rel_sigma", "a value in [0, 0.5]");
 }
 
 MonocularMeasurement MonocularHeightEstimator::Estimate(bool found, const LandmarkMeasurement& l,
@@ -93,6 +97,10 @@ MonocularMeasurement MonocularHeightEstimator::Estimate(bool found, const Landma
   m.height_m = h;
   m.range_m = s;
   m.sigma_height_m = camera_height * rel;
+  if (options_.focal_rel_sigma > 0) {
+    m.sigma_systematic_height_m = std::abs(camera_height) * options_.focal_rel_sigma;
+    m.sigma_height_m = std::hypot(m.sigma_height_m, m.sigma_systematic_height_m);
+  }
   return m;
 }
 
@@ -106,6 +114,9 @@ MonocularMeasurement MonocularHeightEstimator::Combine(const MonocularMeasuremen
   // The two cameras' size errors are mostly common (same blur, same colour model): do not
   // claim the sqrt(2) of independent errors; report the better camera's sigma.
   m.sigma_height_m = std::min(a.sigma_height_m, b.sigma_height_m);
+  // The focal error is common to the two (one rectified f): it does not average down.
+  m.sigma_systematic_height_m = (wa * a.sigma_systematic_height_m + wb * b.sigma_systematic_height_m) / (wa + wb);
+  m.sigma_systematic_height_m = std::min(m.sigma_systematic_height_m, m.sigma_height_m);
   return m;
 }
 

@@ -14,6 +14,10 @@
 // (tests/bench/height_eval) the area error is between 0.9 and 1.4 px^2 from 12 to 111 px
 // radius (the rim's partial pixels and the colour unmixing), which dominates the noise.
 // With two cameras (the stereo pair), the two estimates are averaged by their variances.
+// The calibration's focal length error (focal_rel_sigma, from a calibration's uncertainty): the
+// range s is proportional to f (s = f r sqrt(pi cos(theta) / A)), so the camera's height moves by
+// camera_height * focal_rel_sigma: a systematic part, fixed over a flight, added in quadrature
+// and reported on its own (the pair's cameras share the rectified f: common to both).
 //
 // Units: m, px, rad. Invalid (with a reason, never NaN) when the landmark is missing, too small
 // (radius below min_radius_px), clipped by the image border or the geometry degenerates.
@@ -37,12 +41,14 @@ struct MonocularHeightOptions {
   double area_floor_px2 = 1.1;      // systematic area error independent of the size (px^2)
   double min_radius_px = 3.0;
   double border_margin_px = 2.0;    // the disk must be this far inside the frame
+  double focal_rel_sigma = 0.0;     // calibration: relative sigma of f (systematic); 0: unknown
 };
 
 struct MonocularMeasurement {
   bool valid = false;
   std::string reason;
-  double height_m = 0.0, sigma_height_m = 0.0;
+  double height_m = 0.0, sigma_height_m = 0.0;  // sigma: random and systematic in quadrature
+  double sigma_systematic_height_m = 0.0;        // the focal length's part of sigma_height_m
   double range_m = 0.0;  // camera to disk centre
   HeightEstimate ToHeightEstimate(std::int64_t t_ns) const;
 };

@@ -19,13 +19,16 @@ const char* HeightSourceName(HeightSource s) {
 }
 
 HeightEstimate StereoMeasurement::ToHeightEstimate(std::int64_t t_ns) const {
-  return MakeHeightEstimate(t_ns, HeightSource::kStereo, valid, height_m, sigma_height_m, reason);
+  HeightEstimate e = MakeHeightEstimate(t_ns, HeightSource::kStereo, valid, height_m, sigma_height_m, reason);
+  if (e.valid) e.sigma_systematic_m = sigma_systematic_height_m;
+  return e;
 }
 
 StereoHeightEstimator::StereoHeightEstimator(const StereoRig& rig, const StereoHeightOptions& options)
     : rig_(rig), options_(options) {
   rig_.Validate("stereo.");
   options_.poc.Validate();
+  options_.calibration.Validate("stereo_height.calibration.");
   if (!(options_.window_radii >= 1.0)) throw std::invalid_argument("stereo_height.window_radii: expected >= 1");
   if (!(options_.poc_sigma_floor_px >= 0.0) || !(options_.centroid_sigma_floor_px >= 0.0)) {
     throw std::invalid_argument("stereo_height.*_sigma_floor_px: expected >= 0");
@@ -164,6 +167,10 @@ StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv:
   m.sigma_depth_m = Z * sigma_d / d;
   m.height_m = h;
   m.sigma_height_m = h * sigma_d / d;
+  if (options_.calibration.known()) {
+    m.sigma_systematic_height_m = StereoSystematicHeightSigma(options_.calibration, fx, b, d, xn, m.p_SL, R_WS).total_m;
+    m.sigma_height_m = std::hypot(m.sigma_height_m, m.sigma_systematic_height_m);
+  }
   m.valid = true;
   return m;
 }

@@ -17,6 +17,9 @@
 // sigma_d of each: the POC fit's standard deviation, and the two centroids' (from the unmixing
 // residuals, see MeasureLandmark), each combined in quadrature with a floor for what they cannot
 // see (see StereoHeightOptions).
+// The calibration's own uncertainty (StereoHeightOptions::calibration; zero: unknown) adds a
+// systematic part, fixed over a flight, derived term by term in calibration_uncertainty.h:
+//   sigma_height_m = sqrt(sigma_random^2 + sigma_systematic^2), sigma_systematic_height_m the latter.
 //
 // Invalid (with a reason, never NaN) when a landmark is missing in either image, the two are
 // not on one epipolar line or differ in size by more than max_radius_mismatch, d <= 0, the POC peak is weak, or the result is not finite.
@@ -30,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "core/estimation/calibration_uncertainty.h"
 #include "core/estimation/height_estimate.h"
 #include "core/geometry/rigid_transform.h"
 #include "core/geometry/rigs.h"
@@ -58,6 +62,9 @@ struct StereoHeightOptions {
     p.band_limit = 0.6;  // the rendered and real images carry little signal near Nyquist
     return p;
   }();
+  // How well the rig's calibration is known (a calibration file's `uncertainty`, or a profile's):
+  // its propagated height error is the systematic part of sigma. All zero: none (as before).
+  StereoCalibrationUncertainty calibration;
 };
 
 struct StereoMeasurement {
@@ -66,7 +73,8 @@ struct StereoMeasurement {
   double disparity_px = 0.0, sigma_disparity_px = 0.0;
   double coarse_disparity_px = 0.0;  // from the centroids
   double depth_m = 0.0, sigma_depth_m = 0.0;
-  double height_m = 0.0, sigma_height_m = 0.0;
+  double height_m = 0.0, sigma_height_m = 0.0;  // sigma: random and systematic in quadrature
+  double sigma_systematic_height_m = 0.0;        // the calibration's part of sigma_height_m
   Eigen::Vector3d p_SL = Eigen::Vector3d::Zero();  // landmark centre in the rig frame (m)
   double poc_peak = 0.0;
   bool used_poc = false;  // false: the centroid disparity alone (POC disabled, off the image or weak)

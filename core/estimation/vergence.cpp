@@ -91,6 +91,21 @@ ClosedFormVergence VergenceClosedForm(double a1_rad, double a2_rad, double a3_ra
   return c;
 }
 
+Eigen::Matrix3d VergenceClosedFormJacobian(double a1, double a2, double a3, double D) {
+  const double t1 = std::tan(a1), t2 = std::tan(a2), t3 = std::tan(a3);
+  const double sec1 = 1 + t1 * t1, sec2 = 1 + t2 * t2, sec3 = 1 + t3 * t3;
+  const double s = t1 + t2, Z = D / s, p = Z * t1, R = std::hypot(D - p, Z);
+  Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+  const Eigen::Vector2d dZ(-Z * sec1 / s, -Z * sec2 / s);   // by a1, a2
+  const Eigen::Vector2d dp(t1 * dZ[0] + Z * sec1, t1 * dZ[1]);
+  for (int i = 0; i < 2; ++i) {
+    const double dR = (Z * dZ[i] - (D - p) * dp[i]) / R;
+    J.col(i) = Eigen::Vector3d(dp[i], t3 * dR, dZ[i]);
+  }
+  J.col(2) = Eigen::Vector3d(0.0, R * sec3, 0.0);
+  return J;
+}
+
 VergenceNoise VergenceNoise::FromEncoder(const EncoderSpec& encoder) {
   VergenceNoise n;
   n.encoder_sigma_rad = encoder.step_rad / std::sqrt(12.0);
@@ -105,7 +120,9 @@ double VergenceNoise::AngleSigma() const {
 }
 
 HeightEstimate VergenceMeasurement::ToHeightEstimate(std::int64_t t_ns) const {
-  return MakeHeightEstimate(t_ns, HeightSource::kVergence, valid, height_m, sigma_height_m, reason);
+  HeightEstimate e = MakeHeightEstimate(t_ns, HeightSource::kVergence, valid, height_m, sigma_height_m, reason);
+  if (e.valid) e.sigma_systematic_m = sigma_systematic_height_m;
+  return e;
 }
 
 VergenceHeightEstimator::VergenceHeightEstimator(const VergenceRig& rig, const VergenceNoise& noise,
@@ -123,6 +140,7 @@ VergenceHeightEstimator::VergenceHeightEstimator(const VergenceRig& rig, const V
   require(std::isfinite(options.landmark_radius_m) && options.landmark_radius_m >= 0, "landmark_radius_m",
           "a finite value >= 0");
   require(options.max_miss_m > 0, "max_miss_m", "a value > 0");
+  options.calibration.Validate("vergence estimator: calibration.");
 }
 
 VergenceMeasurement VergenceHeightEstimator::Estimate(bool found1, const LandmarkMeasurement& l1, bool found2,
@@ -236,6 +254,31 @@ VergenceMeasurement VergenceHeightEstimator::Estimate(bool found1, const Landmar
     }
   }
   m.sigma_height_m = std::sqrt(var);
+  if (options_.calibration.known()) {
+    // The encoder offsets: systematic, one per joint (vergence.h).
+    const std::array<double, 4>& so = options_.calibration.encoder_offset_rad;
+    double sys_var = 0.0;
+    if (closed) {
+      const Eigen::Matrix3d Jc = VergenceClosedFormJacobian(x[0], x[2], x[3], D);
+      const Eigen::RowVector3d dh = -R_WS.row(2) * Jc;  // by a1 (head 1 pan), a2 (head 2 pan), a3 (head 2 tilt)
+      sys_var = std::pow(dh[0] * so[0], 2) + std::pow(dh[1] * so[2], 2) + std::pow(dh[2] * so[3], 2);
+    } else {
+      for (int k = 0; k < 4; ++k) {
+        const double sk = so[static_cast<std::size_t>(k)];
+        if (!(sk > 0)) continue;
+        Inputs xp = x, xm = x;
+        xp[k] += sk;
+        xm[k] -= sk;
+        const Point pp = evaluate(xp), pm = evaluate(xm);
+        // Off the estimator's domain at one sigma: the first-order term instead.
+        const double dh = pp.valid && pm.valid ? 0.5 * (HeightOf(pp.p_S, R_WS) - HeightOf(pm.p_S, R_WS))
+                                               : J[static_cast<std::size_t>(k)] * sk;
+        sys_var += dh * dh;
+      }
+    }
+    m.sigma_systematic_height_m = std::sqrt(sys_var);
+    m.sigma_height_m = std::hypot(m.sigma_height_m, m.sigma_systematic_height_m);
+  }
   {
     const std::string why = ImplausibleHeightReason(
         h, m.sigma_height_m, MaxVisibleHeightM(rig_.camera.fx_px, options_.landmark_radius_m > 0 ? options_.landmark_radius_m : 0.1));

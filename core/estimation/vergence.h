@@ -20,6 +20,17 @@
 // a floor. The closed form also counts the residual it ignores: the pixel offset of each
 // landmark from the principal point, as an angle, times the sensitivity of h to that angle.
 //
+// The encoder offsets left after the vergence calibration (VergenceHeightOptions::calibration,
+// HeadsCalibrationUncertainty; zero: unknown) are fixed over a flight: their part is systematic,
+// reported as sigma_systematic_height_m and added in quadrature to sigma_height_m. Closed form:
+// analytically, Z = D / s with s = tan a1 + tan a2, so dZ/da_i = -Z sec^2(a_i) / s; p = Z tan a1,
+// dp = tan a1 dZ + Z sec^2(a1) da1; R = sqrt((D - p)^2 + Z^2), dR = (Z dZ - (D - p) dp) / R;
+// Q = R tan a3, dQ = tan a3 dR + R sec^2(a3) da3; p_S = (p - D/2, Q, Z) and dh = -(R_WS dp_S).z
+// (head 1's tilt does not enter). Refined: numerically, each joint moved by +-sigma,
+// dh = (h(+sigma) - h(-sigma)) / 2, which also holds the curvature of h at that step. The terms
+// are independent (one offset per joint) and add in quadrature. Monte Carlo check in
+// tests/estimation/calibration_uncertainty_test.cpp.
+//
 // Units: rad, px, m. Invalid (with a reason, never NaN) when a landmark is missing, the rays are
 // parallel or diverge (tan a1 + tan a2 <= 0), or the point is behind the rig.
 #pragma once
@@ -28,6 +39,7 @@
 #include <cstdint>
 #include <string>
 
+#include "core/estimation/calibration_uncertainty.h"
 #include "core/estimation/height_estimate.h"
 #include "core/geometry/rigs.h"
 #include "core/estimation/encoder_spec.h"
@@ -51,6 +63,10 @@ struct ClosedFormVergence {
 // a1_rad, a2_rad: pan of heads 1 and 2 (inwards positive); a3_rad: tilt of head 2; D > 0.
 ClosedFormVergence VergenceClosedForm(double a1_rad, double a2_rad, double a3_rad, double separation_m);
 
+// The closed form's derivatives dp_S/da1, dp_S/da2, dp_S/da3 (columns), analytic (above);
+// precondition: VergenceClosedForm(a1, a2, a3, D) is valid.
+Eigen::Matrix3d VergenceClosedFormJacobian(double a1_rad, double a2_rad, double a3_rad, double separation_m);
+
 // Standard deviations of the joint angle errors.
 struct VergenceNoise {
   double encoder_sigma_rad = 0.0;   // quantisation: step / sqrt(12)
@@ -67,13 +83,15 @@ struct VergenceHeightOptions {
   // Radius of the landmark (m) for the perspective correction of the refined estimator; 0: none.
   double landmark_radius_m = 0.10;
   double max_miss_m = 0.05;  // refined: rays passing farther apart than this are inconsistent
+  HeadsCalibrationUncertainty calibration;  // encoder offsets left by the calibration (systematic)
 };
 
 struct VergenceMeasurement {
   bool valid = false;
   std::string reason;
   VergenceMethod method = VergenceMethod::kRefined;
-  double height_m = 0.0, sigma_height_m = 0.0;
+  double height_m = 0.0, sigma_height_m = 0.0;  // sigma: random and systematic in quadrature
+  double sigma_systematic_height_m = 0.0;        // the encoder offsets' part of sigma_height_m
   double depth_m = 0.0;                              // z_S of the landmark
   Eigen::Vector3d p_SL = Eigen::Vector3d::Zero();    // landmark centre in the rig frame (m)
   double miss_m = 0.0;                               // refined: largest distance to a ray

@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/estimation/calibration_uncertainty.h"
 #include "core/frames/frame_pair.h"
 
 namespace qs {
@@ -43,6 +44,9 @@ class FrameSource {
   // pair): whoever runs the pipeline on it uses this instead of the config's camera and baseline
   // (PipelineOptions::stereo_rig). nullopt: the config's.
   virtual std::optional<StereoRig> stereo_rig() const { return std::nullopt; }
+  // How well that geometry is known (its calibration's uncertainty): whoever runs the pipeline
+  // puts it into PipelineOptions::stereo_uncertainty. All zero: unknown.
+  virtual StereoCalibrationUncertainty stereo_uncertainty() const { return {}; }
   // The next pair; nullopt at the end of a finite stream.
   virtual std::optional<FramePair> Next() = 0;
 };

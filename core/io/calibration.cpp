@@ -165,6 +165,7 @@ void StereoCalibration::Validate() const {
     Require(std::isfinite(*rms_reprojection_error_px) && *rms_reprojection_error_px >= 0,
             "rms_reprojection_error_px", "a finite RMS error >= 0 px");
   }
+  uncertainty.Validate("uncertainty.");
 }
 
 }  // namespace qs

@@ -46,6 +46,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/estimation/calibration_uncertainty.h"
 #include "core/geometry/camera.h"
 #include "core/geometry/rigid_transform.h"
 
@@ -110,6 +111,10 @@ struct StereoCalibration {
 
   std::optional<StereoRectification> rectification;
   std::optional<double> rms_reprojection_error_px;  // of the calibration that made it, if known
+  // How well it is known (core/estimation/calibration_uncertainty.h): `calibrate` bootstraps its
+  // views (chessboard_calibration.h), the OpenCV files keep it under `uncertainty`. All zero:
+  // unknown (ROS files, older files).
+  StereoCalibrationUncertainty uncertainty;
 
   bool has_image_size() const { return left.width_px > 0 && left.height_px > 0; }
   double baseline_m() const { return p_CrCl.norm(); }
@@ -126,7 +131,8 @@ struct StereoCalibration {
   // with fx / fy in [1/4, 4], distortion coefficients of magnitude at most 100, and the rig's
   // geometry the estimators assume: a horizontal rig (|T.x| >= 0.9 |T|; a vertical or
   // front-to-back rig is refused) with the right camera on the right (T.x < 0; a flipped sign,
-  // left and right swapped, is refused), each message saying what to do.
+  // left and right swapped, is refused), each message saying what to do; an uncertainty whose
+  // standard deviations are negative, non-finite or absurd ("uncertainty.focal_rel: ...").
   void Validate() const;
 };
 

@@ -331,6 +331,42 @@ cv::Size ReadImageSize(const FileKeys& keys) {
   return {static_cast<int>(s.node[0]), static_cast<int>(s.node[1])};
 }
 
+// The calibration's uncertainty under `uncertainty` (all six fields, standard deviations);
+// absent: unknown (all zero).
+StereoCalibrationUncertainty ReadUncertainty(const FileKeys& keys) {
+  StereoCalibrationUncertainty u;
+  const auto f = keys.Get({"uncertainty"});
+  if (f.node.isNone()) return u;
+  if (!f.node.isMap()) {
+    throw CalibrationError(f.source, f.key,
+                           "expected a mapping of standard deviations (focal_rel, baseline_rel, principal_px, "
+                           "rotation_x_rad, rotation_y_rad, rotation_z_rad), got " + Describe(f.node));
+  }
+  const std::pair<const char*, double*> fields[] = {
+      {"focal_rel", &u.focal_rel},           {"baseline_rel", &u.baseline_rel},
+      {"principal_px", &u.principal_px},     {"rotation_x_rad", &u.rotation_rad.x()},
+      {"rotation_y_rad", &u.rotation_rad.y()}, {"rotation_z_rad", &u.rotation_rad.z()}};
+  for (const auto& [name, value] : fields) {
+    const cv::FileNode n = f.node[name];
+    const std::string key = std::string("uncertainty.") + name;
+    if (!(n.isReal() || n.isInt()) || !std::isfinite(n.real()) || n.real() < 0) {
+      throw CalibrationError(f.source, key, "expected a standard deviation, a finite number >= 0, got " + Describe(n));
+    }
+    *value = n.real();
+  }
+  try {
+    u.Validate();
+  } catch (const std::invalid_argument& e) {
+    const auto [member, rest] = SplitField(e.what());
+    const std::string name = member == "rotation_rad.x"   ? "rotation_x_rad"
+                             : member == "rotation_rad.y" ? "rotation_y_rad"
+                             : member == "rotation_rad.z" ? "rotation_z_rad"
+                                                          : member;
+    throw CalibrationError(f.source, "uncertainty." + name, rest);
+  }
+  return u;
+}
+
 // Member field of Validate() -> the file key it came from.
 std::string OpenCvKeyOf(const std::string& member) {
   if (StartsWith(member, "left.distortion") || StartsWith(member, "left_fisheye")) return "D1";
@@ -432,6 +468,8 @@ StereoCalibration ParseOpenCv(const FileKeys& keys) {
     c.rms_reprojection_error_px = rms.node.real();
   }
 
+  c.uncertainty = ReadUncertainty(keys);
+
   try {
     c.Validate();
   } catch (const std::invalid_argument& e) {
@@ -520,6 +558,18 @@ void SaveOpenCvStereoCalibration(const StereoCalibration& c, const std::string& 
     }
     if (c.rms_reprojection_error_px)
       fs << "rms_reprojection_error_px" << *c.rms_reprojection_error_px;
+    if (c.uncertainty.known()) {
+      const StereoCalibrationUncertainty& u = c.uncertainty;
+      if (format != cv::FileStorage::FORMAT_JSON) {
+        fs.writeComment(
+            "uncertainty: standard deviations of the rectified focal length and the baseline "
+            "(fractions), each camera's principal point (px) and the right camera's rotation about "
+            "the rectified rig's x, y, z (rad)");
+      }
+      fs << "uncertainty" << "{" << "focal_rel" << u.focal_rel << "baseline_rel" << u.baseline_rel << "principal_px"
+         << u.principal_px << "rotation_x_rad" << u.rotation_rad.x() << "rotation_y_rad" << u.rotation_rad.y()
+         << "rotation_z_rad" << u.rotation_rad.z() << "}";
+    }
     text = fs.releaseAndGetString();
   } catch (const cv::Exception& e) {
     throw CalibrationError(path, "", "cannot format the calibration: " + OneLine(e.err));

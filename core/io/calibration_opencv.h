@@ -5,7 +5,10 @@
 // Keys: K1 D1 K2 D2 R T (M1 and M2 are accepted for K1 and K2, as OpenCV's stereo_calib sample
 // writes them), optional R1 R2 P1 P2 Q (all five or none), optional image size (image_width and
 // image_height, width and height, or image_size [w, h]), optional distortion_model, optional
-// rms_reprojection_error_px (or rms). Matrices as !!opencv-matrix or plain sequences.
+// rms_reprojection_error_px (or rms), optional uncertainty (a mapping: focal_rel, baseline_rel,
+// principal_px, rotation_x_rad, rotation_y_rad, rotation_z_rad, all six, standard deviations as
+// in StereoCalibrationUncertainty; absent: unknown). Matrices as !!opencv-matrix or plain
+// sequences. OpenCV's own readers (the stereo_calib sample) ignore the extra keys.
 //
 // Throws CalibrationError naming the file and the key; the writer also std::invalid_argument for
 // an invalid calibration.
@@ -29,7 +32,7 @@ StereoCalibration LoadOpenCvStereoCalibration(const std::string& intrinsics_path
                                               const std::string& extrinsics_path);
 
 // Writes the keys listed at the top (K1 D1 K2 D2 R T, the rectification and RMS when present,
-// image_width and image_height when known, distortion_model always) in the format the extension
+// image_width and image_height when known, distortion_model always, uncertainty when known) in the format the extension
 // names (.xml, .json, otherwise YAML), through a temporary file. Doubles keep all 17 digits, so
 // loading gives back exactly the same numbers. Throws std::invalid_argument when calib is invalid
 // and CalibrationError when the file cannot be written.

@@ -1,7 +1,9 @@
 #include "core/io/chessboard_calibration.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <random>
 #include <initializer_list>
 #include <limits>
 #include <opencv2/calib3d.hpp>
@@ -199,7 +201,110 @@ StereoCalibrationResult CalibrateStereoFromChessboards(
   result.epipolar_error_mean_px = sum / static_cast<double>(count);
   result.epipolar_error_max_px = worst;
   c.Validate();
+  result.board_points = board;
+  result.left_corners = std::move(left_points);
+  result.right_corners = std::move(right_points);
+  result.image_size = size;
   return result;
+}
+
+CalibrationBootstrap BootstrapStereoCalibration(const StereoCalibrationResult& result,
+                                                const CalibrationBootstrapOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  Require(!result.board_points.empty() && result.left_corners.size() == result.right_corners.size() &&
+              static_cast<int>(result.left_corners.size()) >= kMinDistinctViews && result.calibration.rectification,
+          "result", "a chessboard calibration with its views (CalibrateStereoFromChessboards)");
+  Require(options.rounds >= 2 && options.rounds <= 100000, "rounds",
+          "from 2 to 100000 bootstrap rounds, got " + std::to_string(options.rounds));
+  const StereoCalibration& c = result.calibration;
+  const std::size_t n = result.left_corners.size();
+  const cv::Mat K1 = KMat(c.left), K2 = KMat(c.right);
+  const cv::Mat D1 = PlumbBobMat(c.left.distortion), D2 = PlumbBobMat(c.right.distortion);
+  const Eigen::Matrix3d R0 = c.R_CrCl, R2 = c.rectification->R2;
+  std::mt19937_64 rng(options.seed);
+  // Samples per round: focal, baseline, 4 principal-point coordinates, 3 rotation components.
+  std::vector<Eigen::Matrix<double, 9, 1>> samples;
+  std::vector<double> disparity_offsets;
+  CalibrationBootstrap out;
+  for (int round = 0; round < options.rounds; ++round) {
+    std::vector<std::size_t> pick(n);
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      for (std::size_t& k : pick) k = static_cast<std::size_t>(rng() % n);
+      std::vector<std::size_t> distinct = pick;
+      std::sort(distinct.begin(), distinct.end());
+      if (std::unique(distinct.begin(), distinct.end()) - distinct.begin() >= kMinDistinctViews) break;
+    }
+    std::vector<std::vector<cv::Point3f>> object(n, result.board_points);
+    std::vector<std::vector<cv::Point2f>> l(n), r(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      l[i] = result.left_corners[pick[i]];
+      r[i] = result.right_corners[pick[i]];
+    }
+    cv::Mat k1 = K1.clone(), k2 = K2.clone(), d1 = D1.clone(), d2 = D2.clone(), R, T, E, F;
+    cv::Mat R1b, R2b, P1b, P2b, Qb;
+    try {
+      cv::stereoCalibrate(object, l, r, k1, d1, k2, d2, result.image_size, R, T, E, F, cv::CALIB_USE_INTRINSIC_GUESS,
+                          cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 1e-6));
+      cv::stereoRectify(k1, d1, k2, d2, result.image_size, R, T, R1b, R2b, P1b, P2b, Qb, cv::CALIB_ZERO_DISPARITY, 0.0);
+    } catch (const cv::Exception&) {
+      ++out.failed_rounds;
+      continue;
+    }
+    const Eigen::Matrix3d Rb = FromMat<3, 3>(R);
+    const Eigen::Vector3d Tb = FromMat<3, 1>(T);
+    const Eigen::Matrix3d K1b = FromMat<3, 3>(k1), K2b = FromMat<3, 3>(k2);
+    cv::Mat rv;
+    cv::Rodrigues(ToMat<3, 3>(Eigen::Matrix3d(Rb * R0.transpose())), rv);
+    const Eigen::Vector3d rot_S = R2 * FromMat<3, 1>(rv);
+    // The disparity the sample's cameras see at infinity on the nominal rectified axis: the
+    // direction z of the rectified frame, through the nominal lens of each camera, read back
+    // through the sample's lens and extrinsics.
+    auto x_of = [&](const cv::Mat& K, const cv::Mat& D, const Eigen::Matrix3d& R_rect_C, const cv::Mat& Kb,
+                    const cv::Mat& Db, const Eigen::Matrix3d& R_rect_Cb) {
+      const Eigen::Vector3d z_C = R_rect_C.transpose() * Eigen::Vector3d::UnitZ();
+      std::vector<cv::Point3d> p{cv::Point3d(z_C.x(), z_C.y(), z_C.z())};
+      std::vector<cv::Point2d> raw, und;
+      cv::projectPoints(p, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, raw);
+      cv::undistortPoints(raw, und, Kb, Db);
+      const Eigen::Vector3d ray = R_rect_Cb * Eigen::Vector3d(und[0].x, und[0].y, 1.0);
+      return ray.x() / ray.z();
+    };
+    const Eigen::Matrix3d R1n = c.rectification->R1;
+    const double offset_px =
+        c.rectification->P1(0, 0) * (x_of(K1, D1, R1n, k1, d1, R1n) - x_of(K2, D2, R2, k2, d2, R1n * Rb.transpose()));
+    disparity_offsets.push_back(offset_px);
+    Eigen::Matrix<double, 9, 1> v;
+    // The focal length: the cameras' own (the four of K1, K2 averaged), which maps the rectified
+    // pixels to rays; P1(0,0) is not it: alpha 0 scales P1 with the distortion to crop the frame.
+    v << 0.25 * (K1b(0, 0) + K1b(1, 1) + K2b(0, 0) + K2b(1, 1)), Tb.norm(), K1b(0, 2), K1b(1, 2), K2b(0, 2), K2b(1, 2), rot_S;
+    if (!v.allFinite() || !std::isfinite(offset_px)) {
+      ++out.failed_rounds;
+      disparity_offsets.pop_back();
+      continue;
+    }
+    samples.push_back(v);
+  }
+  out.rounds = static_cast<int>(samples.size());
+  Require(out.rounds >= 2, "rounds",
+          "at least 2 bootstrap rounds that calibrate, got " + std::to_string(out.rounds) + " of " +
+              std::to_string(options.rounds));
+  Eigen::Matrix<double, 9, 1> mean = Eigen::Matrix<double, 9, 1>::Zero(), var = mean;
+  for (const auto& v : samples) mean += v;
+  mean /= static_cast<double>(samples.size());
+  for (const auto& v : samples) var += (v - mean).cwiseAbs2();
+  var /= static_cast<double>(samples.size() - 1);
+  const Eigen::Matrix<double, 9, 1> sd = var.cwiseSqrt();
+  StereoCalibrationUncertainty& u = out.uncertainty;
+  u.focal_rel = sd[0] / mean[0];
+  u.baseline_rel = sd[1] / mean[1];
+  u.principal_px = std::sqrt(var.segment<4>(2).sum() / 4.0);
+  u.rotation_rad = sd.segment<3>(6);
+  double m = 0, m2 = 0;
+  for (double d : disparity_offsets) m += d / static_cast<double>(disparity_offsets.size());
+  for (double d : disparity_offsets) m2 += (d - m) * (d - m) / static_cast<double>(disparity_offsets.size() - 1);
+  out.disparity_offset_px = std::sqrt(m2);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
 }
 
 std::string CalibrationQualityProblem(const StereoCalibrationResult& r) {

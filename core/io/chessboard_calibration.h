@@ -5,6 +5,7 @@
 // Throws std::invalid_argument naming the bad input ("pairs[3].left: expected ...").
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core/mat.hpp>
 #include <string>
 #include <utility>
@@ -28,7 +29,49 @@ struct StereoCalibrationResult {
   // kDuplicateViewPx in both images), -1 otherwise; such a pair is not used.
   std::vector<int> duplicate_of;
   int duplicates = 0;
+  // The views it was calibrated from (one entry per used pair): the board's corners in the board
+  // frame (m) and as found in each image (px). BootstrapStereoCalibration resamples them.
+  std::vector<cv::Point3f> board_points;
+  std::vector<std::vector<cv::Point2f>> left_corners, right_corners;
+  cv::Size image_size;
 };
+
+// The uncertainty of a chessboard calibration by a bootstrap over its views (Efron): `rounds`
+// times, draw as many views as were used, with replacement (at least kMinDistinctViews distinct;
+// a draw with fewer is drawn again), and calibrate them again with cv::stereoCalibrate, both
+// cameras' intrinsics and the extrinsics free, starting from the calibration's (fast: a few
+// iterations from a good start); then cv::stereoRectify. The standard deviations over the rounds
+// are those of StereoCalibrationUncertainty: the focal length (the mean of fx, fy of both cameras,
+// which maps the rectified pixels to rays: the rectified P1(0,0) of alpha 0 is scaled with the
+// distortion to crop the frame, a choice and not an error, 3.5 % in a test) and the baseline
+// |T|, relative to their mean, each camera's cx and cy (the four in quadrature / 2: the rms of
+// one), and the rotation of the right camera relative to the calibration's, R_b R^T as a rotation
+// vector in Cr, expressed in the rectified rig frame (R2 of the calibration), per axis.
+// Deterministic for a seed (std::mt19937_64, indices by modulo); `rounds` bounds the time (13
+// pairs of 640x480, 50 rounds: about a second here, see docs and the report of `calibrate`).
+struct CalibrationBootstrapOptions {
+  int rounds = 50;         // >= 2 (calibrate --bootstrap; 0 there: none)
+  std::uint64_t seed = 1;  // calibrate --seed
+};
+
+struct CalibrationBootstrap {
+  StereoCalibrationUncertainty uncertainty;
+  int rounds = 0;         // rounds that gave a calibration
+  int failed_rounds = 0;  // rounds cv::stereoCalibrate or cv::stereoRectify failed on (not used)
+  double seconds = 0.0;   // wall time
+  // The standard deviation of the disparity offset (px) the rounds' cameras give a point at
+  // infinity on the rectified optical axis: the rotation about y_S and the principal points
+  // together, as the estimator suffers them. The joint fit trades cx against R (their errors
+  // are anti-correlated), so this is smaller than f rotation_y and sqrt(2) principal_px in
+  // quadrature, which the propagation (calibration_uncertainty.h) takes as independent: for a
+  // calibration from `calibrate` that sigma errs on the safe side.
+  double disparity_offset_px = 0.0;
+};
+
+// Throws std::invalid_argument for a result without its views (board_points empty), rounds < 2,
+// or fewer than 2 rounds that succeed.
+CalibrationBootstrap BootstrapStereoCalibration(const StereoCalibrationResult& result,
+                                                const CalibrationBootstrapOptions& options = {});
 
 inline constexpr int kMinBoardCorners = 3;      // per side: OpenCV finds no smaller board
 inline constexpr int kMinDistinctViews = 3;     // pairs with the board, repeats counted once

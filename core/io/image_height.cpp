@@ -97,6 +97,7 @@ ImageHeightResult StereoHeightFromImages(const cv::Mat& left_bgr, const cv::Mat&
   PipelineOptions po = ImageOptions();
   po.stereo_rig = rig;
   po.stereo_subpixel = options.subpixel;
+  po.stereo_uncertainty = options.calibration;
   const PipelineSnapshot snap = RunPipeline(PairOf(RigKind::kStereo, left, right, R_WB), hsv, options.landmark_radius_m, po, &out);
   const StereoMeasurement m = snap.stereo ? *snap.stereo : StereoMeasurement{};
   if (m.valid) out.disparity_px = m.disparity_px;

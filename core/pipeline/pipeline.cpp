@@ -150,15 +150,19 @@ Pipeline::Pipeline(const Config& config, const PipelineOptions& options) : confi
   StereoHeightOptions stereo_options;
   stereo_options.landmark_radius_m = config.landmark.radius_m;
   stereo_options.subpixel = options.stereo_subpixel;
+  stereo_options.calibration = options.stereo_uncertainty;  // its part of sigma is systematic
   stereo_ = std::make_unique<StereoHeightEstimator>(stereo_rig_, stereo_options);
   VergenceHeightOptions vergence_options;
   vergence_options.landmark_radius_m = config.landmark.radius_m;
   vergence_options.method = options.vergence_method;
+  vergence_options.calibration = options.heads_uncertainty;
   const EncoderSpec encoder = options.encoder ? *options.encoder : EncoderSpec::Profile(config.vergence.servo_profile);
   vergence_ = std::make_unique<VergenceHeightEstimator>(vergence_rig_, VergenceNoise::FromEncoder(encoder), vergence_options);
   MonocularHeightOptions monocular_options;
   monocular_options.landmark_radius_m = config.landmark.radius_m;
-  monocular_stereo_ = std::make_unique<MonocularHeightEstimator>(stereo_rig_.camera, monocular_options);
+  MonocularHeightOptions monocular_stereo_options = monocular_options;
+  monocular_stereo_options.focal_rel_sigma = options.stereo_uncertainty.focal_rel;  // the rectified f
+  monocular_stereo_ = std::make_unique<MonocularHeightEstimator>(stereo_rig_.camera, monocular_stereo_options);
   monocular_vergence_ = std::make_unique<MonocularHeightEstimator>(vergence_rig_.camera, monocular_options);
   max_disparity_px_ = options.max_disparity_px > 0 ? options.max_disparity_px : AutoMaxDisparity(stereo_rig_);
   matcher_ = std::make_unique<DisparityMatcher>(DenseOptions(options, max_disparity_px_));

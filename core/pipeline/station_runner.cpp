@@ -72,10 +72,14 @@ struct StationRunner::Loop {
   bool loop_playback = false;
   std::int64_t playback_next = -1;        // the playback's frame number after the last Next()
   std::optional<StereoRig> source_rig;     // the source's own stereo geometry (a calibrated pair)
+  StereoCalibrationUncertainty source_uncertainty;  // how well it is known (its calibration's)
   // The options the pipeline is built with: the user's, with the source's geometry.
   PipelineOptions EffectiveOptions() const {
     PipelineOptions o = options;
-    if (source_rig && !o.stereo_rig) o.stereo_rig = source_rig;
+    if (source_rig && !o.stereo_rig) {
+      o.stereo_rig = source_rig;
+      if (!o.stereo_uncertainty.known()) o.stereo_uncertainty = source_uncertainty;
+    }
     return o;
   }
   explicit Loop(const SourceRegistry& r) : registry(r) {}
@@ -252,6 +256,7 @@ double StationRunner::Pump() {
       const std::optional<StereoRig> rig = l.source->stereo_rig();
       const bool had_rig = l.source_rig.has_value();
       l.source_rig = rig;
+      l.source_uncertainty = l.source->stereo_uncertainty();
       if (rig || had_rig) l.pipeline = std::make_unique<Pipeline>(l.config, l.EffectiveOptions());
       std::lock_guard<std::mutex> lock(sh.mutex);
       sh.status.error.clear();
