@@ -47,8 +47,9 @@ struct StereoCalibrationResult {
 // |T|, relative to their mean, each camera's cx and cy (the four in quadrature / 2: the rms of
 // one), and the rotation of the right camera relative to the calibration's, R_b R^T as a rotation
 // vector in Cr, expressed in the rectified rig frame (R2 of the calibration), per axis.
-// Deterministic for a seed (std::mt19937_64, indices by modulo); `rounds` bounds the time (13
-// pairs of 640x480, 50 rounds: about a second here, see docs and the report of `calibrate`).
+// Deterministic for a seed (std::mt19937_64, indices by modulo); `rounds` bounds the time: one
+// cv::stereoCalibrate of the n views per round (13 pairs of 640x480, 50 rounds: 1.5 s of CPU,
+// 5 s of wall time on this 2-core machine shared by four builds; `calibrate` reports it).
 struct CalibrationBootstrapOptions {
   int rounds = 50;         // >= 2 (calibrate --bootstrap; 0 there: none)
   std::uint64_t seed = 1;  // calibrate --seed
