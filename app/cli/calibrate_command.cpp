@@ -211,7 +211,7 @@ void RegisterCalibrateCommand(CLI::App& app, Action& action) {
   cmd->add_option("--bootstrap", o->bootstrap_rounds,
                   "bootstrap rounds for the calibration's uncertainty (views resampled with replacement, each "
                   "round one cv::stereoCalibrate; 0: none). Written under `uncertainty`: standard deviations of "
-                  "the rectified focal length and the baseline (fractions), each camera's principal point (px), "
+                  "the focal length and the baseline (fractions), each camera's principal point (px), "
                   "the right camera's rotation about the rectified x, y, z (rad)")
       ->check(CLI::Range(0, 100000))
       ->default_val(50);
