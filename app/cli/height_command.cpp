@@ -259,7 +259,7 @@ int RunSource(const HeightOptions& o) {
     PipelineOptions options;
     options.dense_disparity = false;
     options.stereo_rig = source.stereo_rig();
-    options.stereo_uncertainty = source.stereo_uncertainty();  // the calibration's, into sigma
+    if (const StereoCalibrationUncertainty* u = source.stereo_uncertainty()) options.stereo_uncertainty = *u;  // into sigma
     pipeline = std::make_unique<Pipeline>(*config, options);
   };
   TableOutput table("--out", o.out_path);

@@ -18,10 +18,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/estimation/calibration_uncertainty.h"
 #include "core/frames/frame_pair.h"
 
 namespace qs {
+
+struct StereoCalibrationUncertainty;  // core/estimation/calibration_uncertainty.h
 
 // No pair within the source's read timeout; the source is still usable (see above).
 class FrameTimeout : public std::runtime_error {
@@ -44,9 +45,10 @@ class FrameSource {
   // pair): whoever runs the pipeline on it uses this instead of the config's camera and baseline
   // (PipelineOptions::stereo_rig). nullopt: the config's.
   virtual std::optional<StereoRig> stereo_rig() const { return std::nullopt; }
-  // How well that geometry is known (its calibration's uncertainty): whoever runs the pipeline
-  // puts it into PipelineOptions::stereo_uncertainty. All zero: unknown.
-  virtual StereoCalibrationUncertainty stereo_uncertainty() const { return {}; }
+  // How well that geometry is known (its calibration's uncertainty, owned by the source, valid
+  // while it lives): whoever runs the pipeline copies it into PipelineOptions::stereo_uncertainty.
+  // nullptr: unknown. (Declared only: frames does not depend on estimation.)
+  virtual const StereoCalibrationUncertainty* stereo_uncertainty() const { return nullptr; }
   // The next pair; nullopt at the end of a finite stream.
   virtual std::optional<FramePair> Next() = 0;
 };

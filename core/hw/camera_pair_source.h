@@ -93,8 +93,8 @@ class CameraPairSource : public FrameSource, public DeviceReporter, public RigFe
   const std::optional<StereoRig>& rectified_rig() const { return rectified_rig_; }
   // The rectified rig (mount_rig with the rectified camera and baseline); nullopt uncalibrated.
   std::optional<StereoRig> stereo_rig() const override { return rectified_rig_; }
-  StereoCalibrationUncertainty stereo_uncertainty() const override {
-    return rectified_rig_ && options_.calibration ? options_.calibration->uncertainty : StereoCalibrationUncertainty{};
+  const StereoCalibrationUncertainty* stereo_uncertainty() const override {
+    return rectified_rig_ && options_.calibration ? &options_.calibration->uncertainty : nullptr;
   }
   // Checks that the pipeline estimated with rectified_rig() (CheckPipelineRig); a mismatch is
   // the pair's last_error in device_status().

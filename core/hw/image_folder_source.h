@@ -53,8 +53,8 @@ class ImageFolderSource : public FrameSource, public DeviceReporter, public RigF
   const std::vector<std::pair<std::string, std::string>>& files() const { return files_; }
   const std::optional<StereoRig>& rectified_rig() const { return rectified_rig_; }
   std::optional<StereoRig> stereo_rig() const override { return rectified_rig_; }
-  StereoCalibrationUncertainty stereo_uncertainty() const override {
-    return rectified_rig_ && options_.calibration ? options_.calibration->uncertainty : StereoCalibrationUncertainty{};
+  const StereoCalibrationUncertainty* stereo_uncertainty() const override {
+    return rectified_rig_ && options_.calibration ? &options_.calibration->uncertainty : nullptr;
   }
   void OnSnapshot(const PipelineSnapshot& snapshot) override;  // as CameraPairSource
 

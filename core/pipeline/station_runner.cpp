@@ -256,7 +256,8 @@ double StationRunner::Pump() {
       const std::optional<StereoRig> rig = l.source->stereo_rig();
       const bool had_rig = l.source_rig.has_value();
       l.source_rig = rig;
-      l.source_uncertainty = l.source->stereo_uncertainty();
+      const StereoCalibrationUncertainty* unc = l.source->stereo_uncertainty();
+      l.source_uncertainty = unc ? *unc : StereoCalibrationUncertainty{};
       if (rig || had_rig) l.pipeline = std::make_unique<Pipeline>(l.config, l.EffectiveOptions());
       std::lock_guard<std::mutex> lock(sh.mutex);
       sh.status.error.clear();
