@@ -69,6 +69,14 @@ ColourPlane FitColourPlane(const cv::Mat& bgr, const cv::Mat& mask) {
 
 }  // namespace
 
+const char* LandmarkMethodName(LandmarkMethod m) {
+  switch (m) {
+    case LandmarkMethod::kMoments: return "moments";
+    case LandmarkMethod::kUnmixing: return "unmixing";
+  }
+  return "unknown";
+}
+
 std::vector<Blob> FindBlobs(const cv::Mat& mask, const cv::Point& offset, int min_area_px) {
   if (mask.empty()) throw std::invalid_argument("FindBlobs: empty mask");
   if (mask.type() != CV_8UC1) throw std::invalid_argument("FindBlobs: expected an 8-bit, 1-channel mask (CV_8UC1)");
@@ -116,8 +124,15 @@ std::vector<Blob> FindBlobs(const cv::Mat& mask, const cv::Point& offset, int mi
     b.axis_ratio = l1 > 0 ? std::sqrt(std::max(0.0, l2) / l1) : 1.0;
     std::vector<std::vector<cv::Point>> contours;
     cv::findContours(component, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    // The perimeter of the convex hull: noise in the mask makes a disk's own contour ragged (a
+    // noisy disk of radius 20 scored 0.48 on its contour, tests/vision/floors_test.cpp), while a
+    // hull is as long as the disk's edge; a square or an ellipse is its own hull.
     double perimeter = 0.0;
-    for (const auto& c : contours) perimeter += cv::arcLength(c, true);
+    for (const auto& c : contours) {
+      std::vector<cv::Point> hull;
+      cv::convexHull(c, hull);
+      perimeter += cv::arcLength(hull, true);
+    }
     // A digital contour runs through pixel centres, half a pixel inside the true edge: measure
     // circularity against the area the contour encloses so a digitised disk scores near 1.
     double enclosed = 0.0;
@@ -150,6 +165,159 @@ std::optional<Blob> SelectLandmark(const std::vector<Blob>& blobs, const Landmar
   return best;
 }
 
+
+
+namespace {
+
+// The geometry of the measurement (pixels from the support's edge): the band whose fractions
+// are measured reaches kBand either side of it (defocus of sigma 1.5 px spreads an edge over
+// about +-2 px); the floor is read on a ring kRingIn + 1 .. kRing outside.
+constexpr int kBand = 2, kRingIn = 2, kRing = 4;
+// A fraction outside [-0.5, 1.5] is no mix of the two colours: an outlier (a speck of another
+// colour) is held there; inside it the fractions stay unclamped, so that noise on the floor
+// (true fraction 0) and on the disk (1) averages out instead of biasing the area.
+constexpr double kFractionLo = -0.5, kFractionHi = 1.5;
+
+// One unmixing of the disk whose support is `inside` (CV_8U, patch-sized): the fractions of the
+// band around its edge, their moments, and the fraction of every pixel within the ring (fmap).
+struct Unmixing {
+  bool ok = false;
+  double m00 = 0, m10 = 0, m01 = 0;  // patch coordinates
+  double sigma_f = 0;                // the residual test: fraction noise on floor pixels
+  double sxx = 0, syy = 0;           // band second moments about the centroid
+  int band_n = 0;
+  cv::Mat fmap;                      // CV_32F fraction (NaN outside the ring's outer edge)
+};
+
+Unmixing Unmix(const cv::Mat& patch, const cv::Mat& inside, const Eigen::Vector2d& c0, double radius_px) {
+  Unmixing u;
+  auto disc = [](int n) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * n + 1, 2 * n + 1}); };
+  cv::Mat core, grown, ring_in, far_out;
+  cv::erode(inside, core, disc(kBand));
+  cv::dilate(inside, grown, disc(kBand));
+  cv::dilate(inside, ring_in, disc(kRingIn));
+  cv::dilate(inside, far_out, disc(kRing));
+  const cv::Mat ring = far_out & ~ring_in;
+  const cv::Mat band = grown & ~core;
+  if (cv::countNonZero(core) < 4 || cv::countNonZero(ring) < 8) return u;
+  // Disk and floor colours as planes over the patch (per channel, least squares on the core and
+  // on the ring): vignetting and lighting gradients would otherwise bias the fractions on one
+  // side of the disk and pull the centroid towards the brighter side.
+  const ColourPlane fg = FitColourPlane(patch, core), bg = FitColourPlane(patch, ring);
+  const Eigen::Vector2d mid(0.5 * patch.cols, 0.5 * patch.rows);
+  const Eigen::Vector3d d_mid = fg.At(mid.x(), mid.y()) - bg.At(mid.x(), mid.y());
+  if (d_mid.squaredNorm() < 30.0 * 30.0) return u;  // too little colour contrast to unmix
+
+  // The floor is not a plane: the ring's residuals from the plane, averaged in angular sectors
+  // around the blob and interpolated in angle, follow a floor colour that varies along the edge.
+  const int sectors = std::clamp(static_cast<int>(std::lround(2 * kPi * (radius_px + kRing) / 8.0)), 6, 64);
+  std::vector<Eigen::Vector3d> sector_sum(static_cast<std::size_t>(sectors), Eigen::Vector3d::Zero());
+  std::vector<int> sector_n(static_cast<std::size_t>(sectors), 0);
+  auto angle_of = [&](int x, int y) {
+    const double a = std::atan2(y - c0.y(), x - c0.x());
+    return (a + kPi) / (2 * kPi) * sectors - 0.5;  // in sector units, sector s centred at s
+  };
+  auto colour = [&](int x, int y) {
+    const cv::Vec3b p = patch.at<cv::Vec3b>(y, x);
+    return Eigen::Vector3d(p[0], p[1], p[2]);
+  };
+  {
+    for (int y = 0; y < patch.rows; ++y) {
+      const uchar* in_ring = ring.ptr<uchar>(y);
+      for (int x = 0; x < patch.cols; ++x) {
+        if (!in_ring[x]) continue;
+        const int s = ((static_cast<int>(std::lround(angle_of(x, y))) % sectors) + sectors) % sectors;
+        sector_sum[static_cast<std::size_t>(s)] += colour(x, y) - bg.At(x, y);
+        ++sector_n[static_cast<std::size_t>(s)];
+      }
+    }
+  }
+  std::vector<Eigen::Vector3d> sector_mean(static_cast<std::size_t>(sectors), Eigen::Vector3d::Zero());
+  for (int s = 0; s < sectors; ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    if (sector_n[i] >= 3) sector_mean[i] = sector_sum[i] / sector_n[i];
+  }
+  auto floor_at = [&](int x, int y) -> Eigen::Vector3d {
+    const double a = angle_of(x, y);
+    const double fl = std::floor(a), t = a - fl;
+    const int s0 = ((static_cast<int>(fl) % sectors) + sectors) % sectors, s1 = (s0 + 1) % sectors;
+    return bg.At(x, y) + (1 - t) * sector_mean[static_cast<std::size_t>(s0)] + t * sector_mean[static_cast<std::size_t>(s1)];
+  };
+
+  // The projection that the floor's and the disk's colour variations disturb least (the best
+  // linear unbiased estimate of f in c = floor + f (disk - floor) + n, n ~ (0, Sigma)):
+  // w = Sigma^-1 d. On a grey floor with texture, w is blind to brightness.
+  Eigen::Matrix3d cov_floor = Eigen::Matrix3d::Zero(), cov_disk = Eigen::Matrix3d::Zero();
+  int n_floor = 0, n_disk = 0;
+  for (int y = 0; y < patch.rows; ++y) {
+    const uchar* in_ring = ring.ptr<uchar>(y);
+    const uchar* in_core = core.ptr<uchar>(y);
+    for (int x = 0; x < patch.cols; ++x) {
+      if (in_ring[x]) {
+        const Eigen::Vector3d e = colour(x, y) - floor_at(x, y);
+        cov_floor += e * e.transpose();
+        ++n_floor;
+      } else if (in_core[x]) {
+        const Eigen::Vector3d e = colour(x, y) - fg.At(x, y);
+        cov_disk += e * e.transpose();
+        ++n_disk;
+      }
+    }
+  }
+  cov_floor /= std::max(1, n_floor);
+  cov_disk /= std::max(1, n_disk);
+  // One DN^2 on the diagonal: the 8-bit rounding (1/12 DN^2) and a sensor's least noise.
+  const Eigen::Matrix3d sigma = cov_floor + cov_disk + Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d w = sigma.ldlt().solve(d_mid);
+  auto fraction = [&](int x, int y) {
+    const Eigen::Vector3d b0 = floor_at(x, y);
+    const double den = w.dot(fg.At(x, y) - b0);
+    if (!(den > 0)) return 0.0;
+    return w.dot(colour(x, y) - b0) / den;
+  };
+
+  u.fmap = cv::Mat(patch.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  double ring_f2 = 0;
+  int ring_n = 0;
+  for (int y = 0; y < patch.rows; ++y) {
+    const uchar* in_core = core.ptr<uchar>(y);
+    const uchar* in_band = band.ptr<uchar>(y);
+    const uchar* in_ring = ring.ptr<uchar>(y);
+    const uchar* in_far = far_out.ptr<uchar>(y);
+    float* fm = u.fmap.ptr<float>(y);
+    for (int x = 0; x < patch.cols; ++x) {
+      if (!in_far[x]) continue;
+      const double f_raw = in_core[x] ? 1.0 : fraction(x, y);
+      fm[x] = static_cast<float>(f_raw);
+      if (in_ring[x]) {  // floor: the fraction's error is all there is
+        ring_f2 += f_raw * f_raw;
+        ++ring_n;
+      }
+      if (!in_core[x] && !in_band[x]) continue;
+      const double f = in_core[x] ? 1.0 : std::clamp(f_raw, kFractionLo, kFractionHi);
+      u.m00 += f;
+      u.m10 += f * x;
+      u.m01 += f * y;
+    }
+  }
+  if (!(u.m00 > 0)) return u;
+  u.sigma_f = ring_n > 0 ? std::sqrt(ring_f2 / ring_n) : 0.0;
+  const double cx = u.m10 / u.m00, cy = u.m01 / u.m00;
+  for (int y = 0; y < patch.rows; ++y) {
+    const uchar* in_band = band.ptr<uchar>(y);
+    for (int x = 0; x < patch.cols; ++x) {
+      if (!in_band[x]) continue;
+      ++u.band_n;
+      u.sxx += (x - cx) * (x - cx);
+      u.syy += (y - cy) * (y - cy);
+    }
+  }
+  u.ok = std::isfinite(u.m10) && std::isfinite(u.m01);
+  return u;
+}
+
+}  // namespace
+
 LandmarkMeasurement MeasureLandmark(const cv::Mat& bgr, const cv::Mat& mask, const cv::Point& offset, const Blob& blob) {
   LandmarkMeasurement out;
   out.centroid_px = blob.centroid_px;
@@ -160,94 +328,66 @@ LandmarkMeasurement MeasureLandmark(const cv::Mat& bgr, const cv::Mat& mask, con
                               std::max(1.0, blob.radius_px) / std::max(1, blob.area_px) / std::sqrt(2.0);
   out.sigma_px = {binary_sigma, binary_sigma};
   out.sigma_area_px2 = std::sqrt(2 * kPi * std::max(1.0, blob.radius_px) / 12.0);
+  const int margin = kRing + 3;  // room for the ring and for the support to move in the second pass
   const cv::Rect frame(0, 0, bgr.cols, bgr.rows);
-  constexpr int kBand = 2, kRing = 4;
-  const cv::Rect box = (blob.bbox - cv::Point(kRing + 1, kRing + 1) + cv::Size(2 * kRing + 2, 2 * kRing + 2)) & frame;
+  const cv::Rect box = (blob.bbox - cv::Point(margin, margin) + cv::Size(2 * margin, 2 * margin)) & frame;
   const cv::Rect mask_rect = cv::Rect(offset, mask.size());
   if (blob.area_px < 12 || (box & mask_rect) != box) return out;  // too small, or the band leaves the mask
 
   // This blob's pixels only (other blobs nearby must not count as disk or as floor).
-  cv::Mat inside = mask(box - offset) != 0;
-  {
+  const cv::Point seed(static_cast<int>(std::lround(blob.centroid_px.x())) - box.x,
+                       static_cast<int>(std::lround(blob.centroid_px.y())) - box.y);
+  auto component_at_seed = [&](const cv::Mat& m) -> cv::Mat {
     cv::Mat labels;
-    cv::connectedComponents(inside, labels, 8, CV_32S);
-    const cv::Point c(static_cast<int>(std::lround(blob.centroid_px.x())) - box.x,
-                      static_cast<int>(std::lround(blob.centroid_px.y())) - box.y);
+    cv::connectedComponents(m, labels, 8, CV_32S);
     int id = 0;
-    if (c.inside(cv::Rect(0, 0, labels.cols, labels.rows))) id = labels.at<int>(c);
-    if (id == 0) return out;
-    inside = labels == id;
-  }
-  const cv::Mat disc3 = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * kBand + 1, 2 * kBand + 1});
-  const cv::Mat disc_ring = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * kRing + 1, 2 * kRing + 1});
-  cv::Mat core, grown, far_out;
-  cv::erode(inside, core, disc3);
-  cv::dilate(inside, grown, disc3);
-  cv::dilate(inside, far_out, disc_ring);
-  const cv::Mat ring = far_out & ~grown;
-  const cv::Mat band = grown & ~core;
-  if (cv::countNonZero(core) < 4 || cv::countNonZero(ring) < 8) return out;
+    if (seed.inside(cv::Rect(0, 0, labels.cols, labels.rows))) id = labels.at<int>(seed);
+    if (id == 0) return cv::Mat();
+    return labels == id;
+  };
+  const cv::Mat inside = component_at_seed(mask(box - offset) != 0);
+  if (inside.empty()) return out;
   const cv::Mat patch = bgr(box);
-  // Disk and floor colours as planes over the patch (per channel, least squares on the core and
-  // on the ring): vignetting and lighting gradients would otherwise bias the fractions on one
-  // side of the disk and pull the centroid towards the brighter side.
-  const ColourPlane fg = FitColourPlane(patch, core), bg = FitColourPlane(patch, ring);
-  const Eigen::Vector2d mid(0.5 * box.width, 0.5 * box.height);
-  const Eigen::Vector3d d_mid = fg.At(mid.x(), mid.y()) - bg.At(mid.x(), mid.y());
-  if (d_mid.squaredNorm() < 30.0 * 30.0) return out;  // too little colour contrast to unmix
-
-  double m00 = 0, m10 = 0, m01 = 0;
-  double ring_f2 = 0;
-  int ring_n = 0;
-  for (int y = 0; y < box.height; ++y) {
-    const cv::Vec3b* px = patch.ptr<cv::Vec3b>(y);
-    const uchar* in_core = core.ptr<uchar>(y);
-    const uchar* in_band = band.ptr<uchar>(y);
-    const uchar* in_ring = ring.ptr<uchar>(y);
-    for (int x = 0; x < box.width; ++x) {
-      double f;
-      if (in_core[x]) {
-        f = 1.0;
-      } else if (in_band[x]) {
-        const Eigen::Vector3d b0 = bg.At(x, y), d = fg.At(x, y) - b0;
-        const Eigen::Vector3d c(px[x][0] - b0[0], px[x][1] - b0[1], px[x][2] - b0[2]);
-        f = std::clamp(c.dot(d) / d.squaredNorm(), 0.0, 1.0);
-      } else {
-        if (in_ring[x]) {  // floor: the fraction's error is all there is
-          const Eigen::Vector3d b0 = bg.At(x, y), d = fg.At(x, y) - b0;
-          const Eigen::Vector3d c(px[x][0] - b0[0], px[x][1] - b0[1], px[x][2] - b0[2]);
-          const double e = c.dot(d) / d.squaredNorm();
-          ring_f2 += e * e;
-          ++ring_n;
-        }
-        continue;
-      }
-      m00 += f;
-      m10 += f * (x + box.x);
-      m01 += f * (y + box.y);
+  Unmixing u = Unmix(patch, inside, Eigen::Vector2d(blob.centroid_px.x() - box.x, blob.centroid_px.y() - box.y), blob.radius_px);
+  // The HSV window cuts the colour line from floor to disk somewhere between them, so the mask's
+  // edge can lie a pixel or more inside or outside the disk's edge (a brown floor, JPEG's chroma
+  // subsampling, defocus), and the band and ring are off centre. The fractions say where the
+  // edge is: the second pass takes f > 0.5 as the support, moving the edge within the band only
+  // (a floor pixel far out whose colour happens to lie towards the disk's must not grow it).
+  if (u.ok) {
+    const cv::Mat element = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * kBand + 1, 2 * kBand + 1});
+    cv::Mat near_edge, deep;
+    cv::dilate(inside, near_edge, element);
+    cv::erode(inside, deep, element);
+    const cv::Mat next = component_at_seed(((u.fmap > 0.5f) & near_edge) | deep);  // NaN compares false
+    if (!next.empty()) {
+      Unmixing v = Unmix(patch, next, Eigen::Vector2d(u.m10 / u.m00, u.m01 / u.m00), std::sqrt(u.m00 / kPi));
+      if (v.ok) u = std::move(v);
     }
   }
-  if (!(m00 > 0)) return out;
-  out.centroid_px = {m10 / m00, m01 / m00};
+  if (!u.ok) return out;
+  out.fraction_residual = u.sigma_f;
+  // The residual test. Fraction noise on the floor above kMaxFractionResidual means the colour
+  // model does not explain the floor near the disk (its texture lies along the disk's colour):
+  // the binary moments are then the better measurement. And an unmixed centroid further from the
+  // binary one than kMaxShiftRadii radii is not the disk's: the mask's own edge is within about
+  // a pixel of the disk's wherever the HSV window is sound. Both from tracker_floors_bench
+  // (fallback to the moments wherever either fails; thresholds chosen on seeds 1000-1029 and held
+  // on 5000-5029, docs/tracker_floors.md): with 0.2 and 0.08 no floor kind and radius is worse
+  // than the moments; looser bounds let JPEG-damaged small disks on brown wood through.
+  constexpr double kMaxFractionResidual = 0.2, kMaxShiftRadii = 0.08;
+  const Eigen::Vector2d centroid(u.m10 / u.m00 + box.x, u.m01 / u.m00 + box.y);
+  if (!(u.sigma_f <= kMaxFractionResidual) || !((centroid - blob.centroid_px).norm() <= kMaxShiftRadii * blob.radius_px)) {
+    return out;
+  }
+  out.centroid_px = centroid;
   // sigma_c = sigma_f sqrt(sum over the band of (x - c)^2) / area.
-  const double sigma_f = ring_n > 0 ? std::sqrt(ring_f2 / ring_n) : 0.0;
-  double sxx = 0, syy = 0;
-  int band_n = 0;
-  for (int y = 0; y < box.height; ++y) {
-    const uchar* in_band = band.ptr<uchar>(y);
-    for (int x = 0; x < box.width; ++x) {
-      if (!in_band[x]) continue;
-      ++band_n;
-      const double dx = x + box.x - out.centroid_px.x(), dy = y + box.y - out.centroid_px.y();
-      sxx += dx * dx;
-      syy += dy * dy;
-    }
-  }
-  out.sigma_px = {sigma_f * std::sqrt(sxx) / m00, sigma_f * std::sqrt(syy) / m00};
-  out.area_px2 = m00;
-  out.sigma_area_px2 = sigma_f * std::sqrt(band_n);
-  out.radius_px = std::sqrt(m00 / kPi);
+  out.sigma_px = {u.sigma_f * std::sqrt(u.sxx) / u.m00, u.sigma_f * std::sqrt(u.syy) / u.m00};
+  out.area_px2 = u.m00;
+  out.sigma_area_px2 = u.sigma_f * std::sqrt(u.band_n);
+  out.radius_px = std::sqrt(u.m00 / kPi);
   out.subpixel = true;
+  out.method = LandmarkMethod::kUnmixing;
   return out;
 }
 

@@ -45,6 +45,11 @@ struct LandmarkCriteria {
 // closeness to the expected radius, and without one log(1 + area).
 std::optional<Blob> SelectLandmark(const std::vector<Blob>& blobs, const LandmarkCriteria& criteria);
 
+// How MeasureLandmark measured: kUnmixing (the colour model fitted), kMoments (the binary
+// moments of the mask: blob too small, too little contrast, or the colour model did not fit).
+enum class LandmarkMethod { kMoments, kUnmixing };
+const char* LandmarkMethodName(LandmarkMethod m);  // "moments" | "unmixing"
+
 struct LandmarkMeasurement {
   Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();
   // Standard deviation of the centroid: the spread of the fractions measured on floor pixels
@@ -57,7 +62,12 @@ struct LandmarkMeasurement {
   // systematic edge errors (blur, the colour model); the monocular estimator adds a floor.
   double sigma_area_px2 = 0.0;
   double radius_px = 0.0;
-  bool subpixel = false;  // false: the binary moments were used (blob too small or no contrast)
+  bool subpixel = false;  // false: the binary moments were used (method kMoments)
+  LandmarkMethod method = LandmarkMethod::kMoments;
+  // The residual test of the colour model: the standard deviation of the fraction measured on
+  // floor pixels (true fraction 0) near the disk, in units of the disk-floor contrast; 0 when the
+  // unmixing was not tried.
+  double fraction_residual = 0.0;
 };
 
 // Sub-pixel centroid and size of `blob` (see the header comment) from the BGR image and the mask

@@ -41,6 +41,8 @@ target_link_libraries(frame_codec_bench PRIVATE PkgConfig::ZSTD)  # the fresh-co
 # the live camera path's added latency, two videos read live vs the simulation (issue 17)
 qs_add_bench(live_latency_bench live_latency_bench.cpp)
 target_compile_definitions(live_latency_bench PRIVATE QS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# the tracker on randomised floors against OpenCV's binary moments (issue 18)
+qs_add_bench(tracker_floors_bench tracker_floors_bench.cpp ../vision/test_floors.cpp)
 # a simulated hour through the station runner with recording (issue 19): memory, latency, counters.
 # Not in run_benchmarks (an hour); `make soak` runs it.
 add_executable(soak_bench soak_bench.cpp)
