@@ -25,6 +25,8 @@ if(QS_BUILD_TESTS)
     vision/segmenter_test.cpp
     vision/blobs_test.cpp
     vision/tracker_test.cpp
+    vision/test_floors.cpp  # the randomised floors of issue 18 (photograph kinds skipped without the data)
+    vision/floors_test.cpp
     vision/phase_correlation_test.cpp
     vision/disparity_test.cpp
     estimation/stereo_height_test.cpp

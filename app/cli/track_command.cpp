@@ -64,7 +64,7 @@ int RunTrackSource(const TrackOptions& o, const Config& config, const HsvThresho
   }
   TableOutput table("--csv", o.csv_path);
   std::ostream& out = table.stream();
-  out << "frame,t_s,camera,found,cx_px,cy_px,radius_px,area_px,state\n";
+  out << "frame,t_s,camera,found,cx_px,cy_px,radius_px,area_px,state,method,fraction_residual\n";
   const LandmarkTracker tracker(thresholds);
   TrackerState states[2];
   long long frame = 0, found[2] = {0, 0};
@@ -78,18 +78,19 @@ int RunTrackSource(const TrackOptions& o, const Config& config, const HsvThresho
     for (int c = 0; c < 2; ++c) {
       const char* camera = c == 0 ? "left" : "right";
       if (images[c]->empty() || images[c]->type() != CV_8UC3) {
-        out << frame << "," << static_cast<double>(pair.t_ns) * 1e-9 << "," << camera << ",0,,,,,no image\n";
+        out << frame << "," << static_cast<double>(pair.t_ns) * 1e-9 << "," << camera << ",0,,,,,no image,,\n";
         continue;
       }
       const TrackResult r = tracker.Step(*images[c], times[c], &states[c]);
       char row[200];
       if (r.found) {
-        std::snprintf(row, sizeof row, "%lld,%.6f,%s,1,%.4f,%.4f,%.4f,%.2f,%s\n", frame,
+        std::snprintf(row, sizeof row, "%lld,%.6f,%s,1,%.4f,%.4f,%.4f,%.2f,%s,%s,%.4f\n", frame,
                       static_cast<double>(pair.t_ns) * 1e-9, camera, r.landmark.centroid_px.x(), r.landmark.centroid_px.y(),
-                      r.landmark.radius_px, r.landmark.area_px2, TrackStateName(r.state));
+                      r.landmark.radius_px, r.landmark.area_px2, TrackStateName(r.state),
+                      LandmarkMethodName(r.landmark.method), r.landmark.fraction_residual);
         ++found[c];
       } else {
-        std::snprintf(row, sizeof row, "%lld,%.6f,%s,0,,,,,%s\n", frame, static_cast<double>(pair.t_ns) * 1e-9, camera,
+        std::snprintf(row, sizeof row, "%lld,%.6f,%s,0,,,,,%s,,\n", frame, static_cast<double>(pair.t_ns) * 1e-9, camera,
                       TrackStateName(r.state));
       }
       out << row;
@@ -147,7 +148,7 @@ int RunTrack(const TrackOptions& o) {
 
   TableOutput table("--csv", o.csv_path);
   std::ostream& out = table.stream();
-  out << "frame,found,cx_px,cy_px,radius_px,area_px,state\n";
+  out << "frame,found,cx_px,cy_px,radius_px,area_px,state,method,fraction_residual\n";
 
   const LandmarkTracker tracker(thresholds);
   TrackerState state;
@@ -156,13 +157,14 @@ int RunTrack(const TrackOptions& o) {
   auto step = [&](const cv::Mat& image) {
     const auto t_ns = static_cast<std::int64_t>(static_cast<double>(frame) * 1e9 / o.fps);
     const TrackResult r = tracker.Step(image, t_ns, &state);
-    char row[160];
+    char row[200];
     if (r.found) {
-      std::snprintf(row, sizeof row, "%lld,1,%.4f,%.4f,%.4f,%.2f,%s\n", frame, r.landmark.centroid_px.x(),
-                    r.landmark.centroid_px.y(), r.landmark.radius_px, r.landmark.area_px2, TrackStateName(r.state));
+      std::snprintf(row, sizeof row, "%lld,1,%.4f,%.4f,%.4f,%.2f,%s,%s,%.4f\n", frame, r.landmark.centroid_px.x(),
+                    r.landmark.centroid_px.y(), r.landmark.radius_px, r.landmark.area_px2, TrackStateName(r.state),
+                    LandmarkMethodName(r.landmark.method), r.landmark.fraction_residual);
       ++found;
     } else {
-      std::snprintf(row, sizeof row, "%lld,0,,,,,%s\n", frame, TrackStateName(r.state));
+      std::snprintf(row, sizeof row, "%lld,0,,,,,%s,,\n", frame, TrackStateName(r.state));
     }
     out << row;
     ++frame;
@@ -204,7 +206,7 @@ int RunTrack(const TrackOptions& o) {
 void RegisterTrackCommand(CLI::App& app, Action& action) {
   auto o = std::make_shared<TrackOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "track", "Track the landmark in images, folders of images or videos; CSV: frame,found,cx_px,cy_px,radius_px,area_px,state");
+      "track", "Track the landmark in images, folders of images or videos; CSV: frame,found,cx_px,cy_px,radius_px,area_px,state,method,fraction_residual");
   cmd->add_option("INPUT", o->inputs, "image files, folders of images (sorted by name) or video files");
   cmd->add_option("--hsv", o->hsv, "thresholds H0,H1,S0,S1,V0,V1 on OpenCV's 8-bit scale (H0 > H1 wraps through 0); default: the config's");
   cmd->add_option("--config", o->config_path, "YAML configuration (default: the built-in defaults)");

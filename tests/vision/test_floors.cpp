@@ -7,8 +7,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 
 namespace qs::test_floors {
@@ -343,16 +341,6 @@ FloorComparison CompareOnFloors(FloorKind kind, double radius_px, int seeds, std
     TrackerState state;
     const TrackResult r = tracker.Step(img.bgr, 0, &state);
     Accumulate(&out.ours, r.landmark.centroid_px, r.landmark.radius_px, r.found, img);
-    if (std::getenv("QS_FLOORS_DEBUG")) {
-      const MomentsMeasurement mm = OpenCvBinaryMoments(img.bgr, hsv);
-      std::printf("DBG %s r %.0f seed %u found %d method %d res %.3f ours %.3f mom %.3f | rad %.2f%% mom %.2f%% blob %.3f noise %.1f blur %.2f jpeg %d\n",
-                  FloorKindName(kind), radius_px, first_seed + static_cast<std::uint32_t>(i), r.found,
-                  static_cast<int>(r.landmark.method), r.landmark.fraction_residual,
-                  (r.landmark.centroid_px - img.centre_px).norm(), (mm.centroid_px - img.centre_px).norm(),
-                  100 * (r.landmark.radius_px / img.radius_px - 1), 100 * (mm.radius_px / img.radius_px - 1),
-                  (r.blob.centroid_px - img.centre_px).norm(), img.noise_dn, img.blur_sigma_px, img.jpeg_quality);
-      if (std::getenv("QS_FLOORS_SAVE")) cv::imwrite(std::string("/tmp/floor_") + FloorKindName(kind) + "_" + std::to_string(static_cast<int>(radius_px)) + "_" + std::to_string(i) + ".png", img.bgr);
-    }
     if (r.found && r.landmark.method != LandmarkMethod::kUnmixing) ++out.fallbacks;
     const MomentsMeasurement m = OpenCvBinaryMoments(img.bgr, hsv);
     Accumulate(&out.moments, m.centroid_px, m.radius_px, m.found, img);
