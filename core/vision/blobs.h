@@ -6,10 +6,17 @@
 //
 // Sub-pixel measurement (MeasureLandmark): a pixel on the disk's edge is a mix of the disk's
 // colour and the floor's, so its colour's position along the line from the floor colour to the
-// disk colour is the fraction of it the disk covers. The disk colour is the mean of the blob's
-// interior (the mask eroded by 2 px), the floor colour the mean of a ring 2-4 px outside it; each
-// pixel within 2 px of the mask's edge gets that fraction (clamped to [0, 1]), interior pixels 1.
-// Centroid and area are the fraction-weighted moments, radius = sqrt(area / pi).
+// disk colour is the fraction of it the disk covers. The disk colour is a plane fitted to the
+// blob's interior (the support eroded by 2 px), the floor colour a plane fitted to a ring 3-4 px
+// outside it plus the ring's residuals averaged in angular sectors (a floor that is not a plane);
+// the fraction is the projection on w = Sigma^-1 (disk - floor), Sigma the ring's and the
+// interior's colour covariance, which makes it blind to a floor's brightness texture. Each pixel
+// within 2 px of the support's edge gets its fraction (clamped to [-0.5, 1.5]), interior pixels
+// 1; a second pass takes f > 0.5 as the support. Centroid and area are the fraction-weighted
+// moments, radius = sqrt(area / pi). Where the colour model does not fit (the fraction noise on
+// the ring above 0.2, or a centroid more than 0.08 radii from the binary one) it falls back to
+// the binary moments and says so (method, fraction_residual). docs/tracker_floors.md has the
+// evaluation against OpenCV's binary moments on floors of 14 kinds.
 #pragma once
 
 #include <Eigen/Core>
