@@ -36,7 +36,9 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[i], "--radius") && i + 1 < argc) {
       only_radius = std::atof(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: tracker_floors_bench [--seeds N] [--first-seed S] [--kind NAME] [--radius R]\n");
+      std::fprintf(
+          stderr,
+          "usage: tracker_floors_bench [--seeds N] [--first-seed S] [--kind NAME] [--radius R]\n");
       return 2;
     }
   }
@@ -48,10 +50,14 @@ int main(int argc, char** argv) {
   const bool photos = PhotoFloorsAvailable(data_dir);
   if (!photos) std::printf("(photograph floors left out: no data at %s)\n", data_dir.c_str());
   const std::vector<double> radii = {6, 8, 12, 20, 40, 60};
-  std::printf("%d images per cell, seeds %u.., default HSV window; errors: centroid px, radius %%\n", seeds, first_seed);
-  std::printf("%-18s %4s | %-15s %-15s %5s | %-15s %-15s %5s | %s\n", "floor", "r_px", "ours mean/max", "moments mean/max",
-              "ratio", "ours r% mean/max", "mom. r% mean/max", "ratio", "fallback");
-  std::vector<double> sum_c_ours(radii.size()), sum_c_mom(radii.size()), sum_r_ours(radii.size()), sum_r_mom(radii.size());
+  std::printf(
+      "%d images per cell, seeds %u.., default HSV window; errors: centroid px, radius %%\n", seeds,
+      first_seed);
+  std::printf("%-18s %4s | %-15s %-15s %5s | %-15s %-15s %5s | %s\n", "floor", "r_px",
+              "ours mean/max", "moments mean/max", "ratio", "ours r% mean/max", "mom. r% mean/max",
+              "ratio", "fallback");
+  std::vector<double> sum_c_ours(radii.size()), sum_c_mom(radii.size()), sum_r_ours(radii.size()),
+      sum_r_mom(radii.size());
   int kinds = 0, worse = 0;
   double total_c_ours = 0, total_c_mom = 0, total_r_ours = 0, total_r_mom = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -67,30 +73,38 @@ int main(int argc, char** argv) {
       const bool bad = c.ours.mean_centroid_px > c.moments.mean_centroid_px + 0.01 ||
                        c.ours.mean_radius_rel > c.moments.mean_radius_rel + 0.0005;
       worse += bad;
-      std::printf("%-18s %4.0f | %6.3f / %6.3f %6.3f / %6.3f %5.2f | %6.2f / %6.2f %6.2f / %6.2f %5.2f | %3d/%d%s%s\n",
-                  FloorKindName(kind), radii[j], c.ours.mean_centroid_px, c.ours.max_centroid_px,
-                  c.moments.mean_centroid_px, c.moments.max_centroid_px, rc, 100 * c.ours.mean_radius_rel,
-                  100 * c.ours.max_radius_rel, 100 * c.moments.mean_radius_rel, 100 * c.moments.max_radius_rel, rr,
-                  c.fallbacks, c.n, c.ours.misses || c.moments.misses ? " MISS" : "", bad ? "  <-- worse" : "");
+      std::printf(
+          "%-18s %4.0f | %6.3f / %6.3f %6.3f / %6.3f %5.2f | %6.2f / %6.2f %6.2f / %6.2f %5.2f | "
+          "%3d/%d%s%s\n",
+          FloorKindName(kind), radii[j], c.ours.mean_centroid_px, c.ours.max_centroid_px,
+          c.moments.mean_centroid_px, c.moments.max_centroid_px, rc, 100 * c.ours.mean_radius_rel,
+          100 * c.ours.max_radius_rel, 100 * c.moments.mean_radius_rel,
+          100 * c.moments.max_radius_rel, rr, c.fallbacks, c.n,
+          c.ours.misses || c.moments.misses ? " MISS" : "", bad ? "  <-- worse" : "");
       sum_c_ours[j] += c.ours.mean_centroid_px;
       sum_c_mom[j] += c.moments.mean_centroid_px;
       sum_r_ours[j] += c.ours.mean_radius_rel;
       sum_r_mom[j] += c.moments.mean_radius_rel;
     }
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("\nmean over %d kinds:\n", kinds);
   for (std::size_t j = 0; j < radii.size(); ++j) {
-    std::printf("  r %4.0f px: centroid ours %.4f moments %.4f px (ratio %.2f); radius ours %.3f moments %.3f %% (ratio %.2f)\n",
-                radii[j], sum_c_ours[j] / kinds, sum_c_mom[j] / kinds, sum_c_ours[j] / sum_c_mom[j],
-                100 * sum_r_ours[j] / kinds, 100 * sum_r_mom[j] / kinds, sum_r_ours[j] / sum_r_mom[j]);
+    std::printf(
+        "  r %4.0f px: centroid ours %.4f moments %.4f px (ratio %.2f); radius ours %.3f moments "
+        "%.3f %% (ratio %.2f)\n",
+        radii[j], sum_c_ours[j] / kinds, sum_c_mom[j] / kinds, sum_c_ours[j] / sum_c_mom[j],
+        100 * sum_r_ours[j] / kinds, 100 * sum_r_mom[j] / kinds, sum_r_ours[j] / sum_r_mom[j]);
     total_c_ours += sum_c_ours[j];
     total_c_mom += sum_c_mom[j];
     total_r_ours += sum_r_ours[j];
     total_r_mom += sum_r_mom[j];
   }
-  std::printf("  all radii: centroid ratio %.2f, radius ratio %.2f (goal <= 0.5); cells worse than moments: %d\n",
-              total_c_ours / total_c_mom, total_r_ours / total_r_mom, worse);
+  std::printf(
+      "  all radii: centroid ratio %.2f, radius ratio %.2f (goal <= 0.5); cells worse than "
+      "moments: %d\n",
+      total_c_ours / total_c_mom, total_r_ours / total_r_mom, worse);
   std::printf("(%.1f s for the table)\n", seconds);
   return 0;
 }

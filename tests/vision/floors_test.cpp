@@ -30,7 +30,8 @@ TEST(TrackerFloors, NoWorseThanBinaryMomentsOnEveryKindAndBetterOnAverage) {
     double c_ours = 0, c_mom = 0, r_ours = 0, r_mom = 0;
     const double radii[] = {6, 8, 12, 20, 40, 60};
     for (double radius : radii) {
-      const test_floors::FloorComparison c = test_floors::CompareOnFloors(kind, radius, 4, 77, data_dir);
+      const test_floors::FloorComparison c =
+          test_floors::CompareOnFloors(kind, radius, 4, 77, data_dir);
       EXPECT_EQ(c.ours.misses, 0) << test_floors::FloorKindName(kind) << " r " << radius;
       EXPECT_EQ(c.moments.misses, 0) << test_floors::FloorKindName(kind) << " r " << radius;
       c_ours += c.ours.mean_centroid_px / 6;
@@ -52,17 +53,22 @@ TEST(TrackerFloors, NoWorseThanBinaryMomentsOnEveryKindAndBetterOnAverage) {
   // the monocular height uses is pi r^2, its relative error twice the radius's).
   EXPECT_LE(sum_c_ours, 0.5 * sum_c_mom);
   EXPECT_LE(sum_r_ours, 0.5 * sum_r_mom);
-  std::printf("TrackerFloors over %d kinds: centroid ours %.4f px, moments %.4f px; radius ours %.3f %%, moments %.3f %%\n",
-              kinds, sum_c_ours / kinds, sum_c_mom / kinds, 100 * sum_r_ours / kinds, 100 * sum_r_mom / kinds);
+  std::printf(
+      "TrackerFloors over %d kinds: centroid ours %.4f px, moments %.4f px; radius ours %.3f %%, "
+      "moments %.3f %%\n",
+      kinds, sum_c_ours / kinds, sum_c_mom / kinds, 100 * sum_r_ours / kinds,
+      100 * sum_r_mom / kinds);
 }
 
 TEST(TrackerFloors, TheGeneratorsDiskIsWhereItSaysOnAPlainFloor) {
   // No noise, no blur, no JPEG: the exact-coverage disk's binary moments are within the
   // quantisation of the truth, and a measurement of the fractions recovers it far closer.
   for (std::uint32_t seed = 0; seed < 40; ++seed) {
-    const test_floors::FloorImage img = test_floors::MakeFloorImage(FloorKind::kUniformGrey, 20, seed, "");
+    const test_floors::FloorImage img =
+        test_floors::MakeFloorImage(FloorKind::kUniformGrey, 20, seed, "");
     if (img.noise_dn > 1 || img.blur_sigma_px > 0 || img.jpeg_quality > 0) continue;
-    const test_floors::MomentsMeasurement m = test_floors::OpenCvBinaryMoments(img.bgr, HsvThresholds{});
+    const test_floors::MomentsMeasurement m =
+        test_floors::OpenCvBinaryMoments(img.bgr, HsvThresholds{});
     ASSERT_TRUE(m.found);
     EXPECT_LT((m.centroid_px - img.centre_px).norm(), 0.15) << seed;
     EXPECT_NEAR(m.radius_px, 20, 0.6) << seed;
@@ -85,7 +91,8 @@ TEST(TrackerFloors, AFloorTheColourModelCannotExplainFallsBackToTheMomentsAndSay
   std::uniform_real_distribution<float> u(-28.f, 28.f);
   cv::Mat f(140, 140, CV_32FC3);
   for (int y = 0; y < f.rows; ++y)
-    for (int x = 0; x < f.cols; ++x) f.at<cv::Vec3f>(y, x) = cv::Vec3f(100 + u(rng), 100 + u(rng), 100 + u(rng));
+    for (int x = 0; x < f.cols; ++x)
+      f.at<cv::Vec3f>(y, x) = cv::Vec3f(100 + u(rng), 100 + u(rng), 100 + u(rng));
   const Eigen::Vector2d c(70.3, 69.6);
   const double radius = 20;
   for (int y = 0; y < f.rows; ++y)

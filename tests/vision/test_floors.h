@@ -27,19 +27,19 @@ namespace qs::test_floors {
 
 enum class FloorKind {
   kUniformGrey,
-  kFineNoise,       // per-pixel grey texture, scale 1 px
-  kMediumNoise,     // grey texture, scale 3-5 px
-  kCoarseNoise,     // grey texture, scale 8-16 px
-  kStripes,         // anti-aliased stripes, period 4-20 px, any angle
-  kCheckers,        // anti-aliased checkerboard, square 3-12 px, any angle
-  kWoodGrain,       // brown rings warped by noise
-  kQuadraticColour, // each channel a quadratic in x, y (not a plane)
-  kRadialColour,    // colour a smooth function of the distance to a point off the disk
-  kSinusoidalColour,// each channel a sinusoid of its own period and direction
-  kEdgeTexture,     // uniform floor with per-pixel colour noise only within 5 px of the disk's edge
-  kPhotoMiddlebury, // a crop of a Middlebury image (colour)
-  kPhotoCamera,     // a crop of skimage's camera (grey)
-  kPhotoSmarties,   // a crop of OpenCV's smarties (white with coloured sweets)
+  kFineNoise,         // per-pixel grey texture, scale 1 px
+  kMediumNoise,       // grey texture, scale 3-5 px
+  kCoarseNoise,       // grey texture, scale 8-16 px
+  kStripes,           // anti-aliased stripes, period 4-20 px, any angle
+  kCheckers,          // anti-aliased checkerboard, square 3-12 px, any angle
+  kWoodGrain,         // brown rings warped by noise
+  kQuadraticColour,   // each channel a quadratic in x, y (not a plane)
+  kRadialColour,      // colour a smooth function of the distance to a point off the disk
+  kSinusoidalColour,  // each channel a sinusoid of its own period and direction
+  kEdgeTexture,  // uniform floor with per-pixel colour noise only within 5 px of the disk's edge
+  kPhotoMiddlebury,  // a crop of a Middlebury image (colour)
+  kPhotoCamera,      // a crop of skimage's camera (grey)
+  kPhotoSmarties,    // a crop of OpenCV's smarties (white with coloured sweets)
 };
 
 const std::vector<FloorKind>& AllFloorKinds();
@@ -48,18 +48,19 @@ bool IsPhotoFloor(FloorKind kind);
 bool PhotoFloorsAvailable(const std::string& data_dir);
 
 struct FloorImage {
-  cv::Mat bgr;                                            // CV_8UC3
-  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();    // the disk's true centre
-  double radius_px = 0;                                   // its true radius
+  cv::Mat bgr;                                          // CV_8UC3
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  // the disk's true centre
+  double radius_px = 0;                                 // its true radius
   double area_px2() const { return 3.14159265358979323846 * radius_px * radius_px; }
   double noise_dn = 0;
-  double blur_sigma_px = 0;                               // 0: no defocus
-  int jpeg_quality = 0;                                   // 0: not compressed
+  double blur_sigma_px = 0;  // 0: no defocus
+  int jpeg_quality = 0;      // 0: not compressed
 };
 
 // One image of the disk (radius_px, sub-pixel centre drawn near the middle) on a floor of `kind`,
 // drawn from `seed`. Throws std::runtime_error when a photograph floor's file cannot be read.
-FloorImage MakeFloorImage(FloorKind kind, double radius_px, std::uint32_t seed, const std::string& data_dir);
+FloorImage MakeFloorImage(FloorKind kind, double radius_px, std::uint32_t seed,
+                          const std::string& data_dir);
 
 // OpenCV's answer to the same question: cv::cvtColor(BGR2HSV) + cv::inRange with `hsv` (two
 // ranges OR-ed for a wrapping hue), the largest 8-connected component, cv::moments of it as a
@@ -88,7 +89,7 @@ struct FloorComparison {
   ErrorStats ours, moments;
   int fallbacks = 0;  // images where our measurement fell back from the unmixing
 };
-FloorComparison CompareOnFloors(FloorKind kind, double radius_px, int seeds, std::uint32_t first_seed,
-                                const std::string& data_dir);
+FloorComparison CompareOnFloors(FloorKind kind, double radius_px, int seeds,
+                                std::uint32_t first_seed, const std::string& data_dir);
 
 }  // namespace qs::test_floors
