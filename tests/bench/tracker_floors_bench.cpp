@@ -8,8 +8,7 @@
 //   tracker_floors_bench [--seeds N] [--first-seed S] [--kind NAME] [--radius R]
 //   (defaults: 40 images per cell, seed 1000, every kind and radius)
 //
-// Not a Google Benchmark: it measures accuracy, not speed. Also prints the time per image of
-// each, ours against OpenCV's, for the record.
+// Not a Google Benchmark: it measures accuracy (the ratio of our error to OpenCV's), not speed.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>

@@ -383,7 +383,8 @@ FloorComparison CompareOnFloors(FloorKind kind, double radius_px, int seeds,
   out.kind = kind;
   out.radius_px = radius_px;
   const HsvThresholds hsv;
-  const LandmarkTracker tracker(hsv);
+  // One tracker for every call: building its HSV table takes about 0.1 s, more than the images.
+  static const LandmarkTracker tracker{HsvThresholds{}};
   for (int i = 0; i < seeds; ++i) {
     const FloorImage img =
         MakeFloorImage(kind, radius_px, first_seed + static_cast<std::uint32_t>(i), data_dir);
