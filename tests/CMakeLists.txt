@@ -37,6 +37,7 @@ if(QS_BUILD_TESTS)
     sim/scene_test.cpp
     sim/pair_simulator_test.cpp
     sim/realism_test.cpp
+    sim/realism_sigma_test.cpp
     sim/rig_loop_test.cpp
     sim/rig_loop_memory_test.cpp  # the soak's leak (issue 19)
     # dynamics and flight control (issue 7)

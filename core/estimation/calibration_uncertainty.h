@@ -20,8 +20,10 @@ namespace qs {
 struct StereoCalibrationUncertainty {
   double focal_rel = 0.0;      // of fx (= fy) of the rectified pair
   double baseline_rel = 0.0;   // of the baseline
-  double principal_px = 0.0;   // of cx and cy (each)
-  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();  // relative rotation about x_S, y_S, z_S
+  double principal_px = 0.0;   // of cx and cy (each) of the rectified pair, which share them
+  // Relative rotation about x_S, y_S, z_S after rectification. About y_S it is the disparity
+  // offset at infinity over f (what the calibration's cx and rotation errors leave together).
+  Eigen::Vector3d rotation_rad = Eigen::Vector3d::Zero();
 
   bool known() const {
     return focal_rel > 0.0 || baseline_rel > 0.0 || principal_px > 0.0 || rotation_rad.cwiseAbs().maxCoeff() > 0.0;
@@ -85,10 +87,12 @@ struct HeadsCalibrationUncertainty {
 //    offset from the principal point times theta_z, about x_S a product term (x_S's main effect,
 //    f theta_x px of row misalignment, moves no height: it only fails the epipolar check).
 //    The rows (dy = -theta_x (1 + y^2) + ...) do not enter the height.
-//  - the principal point, each camera's cx, cy off by independent e (sigma principal_px each):
-//    the disparity is off by e_lx - e_rx, and the left back-projection by (b / d) (e_lx, e_ly, 0):
-//      dh = a (e_lx - e_rx) + (b / d) (n_x e_lx + n_y e_ly),
-//    variance sigma^2 [(a + b n_x / d)^2 + a^2 + (b n_y / d)^2]  (the sqrt(2) on the disparity).
+//  - the principal point: a rectified pair has ONE (cx, cy) for both cameras (stereoRectify
+//    with CALIB_ZERO_DISPARITY writes the same in P1 and P2), so its error e moves both pixels
+//    alike: the disparity does not change, only the left back-projection, by (b / d) (e_x, e_y, 0):
+//      dh = (b / d) (n_x e_x + n_y e_y),   variance sigma^2 (b / d)^2 (n_x^2 + n_y^2).
+//    (What a calibration leaves between the two cameras' principal points is a disparity offset,
+//    and that is the rotation about y_S after rectification: `calibrate` measures it as such.)
 // Checked against a Monte Carlo with the exact geometry (project through perturbed cameras, run
 // the estimator) in tests/estimation/calibration_uncertainty_test.cpp.
 struct StereoSystematicSigma {
@@ -116,7 +120,7 @@ inline StereoSystematicSigma StereoSystematicHeightSigma(const StereoCalibration
                                  std::abs(a * f * (1 + x_r * x_r)) * u.rotation_rad.y(),
                                  std::abs(a * f * y) * u.rotation_rad.z());
   const double g = b / d;
-  s.principal_m = u.principal_px * std::sqrt((a + g * n.x()) * (a + g * n.x()) + a * a + g * g * n.y() * n.y());
+  s.principal_m = u.principal_px * g * std::sqrt(n.x() * n.x() + n.y() * n.y());
   s.total_m = std::sqrt(s.focal_m * s.focal_m + s.baseline_m * s.baseline_m + s.principal_m * s.principal_m +
                         s.rotation_m.squaredNorm());
   return s;

@@ -76,8 +76,13 @@ StereoHeightEstimator::PocPlan StereoHeightEstimator::Plan(const LandmarkMeasure
 
 StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv::Mat& right, bool found_left,
                                                   const LandmarkMeasurement& l, bool found_right,
-                                                  const LandmarkMeasurement& r, const Eigen::Matrix3d& R_WB) const {
+                                                  const LandmarkMeasurement& r_seen, const Eigen::Matrix3d& R_WB,
+                                                  const Eigen::Vector2d& right_sync_px,
+                                                  double right_sync_sigma_px) const {
   StereoMeasurement m;
+  LandmarkMeasurement r = r_seen;  // the right landmark at the left camera's exposure
+  const bool synced = right_sync_px.allFinite();
+  if (synced) r.centroid_px += right_sync_px;
   if (left.empty() || right.empty() || left.size() != right.size() || left.type() != right.type()) {
     m.reason = "stereo pair: expected two non-empty images of the same size and type";
     return m;
@@ -87,7 +92,10 @@ StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv:
                                            : (!found_left ? "landmark not in the left image" : "landmark not in the right image");
     return m;
   }
-  const double row_tol = options_.max_row_mismatch_px + 0.05 * std::max(l.radius_px, r.radius_px);
+  // A calibration known to leave a rotation about x_S moves the right rows by f theta_x: the
+  // tolerance grows by three of its sigmas (a rig's fixed misalignment is not another landmark).
+  const double row_tol = options_.max_row_mismatch_px + 0.05 * std::max(l.radius_px, r.radius_px) +
+                         3.0 * rig_.camera.fy_px * options_.calibration.rotation_rad.x();
   if (!(std::abs(l.centroid_px.y() - r.centroid_px.y()) <= row_tol)) {
     m.reason = "landmarks not on one epipolar line (rows differ by more than " + std::to_string(row_tol) + " px)";
     return m;
@@ -123,7 +131,7 @@ StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv:
       if (pr.valid) {
         // The right window starts shift0 px left of the left one; the landmark sits (shift0 - d)
         // px right of where it sits in the left window: B(x) = A(x - (shift0 - d)).
-        m.poc_disparity_px = shift0 - pr.shift_px.x();
+        m.poc_disparity_px = shift0 - pr.shift_px.x() - (synced ? right_sync_px.x() : 0.0);
         m.poc_sigma_px = options_.subpixel ? std::hypot(pr.sigma_px.x(), options_.poc_sigma_floor_px) : 1.0 / std::sqrt(12.0);
         m.used_poc = true;
         if (options_.combine && options_.subpixel) {
@@ -141,6 +149,7 @@ StereoMeasurement StereoHeightEstimator::Estimate(const cv::Mat& left, const cv:
       m.poc_note = "POC not used: its window leaves the image";
     }
   }
+  if (right_sync_sigma_px > 0.0 && std::isfinite(right_sync_sigma_px)) sigma_d = std::hypot(sigma_d, right_sync_sigma_px);
   if (!(d > 0.0) || !std::isfinite(d)) {
     m.reason = "disparity " + std::to_string(d) + " px: expected > 0 (the landmark must be in front of both cameras)";
     return m;

@@ -95,8 +95,15 @@ class StereoHeightEstimator {
 
   // left, right: the rectified pair (same size, 8-bit); the landmark as each camera's tracker
   // measured it (found_left / found_right false when a tracker has none); R_WB the body attitude.
+  // right_sync_px: where the right camera would have seen the landmark at the left camera's
+  // exposure, less where it saw it (cameras that do not expose together, the craft moving:
+  // core/pipeline/exposure_sync.h); zero for a synchronised pair. It moves the right centroid
+  // and the POC disparity alike (the POC windows still read the right image as it is);
+  // right_sync_sigma_px, its uncertainty along the rows, is added to the disparity's sigma.
   StereoMeasurement Estimate(const cv::Mat& left, const cv::Mat& right, bool found_left, const LandmarkMeasurement& l,
-                             bool found_right, const LandmarkMeasurement& r, const Eigen::Matrix3d& R_WB) const;
+                             bool found_right, const LandmarkMeasurement& r, const Eigen::Matrix3d& R_WB,
+                             const Eigen::Vector2d& right_sync_px = Eigen::Vector2d::Zero(),
+                             double right_sync_sigma_px = 0.0) const;
 
   const StereoRig& rig() const { return rig_; }
   const StereoHeightOptions& options() const { return options_; }

@@ -63,9 +63,9 @@ struct CalibrationBootstrap {
   // The standard deviation of the disparity offset (px) the rounds' cameras give a point at
   // infinity on the rectified optical axis: the rotation about y_S and the principal points
   // together, as the estimator suffers them. The joint fit trades cx against R (their errors
-  // are anti-correlated), so this is smaller than f rotation_y and sqrt(2) principal_px in
-  // quadrature, which the propagation (calibration_uncertainty.h) takes as independent: for a
-  // calibration from `calibrate` that sigma errs on the safe side.
+  // are anti-correlated), so this is much smaller than the raw extrinsic rotation's f sigma_y;
+  // it is what uncertainty.rotation_rad.y() holds (this over f: the residual rotation about y_S
+  // after rectification, as calibration_uncertainty.h defines it).
   double disparity_offset_px = 0.0;
 };
 

@@ -1,6 +1,7 @@
 #include "core/pipeline/exposure_sync.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 namespace qs {
@@ -51,14 +52,20 @@ void RigVelocityTracker::Add(std::int64_t t_ns, const Eigen::Vector3d& p_SL, con
     const double dt = 1e-9 * static_cast<double>(t_ns - t_last_ns_);
     if (!(dt > 0.0) || dt > max_gap_s_) {
       has_velocity_ = false;
+      innovations_ = 0;
     } else {
       const Eigen::Vector3d v = (p_W - p_last_W_) / dt;
       if (!has_velocity_) {
         v_W_ = v;
+        s2_ = 0.0;
         has_velocity_ = true;
       } else {
         const double a = dt / (tau_s_ + dt);
+        const double inn2 = (v - v_W_).head<2>().squaredNorm();
         v_W_ += a * (v - v_W_);
+        // The innovations' mean square over some ten frames (the first ones count whole).
+        const double b = std::max(dt / (10.0 * tau_s_ + dt), 1.0 / static_cast<double>(++innovations_));
+        s2_ += b * (inn2 - s2_);
       }
     }
   }

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 
@@ -58,21 +59,31 @@ std::optional<Eigen::Vector2d> SyncedPixel(const PinholeCamera& camera, const Ri
 // frames are more than max_gap_s apart or the estimate is invalid.
 class RigVelocityTracker {
  public:
-  explicit RigVelocityTracker(double tau_s = 0.05, double max_gap_s = 0.2) : tau_s_(tau_s), max_gap_s_(max_gap_s) {}
+  RigVelocityTracker() = default;
+  RigVelocityTracker(double tau_s, double max_gap_s) : tau_s_(tau_s), max_gap_s_(max_gap_s) {}
 
   // p_SL: the landmark in S at t_ns (m); R_WS: the rig's attitude then.
   void Add(std::int64_t t_ns, const Eigen::Vector3d& p_SL, const Eigen::Matrix3d& R_WS);
-  void Reset() { has_last_ = has_velocity_ = false; }
+  void Reset() {
+    has_last_ = has_velocity_ = false;
+    innovations_ = 0;
+  }
   // The rig's velocity relative to the landmark in S of the attitude R_WS; nullopt before two
   // close frames.
   std::optional<Eigen::Vector3d> VelocityS(const Eigen::Matrix3d& R_WS) const;
+  // The RMS of the differenced velocities about the filtered one, horizontal (m/s): how well the
+  // velocity is known (the noise of the positions and the hover's accelerations together); 0
+  // before two close frames.
+  double horizontal_sigma_mps() const { return has_velocity_ ? std::sqrt(s2_) : 0.0; }
 
  private:
-  double tau_s_, max_gap_s_;
+  double tau_s_ = 0.05, max_gap_s_ = 0.2;
   bool has_last_ = false, has_velocity_ = false;
   std::int64_t t_last_ns_ = 0;
   Eigen::Vector3d p_last_W_ = Eigen::Vector3d::Zero();  // rig relative to the landmark, in W (m)
   Eigen::Vector3d v_W_ = Eigen::Vector3d::Zero();
+  double s2_ = 0.0;  // mean square of the horizontal innovations (m^2/s^2)
+  long innovations_ = 0;
 };
 
 }  // namespace qs

@@ -338,20 +338,61 @@ RigResult Pipeline::StepRig(const FramePair& pair, PipelineState* state) const {
     }
     *slot = std::move(measurement);
   };
+  // Cameras that exposed at different times (free-running webcams) while the craft moved: the
+  // second camera's landmark is brought to the first one's exposure with the attitude's body
+  // rate and the rig's velocity from earlier frames (exposure_sync.h). The depth it needs only
+  // roughly: the landmark's known size and the second camera's radius give it.
+  const bool stereo_pair = pair.rig == RigKind::kStereo;
+  RigVelocityTracker& rig_motion = stereo_pair ? state->stereo_motion : state->vergence_motion;
+  const RigidTransform& X_BS_rig = stereo_pair ? stereo_rig_.X_BS : vergence_rig_.X_BS;
+  const double sync_dt_s = 1e-9 * static_cast<double>(t_right - t_left);
+  Eigen::Vector2d right_sync_px = Eigen::Vector2d::Zero();
+  double right_sync_sigma_px = 0.0;
+  RigMotion motion;
+  if (sync_dt_s != 0.0 && std::abs(sync_dt_s) < 0.2 && tr.found && tr.landmark.radius_px > 0 &&
+      (stereo_pair || pair.measured)) {
+    const Eigen::Matrix3d R_WS_now = R_WB * X_BS_rig.rotation();
+    motion = RigMotionFrom(attitude_fresh ? pair.attitude : AttitudeSample{}, X_BS_rig.rotation(),
+                           rig_motion.VelocityS(R_WS_now));
+    const CameraIntrinsics& k = stereo_pair ? stereo_rig_.camera : vergence_rig_.camera;
+    const RigidTransform X_SC2 = stereo_pair ? stereo_rig_.X_SCr() : vergence_rig_.head2.X_SC(pair.measured->head2);
+    const double depth_m = k.fx_px * config_.landmark.radius_m / tr.landmark.radius_px;
+    const std::optional<Eigen::Vector2d> synced =
+        SyncedPixel(PinholeCamera(k), X_SC2, tr.landmark.centroid_px, depth_m, motion, sync_dt_s);
+    if (synced) {
+      right_sync_px = *synced - tr.landmark.centroid_px;
+      // What is not known of the rig's velocity moves the synced pixel by f sigma_v dt / Z.
+      right_sync_sigma_px = k.fx_px * rig_motion.horizontal_sigma_mps() * std::abs(sync_dt_s) / depth_m;
+    }
+  }
   if (pair.rig == RigKind::kStereo) {
     const auto start = Clock::now();
-    take(stereo_->Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, R_WB), "stereo", start,
-         &out.stereo);
+    take(stereo_->Estimate(pair.left, pair.right, tl.found, tl.landmark, tr.found, tr.landmark, R_WB, right_sync_px,
+                           right_sync_sigma_px),
+         "stereo", start, &out.stereo);
     for (std::size_t i = 0; i < 2; ++i) {
       const cv::Rect& w = out.stereo->poc_windows[i];
       if (!w.empty()) out.read[i] = (out.read[i] | w) & frame;
     }
   } else if (pair.measured) {
     const auto start = Clock::now();
-    take(vergence_->Estimate(tl.found, tl.landmark, tr.found, tr.landmark, *pair.measured, R_WB), "vergence", start,
+    LandmarkMeasurement l2 = tr.landmark;
+    l2.centroid_px += right_sync_px;
+    l2.sigma_px = Eigen::Vector2d(std::hypot(l2.sigma_px.x(), right_sync_sigma_px), std::hypot(l2.sigma_px.y(), right_sync_sigma_px));
+    take(vergence_->Estimate(tl.found, tl.landmark, tr.found, l2, *pair.measured, R_WB), "vergence", start,
          &out.vergence);
   } else {
     out.warnings.push_back("vergence rig: the pair carries no head angles");
+  }
+
+  // The rig's velocity from the first camera alone (which the exposure offset does not touch):
+  // its landmark ray at the depth the landmark's size gives (smooth, unlike a disparity's).
+  if (tl.found && tl.landmark.radius_px > 0 && (stereo_pair || pair.measured)) {
+    const CameraIntrinsics& k = stereo_pair ? stereo_rig_.camera : vergence_rig_.camera;
+    const RigidTransform X_SC1 = stereo_pair ? stereo_rig_.X_SCl() : vergence_rig_.head1.X_SC(pair.measured->head1);
+    const std::optional<Eigen::Vector3d> p_C1L =
+        PinholeCamera(k).Unproject(tl.landmark.centroid_px, k.fx_px * config_.landmark.radius_m / tl.landmark.radius_px);
+    if (p_C1L) rig_motion.Add(t_left, X_SC1 * *p_C1L, R_WB * X_BS_rig.rotation());
   }
 
   // Monocular (known landmark size), each camera of the rig, combined.

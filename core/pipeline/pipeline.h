@@ -58,6 +58,7 @@
 #include "core/estimation/vergence.h"
 #include "core/frames/frame_pair.h"
 #include "core/estimation/calibration_uncertainty.h"
+#include "core/pipeline/exposure_sync.h"
 #include "core/vision/disparity.h"
 #include "core/vision/hsv_thresholds.h"
 #include "core/vision/tracker.h"
@@ -126,6 +127,9 @@ struct PipelineState {
     CameraCheck check_left, check_right;
   };
   Cameras stereo, vergence;  // each rig's trackers
+  // Each rig's velocity relative to the landmark, from its estimates (exposure_sync.h): with the
+  // attitude's rate it brings the second camera's exposure to the first's.
+  RigVelocityTracker stereo_motion, vergence_motion;
   HeightFusionState fusion;
   std::int64_t frames = 0;   // pairs stepped (Step) so far
   DenseDisparityCache dense;

@@ -37,15 +37,17 @@ namespace qs {
 struct RealismProfile {
   struct Calibration {
     bool on = false;
-    // 1 sigma of what a stereo calibration leaves. focal, baseline and rotation: the bootstrap
-    // of OpenCV's stereoCalibrate over the 13 OpenCV chessboard pairs quoted in issue 18
-    // (0.26 %, 0.28 %, 0.21 / 0.11 / 0.015 deg about x / y / z); `calibrate` is being made to
-    // measure them (another part of issue 18): these are the issue's numbers. principal_px:
-    // 1 px, an assumption of the size of OpenCV's reported cx, cy standard deviations for a
-    // 640x480 webcam calibrated from a dozen views (0.5-2 px); a rectified pair shares its
-    // principal point, so the draw shifts both cameras alike (the relative part is the rotation).
-    StereoCalibrationUncertainty stereo{0.0026, 0.0028, 1.0,
-                                        Eigen::Vector3d(0.21, 0.11, 0.015) * 3.14159265358979323846 / 180.0};
+    // 1 sigma of what a stereo calibration leaves: measured by `calibrate`'s bootstrap of
+    // OpenCV's stereoCalibrate over the 13 OpenCV chessboard pairs in shared data (50 rounds,
+    // seed 1; docs/calibration_uncertainty.md): focal 0.128 %, baseline 0.121 %, the rectified
+    // principal point 1.21 px (shared by both cameras: the draw shifts both alike), rotation
+    // about x / z 0.082 / 0.014 deg, and about y the rectified residual, the disparity offset at
+    // infinity over f (0.16 px at f = 536 px: 0.017 deg). Issue 18 quoted a bootstrap with about
+    // twice these (0.26 %, 0.28 %, 0.21 / 0.11 / 0.015 deg), whose 0.11 deg about y is the raw
+    // extrinsic rotation that the fit trades against the cameras' cx; `--budget` with those is
+    // in docs/error_budget.md for comparison.
+    StereoCalibrationUncertainty stereo{0.00128, 0.00121, 1.21,
+                                        Eigen::Vector3d(0.082, 0.0171, 0.014) * 3.14159265358979323846 / 180.0};
     // Encoder zero offsets left after the vergence calibration, per joint: one step of the
     // 14-bit encoder (2 pi / 16384 = 0.38 mrad), an assumption: a calibration that reads a
     // quantised encoder at rest knows its zero to about a step.

@@ -73,7 +73,7 @@ LandmarkMeasurement At(const Eigen::Vector2d& px) {
 }
 
 // The left and right pixels of p_SL through true cameras: focal f (1 + ef), baseline b (1 + eb),
-// principal points off by e_l, e_r, the right camera rotated by theta (about x_S, y_S, z_S).
+// principal points off by e_l, e_r (the Monte Carlo shares one: a rectified pair's), the right camera rotated by theta (about x_S, y_S, z_S).
 std::pair<Eigen::Vector2d, Eigen::Vector2d> TrueProjection(const StereoCase& c, double ef, double eb,
                                                            const Eigen::Vector2d& e_l, const Eigen::Vector2d& e_r,
                                                            const Eigen::Vector3d& theta) {
@@ -104,25 +104,29 @@ std::pair<double, double> StereoMonteCarlo(const StereoCalibrationUncertainty& u
   const StereoCase c = MakeStereoCase(h_m);
   const StereoHeightEstimator est(c.rig, CentroidOnly(u));
   const cv::Mat image(480, 640, CV_8UC3, cv::Scalar::all(0));
-  const Eigen::Matrix3d R_WB = Eigen::Matrix3d::Identity();
+  // A tilted craft (4 and 3 deg): the shared principal point moves the height only through the
+  // tilt (it moves no disparity).
+  const Eigen::Matrix3d R_WB = Eigen::AngleAxisd(0.07, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+                               Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const auto nominal = TrueProjection(c, 0, 0, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector3d::Zero());
   const StereoMeasurement m0 =
       est.Estimate(image, image, true, At(nominal.first), true, At(nominal.second), R_WB);
   EXPECT_TRUE(m0.valid) << m0.reason;
-  EXPECT_NEAR(m0.height_m, c.h_true, 1e-9 * h_m);
+  const double h_true = -(R_WB * c.rig.X_BS.rotation() * c.p_SL).z();
+  EXPECT_NEAR(m0.height_m, h_true, 1e-9 * h_m);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   std::vector<double> errors;
   for (int i = 0; i < draws; ++i) {
     const double ef = u.focal_rel * n01(rng), eb = u.baseline_rel * n01(rng);
     const Eigen::Vector2d e_l(u.principal_px * n01(rng), u.principal_px * n01(rng));
-    const Eigen::Vector2d e_r(u.principal_px * n01(rng), u.principal_px * n01(rng));
+    const Eigen::Vector2d e_r = e_l;  // a rectified pair shares its principal point
     const Eigen::Vector3d theta(u.rotation_rad.x() * n01(rng), u.rotation_rad.y() * n01(rng),
                                 u.rotation_rad.z() * n01(rng));
     const auto px = TrueProjection(c, ef, eb, e_l, e_r, theta);
     const StereoMeasurement m = est.Estimate(image, image, true, At(px.first), true, At(px.second), R_WB);
     EXPECT_TRUE(m.valid) << m.reason;
-    if (m.valid) errors.push_back(m.height_m - c.h_true);
+    if (m.valid) errors.push_back(m.height_m - h_true);
   }
   return {StdDev(errors), m0.sigma_systematic_height_m};
 }
@@ -156,7 +160,8 @@ TEST(CalibrationUncertainty, StereoSystematicSigmaMatchesMonteCarloPerTermAndAll
       EXPECT_NEAR(analytic / mc, 1.0, 0.15) << name << " at " << h << " m";
     }
   }
-  // The scale: 0.11 deg about y is about 1 px of disparity, some 24 cm at 4.5 m.
+  // The scale: 0.11 deg about y is about 1 px of disparity, some 24 cm at 4.5 m (with
+  // the 0.21 deg about x, and the tilt, the rest).
   const auto [mc, analytic] = StereoMonteCarlo(all, 4.5, 2000, 99);
   EXPECT_GT(analytic, 0.15);
   EXPECT_LT(analytic, 0.40);

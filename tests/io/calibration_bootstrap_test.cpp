@@ -49,10 +49,9 @@ TEST(CalibrationBootstrap, RealChessboardPairsGiveSigmasOfTheExpectedOrderDeterm
       a.rounds, a.failed_rounds, a.seconds, 100 * u.focal_rel, 100 * u.baseline_rel, u.principal_px,
       u.rotation_rad.x() / kDeg, u.rotation_rad.y() / kDeg, u.rotation_rad.z() / kDeg, a.disparity_offset_px);
   EXPECT_GT(a.disparity_offset_px, 0.0);
-  // The propagation's independent terms bound the combined offset (the fit's trade-off only lowers it).
-  const double f = r.calibration.rectification->P1(0, 0);
-  EXPECT_LT(a.disparity_offset_px,
-            1.5 * std::hypot(f * u.rotation_rad.y(), std::sqrt(2.0) * u.principal_px));
+  // About y_S the written rotation is the rectified residual: the disparity offset over f.
+  const double f = 0.5 * (r.calibration.left.fx_px + r.calibration.right.fx_px);
+  EXPECT_NEAR(f * u.rotation_rad.y(), a.disparity_offset_px, 0.01 * a.disparity_offset_px);
   EXPECT_GE(a.rounds, 23);
   EXPECT_GE(u.focal_rel, 0.0005);
   EXPECT_LE(u.focal_rel, 0.02);

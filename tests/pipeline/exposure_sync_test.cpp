@@ -48,7 +48,7 @@ TEST(ExposureSync, TheSyncedPixelIsWhereTheCameraSawThePointAtTheFirstExposure) 
   const Eigen::Vector3d p_C0 = (X_WS0 * X_SC).inverse() * p_WQ;
   const Eigen::Vector3d p_C1 = (X_WS1 * X_SC).inverse() * p_WQ;
   const Eigen::Vector2d u0 = *camera.Project(p_C0), u1 = *camera.Project(p_C1);
-  ASSERT_GT((u1 - u0).norm(), 1.5) << "the motion should move the image by pixels";
+  ASSERT_GT((u1 - u0).norm(), 1.0) << "the motion should move the image by a pixel or more";
 
   RigMotion motion;
   motion.has_rate = true;

@@ -204,7 +204,7 @@ TEST(Realism, DrawsAreDeterministicAndIndependentOfTheOtherSwitches) {
   const RealismDraw unsync = DrawRealism(RealismProfile::Only("unsync"), 1.0 / 30, 7);
   EXPECT_EQ(unsync.right_delay_s, a.right_delay_s);
   EXPECT_EQ(unsync.stereo.rotation_rad, Eigen::Vector3d::Zero());
-  // Over many flights the rotation about y has the profile's standard deviation (0.11 deg).
+  // Over many flights the rotation about y has the profile's standard deviation.
   double s2 = 0;
   const int n = 4000;
   for (int i = 0; i < n; ++i) s2 += std::pow(DrawRealism(all, 1.0 / 30, 1000 + i).stereo.rotation_rad.y(), 2);
@@ -253,7 +253,7 @@ TEST(Realism, BudgetHasARowPerEffectSystemAndHeightAndCalibrationCostsStereoAccu
       if (b.effect == effect && b.row.system == system && b.row.h_true_m == h) return b.row.rmse_m;
     return -1.0;
   };
-  // Two draws of a 0.11 deg (about y) calibration error at 4.5 m: centimetres, where the ideal
+  // Two draws of the calibration error at 4.5 m: centimetres, where the ideal
   // rig is at millimetres.
   EXPECT_GT(rmse("calibration", "stereo", 4.5), 3 * rmse("ideal", "stereo", 4.5));
   EXPECT_GT(rmse("calibration", "stereo", 4.5), 0.01);
