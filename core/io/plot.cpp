@@ -237,8 +237,10 @@ cv::Mat RenderPlot(const std::vector<PlotSeries>& series, const PlotOptions& o) 
   return img;
 }
 
-void WritePlotPng(const std::string& path, const std::vector<PlotSeries>& series, const PlotOptions& options) {
-  const cv::Mat img = RenderPlot(series, options);
+namespace {
+
+// Whole or not at all: an earlier figure is replaced only by a complete one.
+void WritePngAtomically(const std::string& path, const cv::Mat& img) {
   std::vector<uchar> bytes;
   bool ok = false;
   try {
@@ -247,8 +249,13 @@ void WritePlotPng(const std::string& path, const std::vector<PlotSeries>& series
     ok = false;
   }
   if (!ok) throw std::runtime_error(path + ": cannot encode the PNG");
-  // Whole or not at all: an earlier figure is replaced only by a complete one.
   WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
+}
+
+}  // namespace
+
+void WritePlotPng(const std::string& path, const std::vector<PlotSeries>& series, const PlotOptions& options) {
+  WritePngAtomically(path, RenderPlot(series, options));
 }
 
 cv::Mat RenderStackedBars(const BarChart& c) {
@@ -339,15 +346,7 @@ void WritePanelsPng(const std::string& path, const std::vector<cv::Mat>& panels)
   }
   cv::Mat img = padded.empty() ? cv::Mat(1, 1, CV_8UC3, cv::Scalar(255, 255, 255)) : cv::Mat();
   if (!padded.empty()) cv::vconcat(padded, img);
-  std::vector<uchar> bytes;
-  bool ok = false;
-  try {
-    ok = cv::imencode(".png", img, bytes);
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) throw std::runtime_error(path + ": cannot encode the PNG");
-  WriteFileAtomically(path, std::string(bytes.begin(), bytes.end()));
+  WritePngAtomically(path, img);
 }
 
 }  // namespace qs

@@ -186,10 +186,11 @@ TEST(HostileCalibration, OpenCvBytesNeverLetACvExceptionOut) {
         std::string("%YAML:1.0\n") + std::string(5000, '['),
         // Found by fuzz_calibration_opencv: "rows: <" made OpenCV allocate 48 GB; a line of four
         // dashes and more made its YAML parser loop for ever, and so did a tag that starts a
-        // line (the document's root tagged), after "---" or on a line of its own.
+        // line (the document's root tagged), after "---" or on a line of its own, and a mapping
+        // whose block structure breaks (all three now stop at the strict YAML check).
         std::string("%YAML:1.0\nK1: !!opencv-matrix\n   rows: <\n   cols: 3\n   dt: d\n   data: [ 1 ]\n"),
         std::string("%YAML:1.0\n----a:1.0\n----b\n   a:1, 0. ]"), std::string("%YAML:1.\n--- !. -.\nP --\n\n"),
-        std::string("%YAML:1.\n---\n!. -.\nP --\n\n")}) {
+        std::string("%YAML:1.\n---\n!. -.\nP --\n\n"), std::string("%YAML:1.\n   d: d\n -0 --\nK1")}) {
     const std::string what = ErrorOf<CalibrationError>([&] { ParseOpenCvStereoCalibration(text, "c.yml"); });
     EXPECT_EQ(what.rfind("c.yml", 0), 0u) << what;
     EXPECT_EQ(what.find("OpenCV(4"), std::string::npos) << what;
