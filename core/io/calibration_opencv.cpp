@@ -118,13 +118,29 @@ void OpenFileStorage(cv::FileStorage& fs, const std::string& text, const std::st
     YamlLimits limits;
     limits.max_bytes = kMaxTextFileBytes;
     limits.allowed_tags = {"tag:yaml.org,2002:opencv-matrix", "tag:yaml.org,2002:opencv-nd-matrix"};
+    // Control characters (OpenCV never writes them) are refused before either parser sees them.
+    for (std::size_t at = 0; at < yaml.size(); ++at) {
+      const auto c = static_cast<unsigned char>(yaml[at]);
+      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
+        throw CalibrationError(path, "",
+                               "expected an OpenCV FileStorage file (YAML, XML or JSON), got the control "
+                               "character " + std::to_string(static_cast<int>(c)) + " in YAML text");
+      }
+    }
+    YAML::Node root;
     try {
-      LoadStrictYaml(yaml, limits);
+      root = LoadStrictYaml(yaml, limits);
     } catch (const YamlStrictError& e) {
       std::string where = e.line() > 0 ? "line " + std::to_string(e.line()) + ": " : "";
       throw CalibrationError(path, e.field(),
                              "expected an OpenCV FileStorage file (YAML, XML or JSON), got " + where +
                                  OneLine(e.message()));
+    }
+    // OpenCV's files are a mapping of keys; its parser also loops for ever on some text that
+    // YAML reads as one multi-line scalar (fuzzing: " a:P\n0 --"). Anything else stops here.
+    if (!root.IsMap()) {
+      throw CalibrationError(path, "",
+                             "expected a mapping of keys (K1, D1, ...), got YAML that is not a mapping");
     }
   }
   try {

@@ -187,10 +187,12 @@ TEST(HostileCalibration, OpenCvBytesNeverLetACvExceptionOut) {
         // Found by fuzz_calibration_opencv: "rows: <" made OpenCV allocate 48 GB; a line of four
         // dashes and more made its YAML parser loop for ever, and so did a tag that starts a
         // line (the document's root tagged), after "---" or on a line of its own, and a mapping
-        // whose block structure breaks (all three now stop at the strict YAML check).
+        // whose block structure breaks (these stop at the strict YAML check), and a root that
+        // YAML reads as a multi-line scalar (stops at the mapping check).
         std::string("%YAML:1.0\nK1: !!opencv-matrix\n   rows: <\n   cols: 3\n   dt: d\n   data: [ 1 ]\n"),
         std::string("%YAML:1.0\n----a:1.0\n----b\n   a:1, 0. ]"), std::string("%YAML:1.\n--- !. -.\nP --\n\n"),
-        std::string("%YAML:1.\n---\n!. -.\nP --\n\n"), std::string("%YAML:1.\n   d: d\n -0 --\nK1")}) {
+        std::string("%YAML:1.\n---\n!. -.\nP --\n\n"), std::string("%YAML:1.\n   d: d\n -0 --\nK1"),
+        std::string("%YAML:1.\n a:P\n0 --\n\x1a"), std::string("%YAML:1.\n a:P\n0 --\n")}) {
     const std::string what = ErrorOf<CalibrationError>([&] { ParseOpenCvStereoCalibration(text, "c.yml"); });
     EXPECT_EQ(what.rfind("c.yml", 0), 0u) << what;
     EXPECT_EQ(what.find("OpenCV(4"), std::string::npos) << what;
