@@ -266,12 +266,6 @@ TEST(Realism, BudgetHasARowPerEffectSystemAndHeightAndCalibrationCostsStereoAccu
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].rmse_m, b[i].rmse_m);
 }
 
-}  // namespace
-}  // namespace qs
-
-namespace qs {
-namespace {
-
 TEST(Realism, RegionsWithBlurDefocusAndMjpgHoldTheWholeFramesBytes) {
   const Config config;
   const Scene scene = Scene::FromConfig(config);
@@ -297,12 +291,6 @@ TEST(Realism, RegionsWithBlurDefocusAndMjpgHoldTheWholeFramesBytes) {
   EXPECT_LT(cv::countNonZero(diff.reshape(1)), static_cast<int>(0.01 * region.area() * 3));
   EXPECT_EQ(cv::countNonZero(part(cv::Rect(0, 0, 200, 100)).reshape(1)), 0) << "outside the region stays zero";
 }
-
-}  // namespace
-}  // namespace qs
-
-namespace qs {
-namespace {
 
 TEST(Realism, ExposureMismatchAndFlickerScaleTheRightCamerasChannels) {
   const Config config;
