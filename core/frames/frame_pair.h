@@ -77,6 +77,11 @@ struct FramePair {
   // The camera's own compressed bytes of left/right (an MJPG camera), when it delivered them so:
   // a recorder stores these as they came instead of encoding the images again.
   std::shared_ptr<const std::vector<std::uint8_t>> left_jpeg, right_jpeg;
+  // The JPEG quality each image went through before it got here (1..100, libjpeg's scale: an
+  // MJPG camera's stream, a recorded or stored JPEG, the simulator's MJPG effect), read from the
+  // bytes' quantisation tables where there are bytes; 0: not compressed, or not known. The
+  // estimators widen their edge error with it (block artifacts move a disk's rim).
+  int left_jpeg_quality = 0, right_jpeg_quality = 0;
 };
 
 // The pair without its truth (and vehicle sample): what a real rig would have delivered.
