@@ -14,7 +14,9 @@ bool Usable(const HeightEstimate& e) {
 
 // The systematic part of a usable estimate, within [0, sigma_m].
 double SystematicOf(const HeightEstimate& e) {
-  return std::isfinite(e.sigma_systematic_m) && e.sigma_systematic_m > 0 ? std::min(e.sigma_systematic_m, e.sigma_m) : 0.0;
+  return std::isfinite(e.sigma_systematic_m) && e.sigma_systematic_m > 0
+             ? std::min(e.sigma_systematic_m, e.sigma_m)
+             : 0.0;
 }
 
 // Its random variance: sigma_m^2 - systematic^2 (exactly sigma_m^2 without a systematic part),
@@ -24,9 +26,64 @@ double RandomVariance(const HeightEstimate& e) {
   return std::max(e.sigma_m * e.sigma_m - sys * sys, 1e-4 * e.sigma_m * e.sigma_m);
 }
 
-int SourceIndex(HeightSource s) { return static_cast<int>(s); }
+using Vector = HeightFusionState::Vector;
+using Matrix = HeightFusionState::Matrix;
+using RowVector = Eigen::Matrix<double, 1, HeightFusionState::kN>;
 
-void Symmetrize(Eigen::Matrix3d* P) { *P = 0.5 * (*P + P->transpose()).eval(); }
+// The state component of a source's bias, or -1 (fused).
+int BiasIndex(HeightSource s) {
+  switch (s) {
+    case HeightSource::kMonocular:
+      return HeightFusionState::kMonocularBias;
+    case HeightSource::kStereo:
+      return HeightFusionState::kStereoBias;
+    case HeightSource::kVergence:
+      return HeightFusionState::kVergenceBias;
+    case HeightSource::kFused:
+      break;
+  }
+  return -1;
+}
+
+// Whether state component k is a bias the filter carries now.
+bool HasBias(const HeightFusionState& s, int k) {
+  if (k == HeightFusionState::kMonocularBias) return s.bias_initialized;
+  if (k == HeightFusionState::kStereoBias || k == HeightFusionState::kVergenceBias)
+    return s.bias_scale_m[k - HeightFusionState::kMonocularBias] > 0;
+  return false;
+}
+
+// What the monocular bias's random walk is in proportion to: its systematic sigma when the source
+// reports one, else its sigma.
+double MonocularBiasUnit(const HeightFusionState& s) {
+  const double scale = s.bias_scale_m[0];
+  return scale > 0 ? scale : s.monocular_sigma_m;
+}
+
+void Symmetrize(Matrix* P) { *P = 0.5 * (*P + P->transpose()).eval(); }
+
+// A bias state follows its source's systematic sigma (see the header); the monocular one only
+// while its source reports a systematic part (otherwise it keeps the prior of its first sigma).
+void ScaleBias(HeightFusionState* s, const HeightEstimate& e) {
+  const int k = BiasIndex(e.source);
+  if (k < 0) return;
+  double& scale = s->bias_scale_m[k - HeightFusionState::kMonocularBias];
+  const double sys = SystematicOf(e);
+  if (sys == scale || (k == HeightFusionState::kMonocularBias && sys == 0)) return;
+  if (scale > 0) {
+    const double r = sys / scale;
+    s->x(k) *= r;
+    s->P.row(k) *= r;
+    s->P.col(k) *= r;
+  } else {  // a new bias state: 0, with the source's systematic variance
+    s->x(k) = 0.0;
+    s->P.row(k).setZero();
+    s->P.col(k).setZero();
+    s->P(k, k) = sys * sys;
+  }
+  scale = sys;
+  if (k == HeightFusionState::kMonocularBias) s->bias_initialized = true;
+}
 
 std::string Format(const char* fmt, double a, double b) {
   char buf[160];
@@ -38,25 +95,35 @@ std::string Format(const char* fmt, double a, double b) {
 
 void HeightFusionParams::Validate() const {
   auto require = [](bool ok, const char* field, const char* expected) {
-    if (!ok) throw std::invalid_argument(std::string("height fusion: ") + field + ": expected " + expected);
+    if (!ok)
+      throw std::invalid_argument(std::string("height fusion: ") + field + ": expected " +
+                                  expected);
   };
-  require(std::isfinite(accel_sigma_m_s2) && accel_sigma_m_s2 > 0, "accel_sigma_m_s2", "a value > 0 (m/s^2)");
-  require(std::isfinite(accel_input_sigma_m_s2) && accel_input_sigma_m_s2 > 0, "accel_input_sigma_m_s2", "a value > 0 (m/s^2)");
+  require(std::isfinite(accel_sigma_m_s2) && accel_sigma_m_s2 > 0, "accel_sigma_m_s2",
+          "a value > 0 (m/s^2)");
+  require(std::isfinite(accel_input_sigma_m_s2) && accel_input_sigma_m_s2 > 0,
+          "accel_input_sigma_m_s2", "a value > 0 (m/s^2)");
   require(std::isfinite(gate_sigma) && gate_sigma > 0, "gate_sigma", "a value > 0");
-  require(std::isfinite(disagreement_sigma) && disagreement_sigma > 0, "disagreement_sigma", "a value > 0");
+  require(std::isfinite(disagreement_sigma) && disagreement_sigma > 0, "disagreement_sigma",
+          "a value > 0");
   require(std::isfinite(max_coast_s) && max_coast_s > 0, "max_coast_s", "a value > 0 (s)");
-  require(std::isfinite(initial_velocity_sigma_m_s) && initial_velocity_sigma_m_s > 0, "initial_velocity_sigma_m_s",
-          "a value > 0 (m/s)");
-  require(std::isfinite(monocular_bias_prior) && monocular_bias_prior > 0, "monocular_bias_prior", "a value > 0");
-  require(std::isfinite(monocular_bias_drift) && monocular_bias_drift >= 0, "monocular_bias_drift", "a value >= 0");
-  require(std::isfinite(correlated_error_fraction) && correlated_error_fraction >= 0 && correlated_error_fraction <= 1,
+  require(std::isfinite(initial_velocity_sigma_m_s) && initial_velocity_sigma_m_s > 0,
+          "initial_velocity_sigma_m_s", "a value > 0 (m/s)");
+  require(std::isfinite(monocular_bias_prior) && monocular_bias_prior > 0, "monocular_bias_prior",
+          "a value > 0");
+  require(std::isfinite(monocular_bias_drift) && monocular_bias_drift >= 0, "monocular_bias_drift",
+          "a value >= 0");
+  require(std::isfinite(correlated_error_fraction) && correlated_error_fraction >= 0 &&
+              correlated_error_fraction <= 1,
           "correlated_error_fraction", "a value in [0, 1]");
   require(reset_after_rejections >= 1, "reset_after_rejections", "an integer >= 1");
 }
 
 HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
                                     const std::vector<HeightEstimate>& measurements,
-                                    const std::optional<double>& vertical_accel_m_s2, const HeightFusionParams& p) {
+                                    const std::optional<double>& vertical_accel_m_s2,
+                                    const HeightFusionParams& p) {
+  using St = HeightFusionState;
   HeightFusionState& s = *state;
   HeightFusionOutput out;
   out.estimate.t_ns = t_ns;
@@ -67,7 +134,9 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     SourceReport r;
     r.source = e.source;
     r.valid = Usable(e);
-    if (!r.valid) r.reason = e.valid ? "not a finite height and sigma" : (e.reason.empty() ? "invalid" : e.reason);
+    if (!r.valid)
+      r.reason =
+          e.valid ? "not a finite height and sigma" : (e.reason.empty() ? "invalid" : e.reason);
     out.sources.push_back(r);
     if (r.valid) usable.push_back(&e);
   }
@@ -78,59 +147,80 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
       const double comb = std::hypot(usable[i]->sigma_m, usable[j]->sigma_m);
       if (std::abs(diff) > p.disagreement_sigma * comb && !out.disagreement) {
         out.disagreement = true;
-        out.warning = std::string(HeightSourceName(usable[i]->source)) + " and " + HeightSourceName(usable[j]->source) +
-                      Format(" disagree by %.3f m (%.1f combined sigmas)", std::abs(diff), std::abs(diff) / comb);
+        out.warning = std::string(HeightSourceName(usable[i]->source)) + " and " +
+                      HeightSourceName(usable[j]->source) +
+                      Format(" disagree by %.3f m (%.1f combined sigmas)", std::abs(diff),
+                             std::abs(diff) / comb);
       }
     }
   }
 
-  for (const HeightEstimate* e : usable) s.sigma_sys_m[SourceIndex(e->source)] = SystematicOf(*e);
-  // Monocular measurements see h + b; the bias gets its prior with the first one.
+  // The bias states follow their sources' systematic sigma; a monocular source without one gives
+  // its bias the prior of its first sigma (times monocular_bias_prior).
   for (const HeightEstimate* e : usable) {
+    ScaleBias(&s, *e);
     if (e->source != HeightSource::kMonocular) continue;
     s.monocular_sigma_m = e->sigma_m;
     if (!s.bias_initialized) {
       s.bias_initialized = true;
-      s.x(2) = 0.0;
-      s.P.row(2).setZero();
-      s.P.col(2).setZero();
-      s.P(2, 2) = std::pow(p.monocular_bias_prior * e->sigma_m, 2);
+      s.x(St::kMonocularBias) = 0.0;
+      s.P.row(St::kMonocularBias).setZero();
+      s.P.col(St::kMonocularBias).setZero();
+      s.P(St::kMonocularBias, St::kMonocularBias) =
+          std::pow(p.monocular_bias_prior * e->sigma_m, 2);
     }
   }
-  const double bias_var = s.bias_initialized ? s.P(2, 2) : 0.0;
+  // Each source's bias variance (0 without a bias state).
+  auto bias_var = [&](const HeightEstimate& e) {
+    return HasBias(s, BiasIndex(e.source)) ? s.P(BiasIndex(e.source), BiasIndex(e.source)) : 0.0;
+  };
   auto start = [&]() {
-    // From this step's measurements; the monocular ones only when nothing else is valid.
+    // From this step's measurements, each less its bias estimate; the monocular ones only when
+    // nothing else is valid. h0 = sum_i a_i (z_i - b_i) with a_i = w_i / sum w, w_i = 1 / (R_i +
+    // P_bibi); its covariance with the biases follows exactly (the biases keep theirs).
     bool others = false;
     for (const HeightEstimate* e : usable) others = others || e->source != HeightSource::kMonocular;
     double w = 0, wh = 0;
-    Eigen::Vector4d w_sys = Eigen::Vector4d::Zero();
     for (const HeightEstimate* e : usable) {
-      const bool mono = e->source == HeightSource::kMonocular;
-      if (mono && others) continue;
-      const double wi = 1.0 / (RandomVariance(*e) + (mono ? bias_var : 0.0));
+      if (e->source == HeightSource::kMonocular && others) continue;
+      const int k = BiasIndex(e->source);
+      const double wi = 1.0 / (RandomVariance(*e) + bias_var(*e));
       w += wi;
-      wh += wi * (e->h_m - (mono ? s.x(2) : 0.0));
-      w_sys[SourceIndex(e->source)] += wi;
+      wh += wi * (e->h_m - (k >= 0 ? s.x(k) : 0.0));
     }
-    s.W_sys.row(0) = (w_sys / w).transpose();
-    s.W_sys.row(1).setZero();
-    if (!s.bias_initialized) s.W_sys.row(2).setZero();
+    Vector a = Vector::Zero();  // over the bias components
+    double random_var = 0.0;
+    for (const HeightEstimate* e : usable) {
+      if (e->source == HeightSource::kMonocular && others) continue;
+      const double ai = 1.0 / (RandomVariance(*e) + bias_var(*e)) / w;
+      const int k = BiasIndex(e->source);
+      if (k >= 0 && bias_var(*e) > 0) a(k) += ai;
+      random_var += ai * ai * RandomVariance(*e);
+    }
     s.initialized = true;
     s.t_ns = t_ns;
-    s.x(0) = wh / w;
-    s.x(1) = 0.0;
-    s.P.topLeftCorner<2, 2>().setZero();
-    s.P.block<2, 1>(0, 2).setZero();
-    s.P.block<1, 2>(2, 0).setZero();
-    s.P(0, 0) = 1.0 / w;
-    s.P(1, 1) = p.initial_velocity_sigma_m_s * p.initial_velocity_sigma_m_s;
-    if (!s.bias_initialized) s.P(2, 2) = 1.0;  // unused until a monocular source appears
+    s.x(St::kH) = wh / w;
+    s.x(St::kV) = 0.0;
+    const RowVector Pab = a.transpose() * s.P;  // rows kH, kV of a are 0
+    s.P.row(St::kH) = -Pab;
+    s.P.col(St::kH) = -Pab.transpose();
+    s.P.row(St::kV).setZero();
+    s.P.col(St::kV).setZero();
+    s.P(St::kH, St::kH) = random_var + Pab.dot(a);
+    s.P(St::kV, St::kV) = p.initial_velocity_sigma_m_s * p.initial_velocity_sigma_m_s;
+    if (!s.bias_initialized) {  // unused until a monocular source appears
+      s.P.row(St::kMonocularBias).setZero();
+      s.P.col(St::kMonocularBias).setZero();
+      s.P(St::kMonocularBias, St::kMonocularBias) = 1.0;
+    }
+    Symmetrize(&s.P);
     s.last_update_ns = t_ns;
     s.rejected_steps = 0;
     for (std::size_t i = 0; i < measurements.size(); ++i) {
       const bool mono = measurements[i].source == HeightSource::kMonocular;
       out.sources[i].used = out.sources[i].valid && (!mono || !others);
-      if (out.sources[i].valid && !out.sources[i].used) out.sources[i].reason = "not used to start the filter";
+      if (out.sources[i].valid && !out.sources[i].used)
+        out.sources[i].reason = "not used to start the filter";
       if (out.sources[i].used) out.sources[i].reason.clear();
     }
     out.reset = true;
@@ -145,83 +235,119 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
       const bool accel = vertical_accel_m_s2.has_value() && std::isfinite(*vertical_accel_m_s2);
       const double a = accel ? *vertical_accel_m_s2 : 0.0;
       const double q = accel ? p.accel_input_sigma_m_s2 : p.accel_sigma_m_s2;
-      Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
-      F(0, 1) = dt;
-      const Eigen::Vector3d G(0.5 * dt * dt, dt, 0.0);
-      const Eigen::Vector3d x = F * s.x + G * a;
-      Eigen::Matrix3d P = F * s.P * F.transpose() + q * q * G * G.transpose();
-      if (s.bias_initialized) P(2, 2) += std::pow(p.monocular_bias_drift * s.monocular_sigma_m, 2) * dt;
+      Matrix F = Matrix::Identity();
+      F(St::kH, St::kV) = dt;
+      Vector G = Vector::Zero();
+      G(St::kH) = 0.5 * dt * dt;
+      G(St::kV) = dt;
+      const Vector x = F * s.x + G * a;
+      Matrix P = F * s.P * F.transpose() + q * q * G * G.transpose();
+      if (s.bias_initialized)
+        P(St::kMonocularBias, St::kMonocularBias) +=
+            std::pow(p.monocular_bias_drift * MonocularBiasUnit(s), 2) * dt;
       if (x.allFinite() && P.allFinite()) {
         s.x = x;
         s.P = P;
         Symmetrize(&s.P);
         s.t_ns = t_ns;
-        s.W_sys = (F * s.W_sys).eval();
       }
     }
     // Update, one source at a time.
     bool any_used = false;
-    double info = 0.0;  // sum of 1 / sigma^2 of the accepted measurements
+    // sum of 1 / R of the accepted measurements (plus a monocular bias's prior variance while it
+    // has no systematic sigma to follow): the floor below is on the errors the filter takes as
+    // white; the biases are states, their uncertainty is in P.
+    double info = 0.0;
     std::size_t k = 0;
     for (std::size_t i = 0; i < measurements.size(); ++i) {
       SourceReport& r = out.sources[i];
       if (!r.valid) continue;
       const HeightEstimate& e = *usable[k++];
       const double R = RandomVariance(e);
-      const bool mono = e.source == HeightSource::kMonocular;
-      const Eigen::RowVector3d H(1.0, 0.0, mono ? 1.0 : 0.0);
+      const double prior_bias_var =
+          e.source == HeightSource::kMonocular && s.bias_scale_m[0] == 0 ? bias_var(e) : 0.0;
+      RowVector H = RowVector::Zero();
+      H(St::kH) = 1.0;
+      const int b = BiasIndex(e.source);
+      if (HasBias(s, b)) H(b) = 1.0;
       const double S = (H * s.P * H.transpose())(0, 0) + R;
       const double y = e.h_m - (H * s.x)(0, 0);
-      // The innovation's systematic variance: this source's error less the state's share of all.
-      Eigen::RowVector4d c = -(H * s.W_sys);
-      c[SourceIndex(e.source)] += 1.0;
-      const double S_sys = c.cwiseProduct(s.sigma_sys_m.transpose()).squaredNorm();
-      r.nis = y * y / (S + S_sys);
+      r.nis = y * y / S;
       if (!(r.nis <= p.gate_sigma * p.gate_sigma)) {
-        r.reason = Format("rejected: %.1f sigma from the prediction (gate %.1f)", std::sqrt(r.nis), p.gate_sigma);
+        r.reason = Format("rejected: %.1f sigma from the prediction (gate %.1f)", std::sqrt(r.nis),
+                          p.gate_sigma);
         continue;
       }
-      const Eigen::Vector3d K = s.P * H.transpose() / S;
-      const Eigen::Matrix3d IKH = Eigen::Matrix3d::Identity() - K * H;
-      const Eigen::Matrix3d P = IKH * s.P * IKH.transpose() + R * K * K.transpose();
-      const Eigen::Vector3d x = s.x + K * y;
+      const Vector K = s.P * H.transpose() / S;
+      const Matrix IKH = Matrix::Identity() - K * H;
+      const Matrix P = IKH * s.P * IKH.transpose() + R * K * K.transpose();
+      const Vector x = s.x + K * y;
       if (!x.allFinite() || !P.allFinite()) continue;
       s.x = x;
       s.P = P;
       Symmetrize(&s.P);
-      Eigen::Matrix<double, 3, 4> W = IKH * s.W_sys;
-      W.col(SourceIndex(e.source)) += K;
-      s.W_sys = W;
       r.used = true;
       any_used = true;
-      info += 1.0 / (R + (mono ? bias_var : 0.0));
+      info += 1.0 / (R + prior_bias_var);
     }
     const double floor_var = p.correlated_error_fraction * p.correlated_error_fraction / info;
-    if (any_used && s.P(0, 0) < floor_var) s.P(0, 0) = floor_var;
+    if (any_used && s.P(St::kH, St::kH) < floor_var) s.P(St::kH, St::kH) = floor_var;
     if (any_used) {
       s.last_update_ns = t_ns;
       s.rejected_steps = 0;
     } else if (!usable.empty()) {
       if (++s.rejected_steps >= p.reset_after_rejections) {
         start();
-        if (out.warning.empty()) out.warning = "every source was rejected for several frames: the filter restarted";
+        if (out.warning.empty())
+          out.warning = "every source was rejected for several frames: the filter restarted";
       } else if (out.warning.empty()) {
         out.warning = "every source rejected as an outlier this frame";
       }
     }
   }
 
-  const bool fresh = s.initialized && 1e-9 * static_cast<double>(t_ns - s.last_update_ns) <= p.max_coast_s;
-  if (fresh && s.x.allFinite() && s.P(0, 0) > 0) {
+  // Each source's bias estimate.
+  for (SourceReport& r : out.sources) {
+    const int b = BiasIndex(r.source);
+    if (!HasBias(s, b) || !std::isfinite(s.x(b)) || !(s.P(b, b) >= 0)) continue;
+    r.bias_m = s.x(b);
+    r.bias_sigma_m = std::sqrt(s.P(b, b));
+  }
+
+  const bool fresh =
+      s.initialized && 1e-9 * static_cast<double>(t_ns - s.last_update_ns) <= p.max_coast_s;
+  if (fresh && s.x.allFinite() && s.P(St::kH, St::kH) > 0) {
     out.estimate.valid = true;
-    out.estimate.h_m = s.x(0);
-    const double sys = s.W_sys.row(0).cwiseProduct(s.sigma_sys_m.transpose()).norm();
-    out.estimate.sigma_m = std::sqrt(s.P(0, 0));
-    if (sys > 0 && std::isfinite(sys)) {
-      out.estimate.sigma_systematic_m = sys;
-      out.estimate.sigma_m = std::hypot(out.estimate.sigma_m, sys);
+    out.estimate.h_m = s.x(St::kH);
+    out.estimate.sigma_m = std::sqrt(s.P(St::kH, St::kH));
+    // The floor no number of frames removes: a perfect mix of the systematic errors of the
+    // sources used this step (of those usable when none was used).
+    double info_sys = 0.0;
+    bool all_systematic = false;
+    for (int pass = 0; pass < 2 && !all_systematic && info_sys == 0.0; ++pass) {
+      bool any = false;
+      all_systematic = true;
+      std::size_t u = 0;
+      for (std::size_t i = 0; i < measurements.size(); ++i) {
+        if (!out.sources[i].valid) continue;
+        const HeightEstimate& e = *usable[u++];
+        if (pass == 0 && !out.sources[i].used) continue;
+        any = true;
+        const double sys = SystematicOf(e);
+        if (sys > 0)
+          info_sys += 1.0 / (sys * sys);
+        else
+          all_systematic = false;
+      }
+      if (!any) all_systematic = false, info_sys = 0.0;
     }
-    out.velocity_m_s = s.x(1);
+    if (all_systematic && info_sys > 0) {
+      // (Only a bound for a steady geometry: while the height changes, biases that scale
+      // differently with it, stereo's Z^2 and a focal length's Z, become separable, and P_hh
+      // can go below it.)
+      out.estimate.sigma_systematic_m = std::min(1.0 / std::sqrt(info_sys), out.estimate.sigma_m);
+    }
+    out.velocity_m_s = s.x(St::kV);
   } else {
     std::string why;
     for (const SourceReport& r : out.sources) {
@@ -230,7 +356,8 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     }
     out.estimate.reason =
         s.initialized ? Format("no accepted height measurement for %.2f s (max_coast_s %.2f s)",
-                               1e-9 * static_cast<double>(t_ns - s.last_update_ns), p.max_coast_s) + why
+                               1e-9 * static_cast<double>(t_ns - s.last_update_ns), p.max_coast_s) +
+                            why
                       : "no valid height measurement yet" + why;
   }
   return out;

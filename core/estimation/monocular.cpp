@@ -1,11 +1,24 @@
 #include "core/estimation/monocular.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "core/geometry/disk_image.h"
 
 namespace qs {
+
+namespace {
+constexpr double kJpegEdgePxPerScale = 0.079;  // tests/bench/mjpg_edge_eval (monocular.h)
+constexpr double kJpegEdgeFloorPx = 0.015;
+}  // namespace
+
+double JpegEdgeSigmaPx(int quality) {
+  if (quality <= 0) return 0.0;
+  const int q = std::min(quality, 100);
+  const double scale = q < 50 ? 50.0 / q : (200.0 - 2.0 * q) / 100.0;
+  return std::hypot(kJpegEdgePxPerScale * scale, kJpegEdgeFloorPx);
+}
 
 HeightEstimate MonocularMeasurement::ToHeightEstimate(std::int64_t t_ns) const {
   HeightEstimate e = MakeHeightEstimate(t_ns, HeightSource::kMonocular, valid, height_m, sigma_height_m, reason);
@@ -30,7 +43,8 @@ MonocularHeightEstimator::MonocularHeightEstimator(const CameraIntrinsics& camer
 }
 
 MonocularMeasurement MonocularHeightEstimator::Estimate(bool found, const LandmarkMeasurement& l,
-                                                        const RigidTransform& X_SC, const Eigen::Matrix3d& R_WS) const {
+                                                        const RigidTransform& X_SC, const Eigen::Matrix3d& R_WS,
+                                                        int jpeg_quality) const {
   MonocularMeasurement m;
   if (!found) {
     m.reason = "landmark not found";
@@ -97,8 +111,12 @@ MonocularMeasurement MonocularHeightEstimator::Estimate(bool found, const Landma
   m.height_m = h;
   m.range_m = s;
   m.sigma_height_m = camera_height * rel;
-  if (options_.focal_rel_sigma > 0) {
-    m.sigma_systematic_height_m = std::abs(camera_height) * options_.focal_rel_sigma;
+  // The systematic parts: the focal length's and the compression's (a rim moved by e px all
+  // round moves the area by 2 pi r e, the height by e / r of itself).
+  const double rel_jpeg = 0.5 * 2 * M_PI * l.radius_px * JpegEdgeSigmaPx(jpeg_quality) / l.area_px2;
+  const double rel_sys = std::hypot(options_.focal_rel_sigma, rel_jpeg);
+  if (rel_sys > 0) {
+    m.sigma_systematic_height_m = std::abs(camera_height) * rel_sys;
     m.sigma_height_m = std::hypot(m.sigma_height_m, m.sigma_systematic_height_m);
   }
   return m;

@@ -17,7 +17,9 @@
 // The calibration's focal length error (focal_rel_sigma, from a calibration's uncertainty): the
 // range s is proportional to f (s = f r sqrt(pi cos(theta) / A)), so the camera's height moves by
 // camera_height * focal_rel_sigma: a systematic part, fixed over a flight, added in quadrature
-// and reported on its own (the pair's cameras share the rectified f: common to both).
+// and reported on its own (the pair's cameras share the rectified f: common to both). A JPEG
+// compressed image (Estimate's jpeg_quality) adds the rim error JpegEdgeSigmaPx, e / r_px of
+// the height, to that systematic part.
 //
 // Units: m, px, rad. Invalid (with a reason, never NaN) when the landmark is missing, too small
 // (radius below min_radius_px), clipped by the image border or the geometry degenerates.
@@ -34,6 +36,19 @@
 
 namespace qs {
 
+// The rim position error (px) that JPEG compression at libjpeg quality `quality` (1..100; 0: not
+// compressed) puts in a landmark's measured size. The quantisation step of every DCT coefficient
+// scales as libjpeg's quality scaling, s(q) = 50 / q below 50 and (200 - 2 q) / 100 from 50 up,
+// and so do the block artifacts along the rim; the chroma subsampling smears the red rim at any
+// quality. So e(q) = sqrt((kJpegEdgePxPerScale s(q))^2 + kJpegEdgeFloorPx^2), fitted to
+// tests/bench/mjpg_edge_eval (the realistic rig's MJPG effect, OpenCV's libjpeg with 4:2:0
+// chroma, radii 12 to 55 px): measured 0.05-0.11 px at q 50, 0.03-0.036 at 80, 0.016-0.019 at
+// 90, 0.014-0.018 at 95; the model gives 0.081, 0.035, 0.022, 0.017. Most of it is a bias
+// (the disk comes out smaller, the height larger), the same from flight to flight: it is not
+// corrected (another encoder, 4:2:2 chroma as UVC cameras send, moves it differently) but counted
+// as a systematic part of the height's sigma, which frames do not average away.
+double JpegEdgeSigmaPx(int quality);
+
 struct MonocularHeightOptions {
   double landmark_radius_m = 0.10;
   double radius_rel_sigma = 0.0;    // relative uncertainty of the landmark's true radius
@@ -48,7 +63,7 @@ struct MonocularMeasurement {
   bool valid = false;
   std::string reason;
   double height_m = 0.0, sigma_height_m = 0.0;  // sigma: random and systematic in quadrature
-  double sigma_systematic_height_m = 0.0;        // the focal length's part of sigma_height_m
+  double sigma_systematic_height_m = 0.0;        // the focal length's and JPEG's part of sigma_height_m
   double range_m = 0.0;  // camera to disk centre
   HeightEstimate ToHeightEstimate(std::int64_t t_ns) const;
 };
@@ -59,8 +74,9 @@ class MonocularHeightEstimator {
   MonocularHeightEstimator(const CameraIntrinsics& camera, const MonocularHeightOptions& options = {});
 
   // One camera: X_SC its pose in the rig, R_WS the rig's attitude.
+  // jpeg_quality: what the image went through (FramePair::left_jpeg_quality), 0 for none.
   MonocularMeasurement Estimate(bool found, const LandmarkMeasurement& l, const RigidTransform& X_SC,
-                                const Eigen::Matrix3d& R_WS) const;
+                                const Eigen::Matrix3d& R_WS, int jpeg_quality = 0) const;
   // Several cameras (e.g. the stereo pair): inverse-variance mean of the valid ones; invalid
   // when none is, with the first camera's reason.
   static MonocularMeasurement Combine(const MonocularMeasurement& a, const MonocularMeasurement& b);

@@ -404,8 +404,8 @@ RigResult Pipeline::StepRig(const FramePair& pair, PipelineState* state) const {
     const RigidTransform X_SC1 = stereo_rig ? stereo_rig_.X_SCl() : vergence_rig_.head1.X_SC(pair.measured->head1);
     const RigidTransform X_SC2 = stereo_rig ? stereo_rig_.X_SCr() : vergence_rig_.head2.X_SC(pair.measured->head2);
     const MonocularHeightEstimator& mono = stereo_rig ? *monocular_stereo_ : *monocular_vergence_;
-    const MonocularMeasurement a = mono.Estimate(tl.found, tl.landmark, X_SC1, R_WS);
-    const MonocularMeasurement b = mono.Estimate(tr.found, tr.landmark, X_SC2, R_WS);
+    const MonocularMeasurement a = mono.Estimate(tl.found, tl.landmark, X_SC1, R_WS, pair.left_jpeg_quality);
+    const MonocularMeasurement b = mono.Estimate(tr.found, tr.landmark, X_SC2, R_WS, pair.right_jpeg_quality);
     out.monocular = MonocularHeightEstimator::Combine(a, b);
     out.estimates.push_back(out.monocular->ToHeightEstimate(pair.t_ns));
   }

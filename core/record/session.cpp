@@ -73,6 +73,31 @@ struct In {
   }
 };
 
+// The fusion filter's state: x (h, v, monocular bias, stereo bias, vergence bias) and P (5 x 5,
+// symmetric, so its storage order does not matter), bias_scale_m; a session written before the
+// stereo and vergence biases has 3 and 3 x 3 (h, v, monocular bias): those are read into the
+// first components and the other two biases start absent.
+void ReadFusionState(const In& f, HeightFusionState* out) {
+  using St = HeightFusionState;
+  const json& x = f.At("x");
+  if (x.is_array() && x.size() == 3) {
+    const Eigen::Vector3d x3 = f.V<3>("x");
+    const Eigen::Matrix3d P3 = f.M3("P");
+    out->x.setZero();
+    out->x.head<3>() = x3;
+    out->P.setZero();
+    out->P.topLeftCorner<3, 3>() = P3;
+    out->bias_scale_m.setZero();
+    return;
+  }
+  out->x = f.V<St::kN>("x");
+  const Eigen::Matrix<double, St::kN * St::kN, 1> P = f.V<St::kN * St::kN>("P");
+  out->P = Eigen::Map<const St::Matrix>(P.data());
+  out->bias_scale_m = f.V<3>("bias_scale_m");
+  if (!out->x.allFinite() || !out->P.allFinite() || !out->bias_scale_m.allFinite() || !(out->bias_scale_m.array() >= 0).all())
+    f.Fail("x", "expected finite numbers and bias scales >= 0");
+}
+
 json Parse(const std::string& text, const char* channel) {
   json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) throw SessionError(std::string(channel) + ": the message is not a JSON object");
@@ -349,7 +374,8 @@ std::string PipelineStateToJson(std::int64_t index, std::int64_t t_ns, const Pip
   json fusion{{"initialized", f.initialized},
               {"t_ns", f.t_ns},
               {"x", Vec(f.x)},
-              {"P", Mat3(f.P)},
+              {"P", Vec(Eigen::Map<const Eigen::VectorXd>(f.P.data(), f.P.size()))},
+              {"bias_scale_m", Vec(f.bias_scale_m)},
               {"bias_initialized", f.bias_initialized},
               {"monocular_sigma_m", f.monocular_sigma_m},
               {"last_update_ns", f.last_update_ns},
@@ -377,8 +403,7 @@ PipelineState PipelineStateFromJson(const std::string& text, std::int64_t* index
   const In f = in.Sub("fusion");
   s.fusion.initialized = f.B("initialized");
   s.fusion.t_ns = f.I("t_ns");
-  s.fusion.x = f.V<3>("x");
-  s.fusion.P = f.M3("P");
+  ReadFusionState(f, &s.fusion);
   s.fusion.bias_initialized = f.B("bias_initialized");
   s.fusion.monocular_sigma_m = f.D("monocular_sigma_m");
   s.fusion.last_update_ns = f.I("last_update_ns");

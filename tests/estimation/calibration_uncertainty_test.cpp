@@ -352,5 +352,92 @@ TEST(CalibrationUncertainty, FusionWithoutSystematicPartIsTheFilterAsBefore) {
   EXPECT_NEAR(out.estimate.sigma_m, params.correlated_error_fraction * 0.01, 1e-3);
 }
 
+TEST(CalibrationUncertainty, FusionWeighsEachSourceByItsTotalErrorAndLearnsTheBiases) {
+  // The realistic rig at 4.5 m (docs/error_budget.md): stereo with 3 mm of noise and 4.5 cm of
+  // calibration bias, the monocular height with 7 mm of noise and 6 mm of bias. A filter that
+  // weighed by the random parts alone would follow stereo (4.5 cm); the fused error must be about
+  // the optimal mix of the two (1 / sqrt(1 / 4.5^2 + 1 / 0.6^2) cm for the biases, the monocular
+  // noise averaged), far better than stereo, and its sigma must still say so over the flights.
+  const HeightFusionParams params;
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double h = 4.5, sr = 0.003, ss = 0.045, mr = 0.007, ms = 0.006;
+  double sum_e2 = 0, sum_s2 = 0, sum_stereo_bias_err2 = 0, sum_stereo_bias_s2 = 0;
+  const int flights = 300;
+  for (int f = 0; f < flights; ++f) {
+    HeightFusionState state;
+    const double bs = ss * n01(rng), bm = ms * n01(rng);
+    HeightFusionOutput out;
+    for (int i = 0; i < 30; ++i) {  // one second of a hover
+      const std::int64_t t = static_cast<std::int64_t>(i) * 33'333'333;
+      out = StepHeightFusion(&state, t,
+                             {Source(HeightSource::kStereo, h + bs + sr * n01(rng), sr, ss, t),
+                              Source(HeightSource::kMonocular, h + bm + mr * n01(rng), mr, ms, t)},
+                             0.0, params);
+      ASSERT_TRUE(out.estimate.valid);
+      ASSERT_GE(out.estimate.sigma_m, 1.0 / std::sqrt(1 / (ss * ss) + 1 / (ms * ms)) * 0.999) << i;
+    }
+    sum_e2 += std::pow(out.estimate.h_m - h, 2);
+    sum_s2 += out.estimate.sigma_m * out.estimate.sigma_m;
+    ASSERT_EQ(out.sources[0].source, HeightSource::kStereo);
+    ASSERT_GT(out.sources[0].bias_sigma_m, 0.0);
+    sum_stereo_bias_err2 += std::pow(out.sources[0].bias_m - bs, 2);
+    sum_stereo_bias_s2 += std::pow(out.sources[0].bias_sigma_m, 2);
+  }
+  const double rms = std::sqrt(sum_e2 / flights);
+  const double ratio = std::sqrt(sum_e2 / sum_s2);
+  const double bias_ratio = std::sqrt(sum_stereo_bias_err2 / sum_stereo_bias_s2);
+  std::printf("stereo 4.5 cm bias, monocular 0.6 cm: fused RMS %.2f cm, RMS / sigma %.3f; stereo bias learnt to %.2f cm "
+              "(RMS / sigma %.3f)\n",
+              100 * rms, ratio, 100 * std::sqrt(sum_stereo_bias_err2 / flights), bias_ratio);
+  EXPECT_LT(rms, 0.0075);  // the optimal mix is about 0.63 cm; stereo alone 4.5 cm
+  EXPECT_GT(ratio, 0.8);
+  EXPECT_LT(ratio, 1.25);
+  // The stereo bias is learnt against the monocular range, and the filter knows how well.
+  EXPECT_LT(std::sqrt(sum_stereo_bias_err2 / flights), 0.25 * ss);
+  EXPECT_GT(bias_ratio, 0.8);
+  EXPECT_LT(bias_ratio, 1.25);
+}
+
+TEST(CalibrationUncertainty, FusionBiasFollowsTheSourcesSensitivityAsTheHeightChanges) {
+  // A climb from 1 m to 4 m over 5 s: the stereo pair's disparity offset d0 (fixed, sigma 0.16
+  // px) moves its height by Z^2 d0 / (f b), and the systematic sigma it reports follows Z^2. The
+  // filter scales its bias state with that sigma, so the fused error stays consistent with its
+  // sigma all the way up (a bias state in metres, held constant, would be wrong by 16x at the
+  // top). The monocular source has a focal error (sigma 0.13 %: h x 0.0013).
+  const HeightFusionParams params;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double fb = 700.0 * 0.1, sigma_d0 = 0.16;
+  double sum_e2_top = 0, sum_s2_top = 0;
+  const int flights = 200;
+  for (int f = 0; f < flights; ++f) {
+    HeightFusionState state;
+    const double d0 = sigma_d0 * n01(rng), focal = 0.0013 * n01(rng);
+    HeightFusionOutput out;
+    double h = 1.0;
+    for (int i = 0; i <= 150; ++i) {
+      const std::int64_t t = static_cast<std::int64_t>(i) * 33'333'333;
+      h = 1.0 + 3.0 * i / 150.0;
+      const double ss = h * h * sigma_d0 / fb, sr = 0.1 * ss + 0.0005;
+      const double ms = 0.0013 * h, mr = 0.002 * h;
+      out = StepHeightFusion(&state, t,
+                             {Source(HeightSource::kStereo, h + h * h * d0 / fb + sr * n01(rng), sr, ss, t),
+                              Source(HeightSource::kMonocular, h + focal * h + mr * n01(rng), mr, ms, t)},
+                             0.0, params);  // the IMU's vertical acceleration: a steady climb
+      ASSERT_TRUE(out.estimate.valid) << i;
+    }
+    sum_e2_top += std::pow(out.estimate.h_m - h, 2);
+    sum_s2_top += out.estimate.sigma_m * out.estimate.sigma_m;
+  }
+  const double ratio = std::sqrt(sum_e2_top / sum_s2_top);
+  std::printf("climb 1 -> 4 m: fused RMS at the top %.2f cm, RMS / sigma %.3f\n", 100 * std::sqrt(sum_e2_top / flights),
+              ratio);
+  // Within issue 18's 1.5x; on the safe side (about 0.75) because the monocular bias is allowed
+  // a random walk (monocular_bias_drift) that this constant focal error does not make.
+  EXPECT_GT(ratio, 1 / 1.5);
+  EXPECT_LT(ratio, 1.25);
+}
+
 }  // namespace
 }  // namespace qs

@@ -44,7 +44,7 @@ TEST(HeightFusion, NeesIsConsistentAndCovarianceStaysPositiveDefinite) {
                                           Meas(HeightSource::kVergence, t, x(0) + 0.03 * n(rng), 0.03)};
       const HeightFusionOutput o = StepHeightFusion(&s, t, z, std::nullopt, p);
       ASSERT_TRUE(o.estimate.valid);
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(s.P);
+      const Eigen::SelfAdjointEigenSolver<HeightFusionState::Matrix> eig(s.P);
       ASSERT_GT(eig.eigenvalues().minCoeff(), 0.0) << "run " << run << " step " << k;
       if (k >= 20) {  // past the start-up, where v is still the prior
         const Eigen::Vector2d e = s.x.head<2>() - x;

@@ -22,6 +22,7 @@
 #include "core/record/mcap_export.h"
 #include "core/record/recorder.h"
 #include "core/record/replay_source.h"
+#include "core/record/session.h"
 #include "core/record/session_reader.h"
 #include "core/record/session_tools.h"
 #include "core/sim/sim_sources.h"
@@ -70,6 +71,45 @@ fs::path RecordKinematic(const fs::path& dir, const std::string& frames = "lossl
 
 bool SameImage(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
+}
+
+TEST(Session, AFusionStateOfTheEarlierThreeComponentFormReadsIntoTheFirstComponents) {
+  // Sessions recorded before the stereo and vergence bias states carry x = (h, v, b) and a 3 x 3
+  // P: they read into the first components, the new biases absent; the present form round-trips.
+  const std::string old_form =
+      R"({"index":4,"t_ns":100,"frames":5,"stereo":{"left":%T,"right":%T},"vergence":{"left":%T,"right":%T},)"
+      R"("fusion":{"initialized":true,"t_ns":100,"x":[1.5,0.01,0.002],"P":[1e-4,0,0,0,1e-2,0,0,0,4e-6],)"
+      R"("bias_initialized":true,"monocular_sigma_m":0.002,"last_update_ns":100,"rejected_steps":0}})";
+  PipelineState fresh;
+  const std::string current = PipelineStateToJson(4, 100, fresh);
+  // The trackers' JSON as the present writer makes it.
+  const std::string key = "\"left\":";
+  const std::size_t a = current.find(key) + key.size();
+  std::size_t depth = 0, b = a;
+  for (; b < current.size(); ++b) {
+    if (current[b] == '{') ++depth;
+    if (current[b] == '}' && --depth == 0) break;
+  }
+  const std::string tracker = current.substr(a, b + 1 - a);
+  std::string text = old_form;
+  for (std::size_t at; (at = text.find("%T")) != std::string::npos;) text.replace(at, 2, tracker);
+  const PipelineState s = PipelineStateFromJson(text);
+  EXPECT_EQ(s.fusion.x(HeightFusionState::kH), 1.5);
+  EXPECT_EQ(s.fusion.x(HeightFusionState::kMonocularBias), 0.002);
+  EXPECT_EQ(s.fusion.x(HeightFusionState::kStereoBias), 0.0);
+  EXPECT_EQ(s.fusion.P(HeightFusionState::kMonocularBias, HeightFusionState::kMonocularBias), 4e-6);
+  EXPECT_EQ(s.fusion.P(HeightFusionState::kStereoBias, HeightFusionState::kStereoBias), 0.0);
+  EXPECT_EQ(s.fusion.bias_scale_m, Eigen::Vector3d::Zero());
+
+  PipelineState t = s;
+  t.fusion.x(HeightFusionState::kStereoBias) = -0.03;
+  t.fusion.P(HeightFusionState::kStereoBias, HeightFusionState::kH) = -2e-4;
+  t.fusion.P(HeightFusionState::kH, HeightFusionState::kStereoBias) = -2e-4;
+  t.fusion.bias_scale_m = Eigen::Vector3d(0.0, 0.045, 0.0);
+  const PipelineState u = PipelineStateFromJson(PipelineStateToJson(4, 100, t));
+  EXPECT_EQ(u.fusion.x, t.fusion.x);
+  EXPECT_EQ(u.fusion.P, t.fusion.P);
+  EXPECT_EQ(u.fusion.bias_scale_m, t.fusion.bias_scale_m);
 }
 
 TEST(Session, FramesAndEstimatesReadBackBitExact) {

@@ -1,0 +1,64 @@
+// The rim error MJPG compression puts in the monocular height (issue 18): the realistic
+// profile's sweep with only the `mjpg` effect on, at several JPEG qualities, against the same
+// sweep with nothing on. The monocular height goes as A^(-1/2), so a rim displaced by e px all
+// round moves it by sigma_h / h = e / r_px: from the RMSE at each height, the edge error implied
+// (in quadrature over the uncompressed run's) and, beside it, what the estimator now reports
+// (sigma / RMSE). Prints one row per quality and height.
+//
+//   mjpg_edge_eval [--frames N]   (default 40 scored frames per height: 10 flights x 4)
+//
+// Not a Google Benchmark: it measures accuracy, not speed.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "core/config/config.h"
+#include "core/estimation/monocular.h"
+#include "core/sim/hover_sweep.h"
+#include "core/sim/scene.h"
+
+int main(int argc, char** argv) {
+  int frames = 40;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) {
+      frames = std::atoi(argv[++i]);
+    } else {
+      std::fprintf(stderr, "usage: mjpg_edge_eval [--frames N]\n");
+      return 2;
+    }
+  }
+  if (frames < 10) {
+    std::fprintf(stderr, "--frames: expected an integer >= 10\n");
+    return 2;
+  }
+  const qs::Config config;
+  const qs::Scene scene = qs::Scene::FromConfig(config);
+  qs::SweepOptions options;
+  options.frames = frames;
+  options.systems = {qs::HeightSource::kMonocular};
+  const std::vector<double> heights = {1.0, 2.0, 3.0, 4.5};
+  const double f = config.camera.ToIntrinsics().fx_px, r_m = config.landmark.radius_m;
+  auto run = [&](int quality, double h) {
+    qs::SweepProfile p = qs::SweepProfile::Named("realistic", config);
+    p.realism = quality > 0 ? qs::RealismProfile::Only("mjpg") : qs::RealismProfile::Ideal();
+    p.realism.mjpg.quality = quality > 0 ? quality : p.realism.mjpg.quality;
+    return qs::RunSweepHeight(config, scene, p, h, options).at(0);
+  };
+  std::vector<qs::SweepRow> ideal;
+  for (double h : heights) ideal.push_back(run(0, h));
+  std::printf("%4s %5s %6s | %9s %9s %9s | %8s %8s | %6s\n", "q", "h_m", "r_px", "rmse_mm", "bias_mm",
+              "sigma_mm", "edge_px", "model_px", "sig/rm");
+  for (int q : {50, 60, 70, 80, 90, 95}) {
+    for (std::size_t i = 0; i < heights.size(); ++i) {
+      const qs::SweepRow row = run(q, heights[i]);
+      const double r_px = f * r_m / heights[i];
+      const double excess = std::sqrt(std::max(0.0, row.rmse_m * row.rmse_m - ideal[i].rmse_m * ideal[i].rmse_m));
+      std::printf("%4d %5.2f %6.1f | %9.3f %9.3f %9.3f | %8.4f %8.4f | %6.2f\n", q, heights[i], r_px,
+                  1e3 * row.rmse_m, 1e3 * row.bias_m, 1e3 * row.sigma_reported_m, excess / heights[i] * r_px,
+                  qs::JpegEdgeSigmaPx(q), row.rmse_m > 0 ? row.sigma_reported_m / row.rmse_m : 0.0);
+    }
+  }
+  return 0;
+}
