@@ -93,6 +93,7 @@ qs_layer(control DEPS dynamics estimation vision geometry SOURCES
 qs_layer(io DEPS pipeline config frames estimation vision geometry base
   PRIVATE_LIBS yaml-cpp nlohmann_json::nlohmann_json JPEG::JPEG PNG::PNG SOURCES
   io/image_header.cpp
+  io/jpeg_quality.cpp
   io/image_file.cpp
   io/video_file.cpp
   io/calibration.cpp

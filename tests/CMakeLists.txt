@@ -70,6 +70,7 @@ if(QS_BUILD_TESTS)
     io/image_height_test.cpp
     # images as hostile input (issue 19)
     io/image_header_test.cpp
+    io/jpeg_quality_test.cpp
     io/image_file_test.cpp
     # sweep and plots (issue 8)
     sim/hover_sweep_test.cpp
@@ -103,6 +104,7 @@ if(QS_BUILD_TESTS)
     io/calibration_data_test.cpp
     io/calibration_bootstrap_test.cpp  # issue 18: the calibration's bootstrap uncertainty
     io/image_height_data_test.cpp
+    io/jpeg_quality_data_test.cpp
     # dynamics data tests (issue 7)
     dynamics/quad_params_data_test.cpp
     # frame codecs on photographs (issue 16)
@@ -128,6 +130,9 @@ if(QS_BUILD_TESTS)
   # image_height_test runs the CLI on the files it checks in process.
   target_compile_definitions(quadsight_tests PRIVATE QS_CLI="$<TARGET_FILE:quadsight-cli>")
   target_link_libraries(quadsight_tests PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
+  # jpeg_quality_test encodes with libjpeg itself (chroma subsampling, 16-bit tables).
+  find_package(JPEG REQUIRED)
+  target_link_libraries(quadsight_tests PRIVATE JPEG::JPEG)
   # The MCAP interop test reads our files with Foxglove's reader, @mcap/core under Node
   # (tests/record/mcap_check.h). Without node or its npm packages that test fails and says to run
   # scripts/install-deps.sh: it is part of `make test` on purpose.

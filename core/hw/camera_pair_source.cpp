@@ -7,6 +7,7 @@
 
 #include "core/geometry/rotation.h"
 #include "core/hw/camera_calibration.h"
+#include "core/io/jpeg_quality.h"
 
 namespace qs {
 namespace {
@@ -176,6 +177,9 @@ std::optional<FramePair> CameraPairSource::TakePair() {
     pair.left_jpeg = l.jpeg;
     pair.right_jpeg = r.jpeg;
   }
+  // Rectified or not, the pixels went through the camera's MJPG: its quality from its bytes.
+  pair.left_jpeg_quality = JpegQualityOrZero(l.jpeg.get());
+  pair.right_jpeg_quality = JpegQualityOrZero(r.jpeg.get());
   if (options_.attitude_rpy_deg) {
     pair.attitude = FixedAttitude(*options_.attitude_rpy_deg);
     pair.attitude.t_ns = pair.t_ns;

@@ -27,7 +27,9 @@
 // it gets back (RigFeedback) and shows a mismatch in its status.
 // Without a calibration the images pass as they are, and the status says so.
 // MJPG bytes: a camera's undecoded bytes go to FramePair::left_jpeg/right_jpeg only when the
-// pair is not rectified (rectified images are other pixels than the bytes).
+// pair is not rectified (rectified images are other pixels than the bytes); the quality they were
+// compressed at goes to FramePair::left_jpeg_quality/right_jpeg_quality either way (read from the
+// bytes, core/io/jpeg_quality.h; 0 for a camera that delivered decoded frames).
 // Attitude: none (valid = false: the estimators assume level and say so) unless a fixed mount
 // attitude is given (roll, pitch, yaw in deg, Z-Y-X; valid = true, zero sigma).
 //

@@ -101,10 +101,13 @@ ImageFolderSource::ImageFolderSource(const std::string& dir_or_list, ImageFolder
   cv::Size size;
   for (const auto& [l, r] : files_) {
     std::pair<cv::Mat, cv::Mat> pair;
+    std::pair<int, int> quality;
     for (const std::string* p : {&l, &r}) {
       cv::Mat m;
       try {
-        m = ReadImage(*p, ImageMode::kColour, p == &l ? "left image" : "right image");
+        ImageFile file = ReadImageFile(*p, ImageMode::kColour, p == &l ? "left image" : "right image");
+        m = file.image;
+        (p == &l ? quality.first : quality.second) = file.jpeg_quality;
       } catch (const InputError& e) {
         throw std::invalid_argument("images:" + path_ + ": " + e.what());
       }
@@ -117,6 +120,7 @@ ImageFolderSource::ImageFolderSource(const std::string& dir_or_list, ImageFolder
       (p == &l ? pair.first : pair.second) = m;
     }
     images_.push_back(std::move(pair));
+    jpeg_quality_.push_back(quality);
   }
   if (options_.calibration) {
     PreparedRectification prep =
@@ -146,6 +150,8 @@ std::optional<FramePair> ImageFolderSource::Next() {
   pair.t_left_ns = pair.t_right_ns = pair.t_ns;
   pair.left = images_[k].first;  // shared pixels; nobody writes into a pair's images
   pair.right = images_[k].second;
+  pair.left_jpeg_quality = jpeg_quality_[k].first;  // rectified or not: the files' compression
+  pair.right_jpeg_quality = jpeg_quality_[k].second;
   if (options_.attitude_rpy_deg) {
     pair.attitude = FixedAttitude(*options_.attitude_rpy_deg);
     pair.attitude.t_ns = pair.t_ns;

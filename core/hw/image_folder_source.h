@@ -7,7 +7,8 @@
 //   - otherwise every leftNN.EXT with a rightNN.EXT beside it (as in OpenCV's stereo sample
 //     folder), in name order.
 // Every image is read (grey ones converted to BGR) and, with a calibration, rectified once at
-// construction (camera_calibration.h). Next() returns the pairs in a loop, rate_hz of them per
+// construction (camera_calibration.h). A JPEG file's quality (read from its bytes,
+// core/io/jpeg_quality.h) goes with its pairs (FramePair::left_jpeg_quality; 0 for other formats). Next() returns the pairs in a loop, rate_hz of them per
 // second of the source's clock (t_ns = k / rate_hz, both cameras' times equal); never ends.
 // Attitude: as CameraPairSource (none unless a fixed one is given).
 //
@@ -63,6 +64,7 @@ class ImageFolderSource : public FrameSource, public DeviceReporter, public RigF
   ImageFolderOptions options_;
   std::vector<std::pair<std::string, std::string>> files_;
   std::vector<std::pair<cv::Mat, cv::Mat>> images_;  // rectified when calibrated
+  std::vector<std::pair<int, int>> jpeg_quality_;    // each file's (0: not a JPEG)
   std::optional<StereoRig> rectified_rig_;
   std::string calibration_note_, rig_error_;
   std::int64_t served_ = 0;

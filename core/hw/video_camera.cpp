@@ -157,6 +157,9 @@ CameraRead VideoCamera::Read(CameraFrame* frame, std::string* error) {
   }
   frame->image = image;
   frame->t_ns = t_ns;
+  // No bytes: FFmpeg decodes the file's codec, and its quality is not known (FramePair's
+  // jpeg_quality stays 0), even for an MJPG file, whose raw packets OpenCV 4.6 would give only
+  // from a second capture in raw mode.
   frame->jpeg.reset();
   return CameraRead::kFrame;
 }

@@ -1,4 +1,5 @@
 #include "core/io/image_file.h"
+#include "core/io/jpeg_quality.h"
 
 // clang-format off
 #include <cstdio>  // jpeglib.h needs FILE and size_t first
@@ -300,12 +301,20 @@ cv::Mat DecodeImageBytes(const std::uint8_t* data, std::size_t size, ImageMode m
   return image;
 }
 
-cv::Mat ReadImage(const std::string& path, ImageMode mode, const std::string& what,
-                  const ImageBudget& budget) {
+ImageFile ReadImageFile(const std::string& path, ImageMode mode, const std::string& what,
+                        const ImageBudget& budget) {
   const std::string bytes = ReadInputFile(path, budget.max_file_bytes, what);
   const std::string name = (what.empty() ? std::string() : what + " ") + path;
-  return DecodeImageBytes(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), mode,
-                          name, budget);
+  const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
+  ImageFile out;
+  out.image = DecodeImageBytes(data, bytes.size(), mode, name, budget);
+  out.jpeg_quality = EstimateJpegQuality(data, bytes.size()).value_or(0);  // 0: not a JPEG
+  return out;
+}
+
+cv::Mat ReadImage(const std::string& path, ImageMode mode, const std::string& what,
+                  const ImageBudget& budget) {
+  return ReadImageFile(path, mode, what, budget).image;
 }
 
 }  // namespace qs

@@ -51,6 +51,16 @@ inline constexpr ImageBudget kDefaultImageBudget{};
 cv::Mat ReadImage(const std::string& path, ImageMode mode, const std::string& what,
                   const ImageBudget& budget = kDefaultImageBudget);
 
+// ReadImage and the JPEG quality the file was compressed at (its quantisation tables,
+// io/jpeg_quality.h): 1..100 for a JPEG, 0 for any other format. For sources that fill
+// FramePair::left_jpeg_quality from files (hw/image_folder_source.h). Throws as ReadImage.
+struct ImageFile {
+  cv::Mat image;
+  int jpeg_quality = 0;
+};
+ImageFile ReadImageFile(const std::string& path, ImageMode mode, const std::string& what,
+                        const ImageBudget& budget = kDefaultImageBudget);
+
 // Steps 2-4 on bytes already in memory; `name` stands where the path would ("left image l.png").
 cv::Mat DecodeImageBytes(const std::uint8_t* data, std::size_t size, ImageMode mode,
                          const std::string& name, const ImageBudget& budget = kDefaultImageBudget);

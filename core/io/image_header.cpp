@@ -138,7 +138,7 @@ bool IsSof(int m) {
   return (m >= 0xC0 && m <= 0xCF) && m != 0xC4 && m != 0xC8 && m != 0xCC;
 }
 
-ImageHeader ParseJpeg(const Bytes& b) {
+ImageHeader ParseJpeg(const Bytes& b, const JpegSegmentVisitor* visit) {
   ImageHeader h;
   h.format = ImageFormat::kJpeg;
   h.format_name = "JPEG";
@@ -161,6 +161,7 @@ ImageHeader ParseJpeg(const Bytes& b) {
     const std::uint32_t len = b.Be16(pos);
     if (len < 2) return Fail(h, "corrupt: a JPEG segment shorter than its length field");
     if (!b.Has(pos, len)) return Fail(h, "truncated: a JPEG segment runs past the end of the file");
+    if (visit != nullptr && *visit) (*visit)(m, b.data + pos + 2, std::size_t{len} - 2);
     if (IsSof(m)) {
       if (sof) return Fail(h, "a second JPEG frame header (SOF)");
       if (len < 8) return Fail(h, "corrupt: a JPEG frame header (SOF) too short");
@@ -322,13 +323,23 @@ ImageHeader Unsupported(const char* name) {
 
 }  // namespace
 
+ImageHeader WalkJpegSegments(const std::uint8_t* data, std::size_t size, const JpegSegmentVisitor& visit) {
+  const Bytes b{data, data == nullptr ? 0 : size};
+  if (!b.StartsWith("\xFF\xD8", 2)) {
+    ImageHeader h;
+    h.error = "not a JPEG (no SOI marker)";
+    return h;
+  }
+  return ParseJpeg(b, &visit);
+}
+
 const char* SupportedImageFormats() { return "PNG, JPEG, PNM (P5/P6) or BMP"; }
 
 ImageHeader ParseImageHeader(const std::uint8_t* data, std::size_t size) {
   const Bytes b{data, data == nullptr ? 0 : size};
   static const char kPngSig[8] = {'\x89', 'P', 'N', 'G', '\r', '\n', '\x1A', '\n'};
   if (b.StartsWith(kPngSig, 8)) return ParsePng(b);
-  if (b.StartsWith("\xFF\xD8", 2)) return ParseJpeg(b);
+  if (b.StartsWith("\xFF\xD8", 2)) return ParseJpeg(b, nullptr);
   if (b.StartsWith("P5", 2) || b.StartsWith("P6", 2)) return ParsePnm(b);
   if (b.StartsWith("BM", 2)) return ParseBmp(b);
   if (b.StartsWith("II*\0", 4) || b.StartsWith("MM\0*", 4)) return Unsupported("TIFF");

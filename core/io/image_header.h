@@ -24,6 +24,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 namespace qs {
@@ -43,6 +44,17 @@ struct ImageHeader {
 };
 
 ImageHeader ParseImageHeader(const std::uint8_t* data, std::size_t size);
+
+// The JPEG walk of ParseImageHeader, for readers of a JPEG's own marker segments (jpeg_quality.h):
+// visit(marker, payload, length) is called for each marker segment that has a length field, in
+// file order, as the walk reaches it (so also for the segments of a file found incomplete
+// later): marker the code after 0xFF (0xDB for DQT), payload the bytes after the 2-byte length
+// field, length their number (the field's value minus 2), all inside [data, data + size).
+// Returns what ParseImageHeader returns for a JPEG; bytes that do not start with SOI give an
+// error header and no call. A caller uses the segments only when the result is ok().
+using JpegSegmentVisitor =
+    std::function<void(int marker, const std::uint8_t* payload, std::size_t length)>;
+ImageHeader WalkJpegSegments(const std::uint8_t* data, std::size_t size, const JpegSegmentVisitor& visit);
 
 // "PNG, JPEG, PNM (P5/P6) or BMP": what the readers accept, for messages.
 const char* SupportedImageFormats();

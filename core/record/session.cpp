@@ -237,7 +237,7 @@ const std::vector<ChannelSpec>& SessionChannels() {
       {channel::kFrames, "qs.FramePair", "qsframe",
        "\"QSFP\", u32 little-endian header length n, n bytes of JSON header {index, t_ns, t_left_ns, t_right_ns, rig, "
        "measured [pan1, tilt1, pan2, tilt2] rad or null, attitude {...}, codec, width, height, left_bytes, "
-       "right_bytes, dropped}, left_bytes of the left image, right_bytes of the right image (codec: "
+       "right_bytes, dropped, left_jpeg_quality, right_jpeg_quality}, left_bytes of the left image, right_bytes of the right image (codec: "
        "core/record/frame_codec.h)"},
       {channel::kEstimates, "qs.Estimates", "json",
        "{index, t_ns, estimates: [{source, valid, h_m, sigma_m, reason, t_ns}], fusion_warning, p_SL, "
@@ -485,7 +485,9 @@ std::vector<std::uint8_t> PackFrameMessage(const FrameMessageHeader& h, const st
          {"height", h.height},
          {"left_bytes", left.size()},
          {"right_bytes", right.size()},
-         {"dropped", h.dropped}};
+         {"dropped", h.dropped},
+         {"left_jpeg_quality", h.left_jpeg_quality},
+         {"right_jpeg_quality", h.right_jpeg_quality}};
   const std::string text = j.dump();
   std::vector<std::uint8_t> out(8 + text.size() + left.size() + right.size());
   std::uint8_t* p = out.data();
@@ -531,6 +533,13 @@ FrameMessageView UnpackFrameMessage(const std::uint8_t* data, std::size_t size) 
   h.left_bytes = static_cast<std::size_t>(lb);
   h.right_bytes = static_cast<std::size_t>(rb);
   h.dropped = in.B("dropped");
+  for (const auto& [key, q] : {std::pair{"left_jpeg_quality", &h.left_jpeg_quality},
+                               std::pair{"right_jpeg_quality", &h.right_jpeg_quality}}) {
+    if (!in.Has(key)) continue;  // written since issue 18
+    const std::int64_t value = in.I(key);
+    if (value < 0 || value > 100) in.Fail(key, "expected 0..100");
+    *q = static_cast<int>(value);
+  }
   v.left = data + 8 + n;
   v.right = v.left + h.left_bytes;
   return v;

@@ -164,6 +164,10 @@ struct FrameMessageHeader {
   int width = 0, height = 0;
   std::size_t left_bytes = 0, right_bytes = 0;
   bool dropped = false;        // the recorder could not keep up and left the images out
+  // FramePair::left_jpeg_quality/right_jpeg_quality of the live frame (0: none or unknown;
+  // absent in older files: 0). A replay takes them for images stored lossless; images stored
+  // as JPEG get theirs from the stored bytes (session_reader.h).
+  int left_jpeg_quality = 0, right_jpeg_quality = 0;
 };
 std::vector<std::uint8_t> PackFrameMessage(const FrameMessageHeader& header, const std::vector<std::uint8_t>& left,
                                            const std::vector<std::uint8_t>& right);

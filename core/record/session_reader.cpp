@@ -9,6 +9,7 @@
 #include <future>
 #include <map>
 
+#include "core/io/jpeg_quality.h"
 #include "core/record/frame_codec.h"
 
 namespace qs {
@@ -268,6 +269,16 @@ std::optional<RecordedFrame> SessionReader::DecodeFrame(std::int64_t t_ns, const
         p.left_jpeg = std::make_shared<const std::vector<std::uint8_t>>(std::move(l.bytes));
         p.right_jpeg = std::make_shared<const std::vector<std::uint8_t>>(std::move(r.bytes));
       }
+    }
+    // The quality the images went through: a stored JPEG's own (the camera's bytes, or the
+    // recorder's --frames jpeg:Q), else the live frame's as recorded (lossless images are its
+    // pixels; no images: what they were).
+    if (p.left_jpeg) {
+      p.left_jpeg_quality = JpegQualityOrZero(p.left_jpeg.get());
+      p.right_jpeg_quality = JpegQualityOrZero(p.right_jpeg.get());
+    } else {
+      p.left_jpeg_quality = v.header.left_jpeg_quality;
+      p.right_jpeg_quality = v.header.right_jpeg_quality;
     }
     if (auto truth = ReadText(channel::kTruth, t_ns)) p.truth = TruthFromJson(*truth);
     if (auto vehicle = ReadText(channel::kVehicle, t_ns)) p.vehicle = VehicleFromJson(*vehicle);

@@ -7,6 +7,11 @@
 // session, whose schema is newer than this program's, or that SQLite reports as damaged throws
 // SessionError with one line naming the file.
 //
+// JPEG quality (FramePair::left_jpeg_quality/right_jpeg_quality): images stored as JPEG carry
+// their stored bytes' quality (core/io/jpeg_quality.h), whether the camera's own MJPG or the
+// recorder's --frames jpeg:Q; images stored lossless (or not stored) the live frame's, from the
+// frame header (0 in files written before it was recorded).
+//
 // Threads: one thread at a time (each reader has its own SQLite connection).
 #pragma once
 

@@ -137,6 +137,8 @@ void SessionWriter::WriteFrame(std::int64_t index, const FramePair& pair) {
   h.rig = pair.rig;
   h.measured = pair.measured;
   h.attitude = pair.attitude;
+  h.left_jpeg_quality = pair.left_jpeg_quality;
+  h.right_jpeg_quality = pair.right_jpeg_quality;
   const bool images = options_.frames.kind != FrameEncoding::Kind::kNone && !pair.left.empty() && !pair.right.empty() &&
                       pair.left.type() == CV_8UC3 && pair.right.type() == CV_8UC3 && pair.left.size() == pair.right.size();
   std::lock_guard<std::mutex> lock(mutex_);

@@ -29,6 +29,13 @@ RigidTransform BodyPoseForRigHeight(const RigidTransform& X_BS, double x_m, doub
 
 namespace {
 
+// What each camera's MJPG effect (SensorModel::jpeg_quality, 0 off) did to the pair, as a real
+// MJPG camera's bytes would say (FramePair::left_jpeg_quality).
+void SetJpegQualities(const std::array<SensorModel, 2>& sensor, FramePair* pair) {
+  pair->left_jpeg_quality = sensor[0].jpeg_quality;
+  pair->right_jpeg_quality = sensor[1].jpeg_quality;
+}
+
 // The landmark's image in both cameras, the rig's height and the landmark's depth: the parts
 // of the truth both rigs share (the camera poses must already be set).
 void FillLandmarkTruth(const Scene& scene, const PinholeCamera& camera, bool disk_truth, FramePairTruth* truth) {
@@ -110,6 +117,7 @@ FramePair StereoPairSimulator::Render(const Scene& scene, const RigidTransform& 
   truth.X_WCr = truth.X_WS * X_SCr_;
   renderer_.Render(scene, truth.X_WCl, sensor_[0], ImageSeed(seed, 0), &pair.left, nullptr, motion, regions[0]);
   renderer_.Render(scene, truth.X_WCr, sensor_[1], ImageSeed(seed, 1), &pair.right, nullptr, motion, regions[1]);
+  SetJpegQualities(sensor_, &pair);
 
   FillLandmarkTruth(scene, renderer_.camera(), disk_truth_, &truth);
   // The centre's disparity from the geometry (valid whenever it is in front of both cameras).
@@ -137,6 +145,7 @@ FramePair StereoPairSimulator::Render(const Scene& scene, const PairExposure& e,
                    regions[0]);
   renderer_.Render(scene, truth.X_WCr, sensor_[1], ImageSeed(seed, 1), &pair.right, nullptr, mr ? &*mr : nullptr,
                    regions[1]);
+  SetJpegQualities(sensor_, &pair);
   FillLandmarkTruth(scene, renderer_.camera(), disk_truth_, &truth);
   const Eigen::Vector3d c_W(scene.landmark.center_W.x(), scene.landmark.center_W.y(), 0.0);
   const auto pl = renderer_.camera().Project(truth.X_WCl.inverse() * c_W);
@@ -195,6 +204,7 @@ FramePair VergencePairSimulator::Render(const Scene& scene, const PairExposure& 
                    regions[0]);
   renderer_.Render(scene, truth.X_WCr, sensor_[1], ImageSeed(seed, 1), &pair.right, nullptr, m2 ? &*m2 : nullptr,
                    regions[1]);
+  SetJpegQualities(sensor_, &pair);
   FillLandmarkTruth(scene, renderer_.camera(), disk_truth_, &truth);
   pair.truth = truth;
   return pair;

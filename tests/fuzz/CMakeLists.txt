@@ -180,9 +180,10 @@ qs_fuzz_target(NAME spec_options SOURCE spec_options_fuzz.cpp CORE hw/spec_optio
 qs_fuzz_target(NAME pantilt_codec SOURCE pantilt_codec_fuzz.cpp CORE hw/pantilt_protocol.cpp
                CORPUS pantilt)
 # The image header parser (issue 19, helper wt-img): seeds are small real images, truncated and
-# corrupted variants (tests/fuzz/corpus/image_header/).
+# corrupted variants (tests/fuzz/corpus/image_header/). The JPEG quality estimator (issue 18)
+# rides along: it walks the same markers.
 qs_fuzz_target(NAME image_header SOURCE image_header_fuzz.cpp CORE io/image_header.cpp
-               CORPUS image_header)
+               io/jpeg_quality.cpp CORPUS image_header)
 
 # Issue 19: the readers of user files. Each target compiles only the core sources it needs.
 set(_qs_base base/file_read.cpp base/atomic_file.cpp base/number_format.cpp base/strict_number.cpp)
@@ -204,7 +205,7 @@ qs_fuzz_target(NAME calibration_ros SOURCE calibration_ros_fuzz.cpp
 qs_fuzz_target(NAME pfm SOURCE pfm_fuzz.cpp CORE io/pfm.cpp ${_qs_base}
                CORPUS pfm DICT pfm.dict LIBS OpenCV)
 qs_fuzz_target(NAME middlebury_calib SOURCE middlebury_calib_fuzz.cpp
-               CORE io/middlebury.cpp io/pfm.cpp io/image_file.cpp io/image_header.cpp ${_qs_base}
+               CORE io/middlebury.cpp io/pfm.cpp io/image_file.cpp io/image_header.cpp io/jpeg_quality.cpp ${_qs_base}
                CORPUS middlebury_calib DICT middlebury.dict LIBS OpenCV JPEG PNG)
 qs_fuzz_target(NAME image_list SOURCE image_list_fuzz.cpp
                CORE io/image_list.cpp io/pair_files.cpp ${_qs_base}

@@ -104,6 +104,8 @@ TEST(CameraPairData, ImagesFolderLoopsOverTheChessboardPairs) {
     EXPECT_EQ(p->t_ns, k * 250'000'000LL);
     EXPECT_EQ(p->left.type(), CV_8UC3);  // grey files as BGR
     EXPECT_FALSE(p->attitude.valid);
+    EXPECT_EQ(p->left_jpeg_quality, 50);  // every file carries table K.1 itself (jpeg_quality_data_test)
+    EXPECT_EQ(p->right_jpeg_quality, 50);
     if (k == 0) {
       first = p;
       EXPECT_EQ(cv::norm(p->left, left01, cv::NORM_INF), 0.0);  // not rectified without calib
@@ -223,6 +225,10 @@ TEST(CameraPairData, TheRectifiedRigForThePipelineIsTheCalibrations) {
   const auto* folder = dynamic_cast<ImageFolderSource*>(source.get());
   ASSERT_TRUE(folder && folder->rectified_rig());
   EXPECT_DOUBLE_EQ(folder->rectified_rig()->camera.fx_px, expected.camera.fx_px);
+  const std::optional<FramePair> p = source->Next();
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->left_jpeg_quality, 50);  // rectified pixels, still the files' compression
+  EXPECT_EQ(p->right_jpeg_quality, 50);
 }
 
 TEST(CameraPairData, ACalibrationForAnotherSizeIsRefusedNamingBoth) {

@@ -12,12 +12,14 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <thread>
 
 #include "core/hw/camera.h"
 #include "core/hw/hw_sources.h"
+#include "core/hw/image_folder_source.h"
 #include "core/hw/video_camera.h"
 #include "core/pipeline/source_registry.h"
 #include "core/pipeline/station_runner.h"
@@ -410,6 +412,20 @@ class FakeCamera : public Camera {
     c->frames.push_back(f);
     c->cv.notify_all();
   }
+  // A frame as an MJPG camera delivers it: the bytes at `quality` and the image decoded from them.
+  static void PushJpeg(Control* c, std::int64_t t_ns, int quality) {
+    CameraFrame f;
+    std::lock_guard<std::mutex> lock(c->mutex);
+    cv::Mat image(c->frame, CV_8UC3);
+    cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+    std::vector<std::uint8_t> bytes;
+    cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
+    f.image = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    f.jpeg = std::make_shared<const std::vector<std::uint8_t>>(std::move(bytes));
+    f.t_ns = t_ns;
+    c->frames.push_back(f);
+    c->cv.notify_all();
+  }
   static void SetPlugged(Control* c, bool plugged) {
     std::lock_guard<std::mutex> lock(c->mutex);
     c->plugged = plugged;
@@ -558,6 +574,63 @@ TEST(CameraPairSource, ACalibratedPairIsRectifiedForTheAskedSizeAndRefusesAnothe
     EXPECT_NE(m.find("640x480"), std::string::npos) << m;
     EXPECT_NE(m.find("1280x720"), std::string::npos) << m;
   }
+}
+
+// Every pair says what MJPG quality each camera's frame came at (read from the camera's bytes),
+// whether its pixels are the bytes' (no calibration) or rectified from them; a camera that gives
+// decoded frames only says 0.
+TEST(CameraPairSource, EachPairSaysTheMjpgQualityOfEachCameraRectifiedOrNot) {
+  for (const bool rectified : {false, true}) {
+    auto lc = std::make_shared<FakeCamera::Control>(), rc = std::make_shared<FakeCamera::Control>();
+    CameraPairOptions o;
+    o.name = "cameras:fake";
+    o.timeout_s = 0.2;
+    if (rectified) {
+      StereoCalibration calib;
+      calib.left = calib.right = CameraIntrinsics::FromFov(64, 48, 60.0);
+      calib.p_CrCl = Eigen::Vector3d(-0.12, 0.0, 0.0);
+      o.calibration = calib;
+      o.calibration_label = "stereo.yml";
+    }
+    CameraPairSource source(std::make_unique<FakeCamera>("fakeL", lc),
+                            std::make_unique<FakeCamera>("fakeR", rc), o);
+    FakeCamera::PushJpeg(lc.get(), 100 * kMs, 70);
+    FakeCamera::PushJpeg(rc.get(), 101 * kMs, 85);
+    std::optional<FramePair> p = NextPair(&source);
+    ASSERT_TRUE(p);
+    EXPECT_EQ(p->left_jpeg_quality, 70) << "rectified " << rectified;
+    EXPECT_EQ(p->right_jpeg_quality, 85) << "rectified " << rectified;
+    EXPECT_EQ(static_cast<bool>(p->left_jpeg), !rectified);  // the bytes only with their own pixels
+    FakeCamera::Push(lc.get(), 133 * kMs);  // decoded frames, no bytes
+    FakeCamera::PushJpeg(rc.get(), 134 * kMs, 40);
+    p = NextPair(&source);
+    ASSERT_TRUE(p);
+    EXPECT_EQ(p->left_jpeg_quality, 0);
+    EXPECT_EQ(p->right_jpeg_quality, 40);
+  }
+}
+
+// A folder of pairs: each JPEG file's quality from its bytes, 0 for a PNG, pair by pair.
+TEST(ImageFolderSource, EachPairSaysTheJpegQualityOfItsFiles) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "qs_folder_jpeg_quality";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  cv::Mat image(48, 64, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+  ASSERT_TRUE(cv::imwrite((dir / "left01.jpg").string(), image, {cv::IMWRITE_JPEG_QUALITY, 63}));
+  ASSERT_TRUE(cv::imwrite((dir / "right01.jpg").string(), image, {cv::IMWRITE_JPEG_QUALITY, 88}));
+  ASSERT_TRUE(cv::imwrite((dir / "left02.png").string(), image));
+  ASSERT_TRUE(cv::imwrite((dir / "right02.jpg").string(), image, {cv::IMWRITE_JPEG_QUALITY, 12}));
+  ImageFolderSource source(dir.string(), {});
+  ASSERT_EQ(source.pair_count(), 2u);
+  const std::optional<FramePair> a = source.Next(), b = source.Next(), again = source.Next();
+  ASSERT_TRUE(a && b && again);
+  EXPECT_EQ(a->left_jpeg_quality, 63);
+  EXPECT_EQ(a->right_jpeg_quality, 88);
+  EXPECT_EQ(b->left_jpeg_quality, 0);
+  EXPECT_EQ(b->right_jpeg_quality, 12);
+  EXPECT_EQ(again->left_jpeg_quality, 63);  // the loop
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

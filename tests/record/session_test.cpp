@@ -9,7 +9,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
+#include <opencv2/imgcodecs.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -23,6 +25,7 @@
 #include "core/record/recorder.h"
 #include "core/record/replay_source.h"
 #include "core/record/session_reader.h"
+#include "core/record/session_writer.h"
 #include "core/record/session_tools.h"
 #include "core/sim/sim_sources.h"
 #include "tests/record/mcap_check.h"
@@ -225,6 +228,100 @@ TEST(Session, AReplayUnderOtherThresholdsWarmsUpAndDiffers) {
   // The outputs.
   WriteReplayComparison(c, file.string(), "other.yaml", (dir / "out").string());
   for (const char* f : {"comparison.csv", "summary.json", "comparison.png"}) EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  fs::remove_all(dir);
+}
+
+// A replayed frame says what JPEG quality its images went through: a camera's MJPG bytes (stored
+// as they came) theirs, read from the stored bytes; a frame the recorder stored as jpeg:Q, Q from
+// its bytes; images stored lossless the live frame's (the simulator's MJPG effect: no bytes), from
+// the frame header; 0 stays 0.
+TEST(Session, AReplayedFrameSaysWhatJpegQualityItsImagesWentThrough) {
+  const fs::path dir = TempDir("jpeg_quality");
+  cv::Mat image(48, 64, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+  auto jpeg = [&](int quality) {
+    std::vector<std::uint8_t> bytes;
+    cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
+    return std::make_shared<const std::vector<std::uint8_t>>(std::move(bytes));
+  };
+  auto at = [](std::int64_t t_ns) {
+    FramePair p;
+    p.t_ns = p.t_left_ns = p.t_right_ns = t_ns;
+    return p;
+  };
+  FramePair camera = at(1000);  // an MJPG camera's frame
+  camera.left_jpeg = jpeg(65);
+  camera.right_jpeg = jpeg(72);
+  camera.left = cv::imdecode(*camera.left_jpeg, cv::IMREAD_COLOR);
+  camera.right = cv::imdecode(*camera.right_jpeg, cv::IMREAD_COLOR);
+  camera.left_jpeg_quality = 65;
+  camera.right_jpeg_quality = 72;
+  FramePair simulated = at(2000);  // the simulator's MJPG effect: pixels only
+  simulated.left = simulated.right = image;
+  simulated.left_jpeg_quality = 80;
+  simulated.right_jpeg_quality = 60;
+  FramePair clean = at(3000);
+  clean.left = clean.right = image;
+  struct Expect {
+    std::string frames;
+    std::array<std::pair<int, int>, 3> quality;  // camera, simulated, clean
+  };
+  for (const Expect& e : {Expect{"lossless", {{{65, 72}, {80, 60}, {0, 0}}}},
+                          Expect{"jpeg:90", {{{65, 72}, {90, 90}, {90, 90}}}},
+                          Expect{"none", {{{65, 72}, {80, 60}, {0, 0}}}}}) {
+    const fs::path file = dir / ("q_" + e.frames.substr(0, 4) + ".qsdb");
+    SessionWriterOptions o;
+    o.frames = FrameEncoding::Parse(e.frames);
+    {
+      SessionWriter w(file.string(), SessionInfo{}, o);
+      w.WriteFrame(0, camera);
+      w.WriteFrame(1, simulated);
+      w.WriteFrame(2, clean);
+      ASSERT_TRUE(w.Close()) << w.stats().error;
+    }
+    SessionReader reader(file.string());
+    std::int64_t t = 0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::optional<RecordedFrame> f = reader.ReadFrameAfter(t);
+      ASSERT_TRUE(f) << e.frames << " frame " << k;
+      t = f->pair.t_ns;
+      EXPECT_EQ(f->pair.left_jpeg_quality, e.quality[k].first) << e.frames << " frame " << k;
+      EXPECT_EQ(f->pair.right_jpeg_quality, e.quality[k].second) << e.frames << " frame " << k;
+      EXPECT_EQ(f->has_images, e.frames != "none");
+    }
+  }
+  // The header field: written, read back, range-checked; a file from before it reads 0.
+  FrameMessageHeader h;
+  h.codec = "lossless";
+  h.left_jpeg_quality = 55;
+  h.right_jpeg_quality = 56;
+  const std::vector<std::uint8_t> packed = PackFrameMessage(h, {}, {});
+  const FrameMessageView back = UnpackFrameMessage(packed.data(), packed.size());
+  EXPECT_EQ(back.header.left_jpeg_quality, 55);
+  EXPECT_EQ(back.header.right_jpeg_quality, 56);
+  auto with_header = [](std::string text) {
+    std::vector<std::uint8_t> m = {'Q', 'S', 'F', 'P', 0, 0, 0, 0};
+    for (int i = 0; i < 4; ++i) m[4 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(text.size() >> (8 * i));
+    m.insert(m.end(), text.begin(), text.end());
+    return m;
+  };
+  std::string text(packed.begin() + 8, packed.end());
+  for (const char* key : {"\"left_jpeg_quality\":55,", "\"right_jpeg_quality\":56,"}) {
+    const std::size_t pos = text.find(key);
+    ASSERT_NE(pos, std::string::npos) << text;
+    text.erase(pos, std::string(key).size());
+  }
+  const std::vector<std::uint8_t> old = with_header(text);
+  EXPECT_EQ(UnpackFrameMessage(old.data(), old.size()).header.left_jpeg_quality, 0);
+  std::string bad(packed.begin() + 8, packed.end());
+  bad.replace(bad.find("56"), 2, "101");
+  const std::vector<std::uint8_t> refused = with_header(bad);
+  try {
+    UnpackFrameMessage(refused.data(), refused.size());
+    ADD_FAILURE() << "quality 101 accepted";
+  } catch (const SessionError& err) {
+    EXPECT_NE(std::string(err.what()).find("right_jpeg_quality"), std::string::npos) << err.what();
+  }
   fs::remove_all(dir);
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/config/config.h"
@@ -101,6 +102,45 @@ TEST(VergencePairSimulator, FixatedHeadsSeeTheLandmarkAtThePrincipalPoint) {
     EXPECT_NEAR((cl - pair.truth->landmark_left.centroid_px).norm(), 0.0, 0.1) << h;
     EXPECT_NEAR((cr - pair.truth->landmark_right.centroid_px).norm(), 0.0, 0.1) << h;
   }
+}
+
+// The simulator's MJPG effect is what each pair says it is: the sensor's quality in its field,
+// each camera its own (RealisticSensor sets them apart), 0 when off; and the pixels are the
+// uncompressed render through OpenCV's JPEG at exactly that quality.
+TEST(PairSimulators, EachPairSaysTheJpegQualityEachCameraWentThrough) {
+  const Config config;
+  const StereoRig rig = config.MakeStereoRig();
+  const RigidTransform X_WB = BodyPoseForRigHeight(rig.X_BS, 0, 0, 1.65, 0, 0, 0);
+  const SensorModel clean = SensorModel::Ideal();
+  SensorModel left = clean, right = clean;
+  left.jpeg_quality = 60;
+  right.jpeg_quality = 90;
+  auto through_jpeg = [](const cv::Mat& image, int quality) {
+    std::vector<std::uint8_t> bytes;
+    cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
+    return cv::imdecode(bytes, cv::IMREAD_COLOR);
+  };
+  StereoPairSimulator stereo(rig, clean);
+  const FramePair raw = stereo.Render(TestScene(), X_WB, 0, 5);
+  EXPECT_EQ(raw.left_jpeg_quality, 0);
+  EXPECT_EQ(raw.right_jpeg_quality, 0);
+  stereo.set_sensors(left, right);
+  const FramePair mjpg = stereo.Render(TestScene(), X_WB, 0, 5);
+  EXPECT_EQ(mjpg.left_jpeg_quality, 60);
+  EXPECT_EQ(mjpg.right_jpeg_quality, 90);
+  EXPECT_EQ(cv::norm(mjpg.left, through_jpeg(raw.left, 60), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(mjpg.right, through_jpeg(raw.right, 90), cv::NORM_INF), 0.0);
+  const FramePair unsynced = stereo.Render(TestScene(), PairExposure::Synchronised(X_WB, 0), 5);
+  EXPECT_EQ(unsynced.left_jpeg_quality, 60);
+  EXPECT_EQ(unsynced.right_jpeg_quality, 90);
+
+  VergencePairSimulator heads(config.MakeVergenceRig(), clean);
+  const HeadAngles q{};
+  EXPECT_EQ(heads.Render(TestScene(), X_WB, q, q, 0, 5).right_jpeg_quality, 0);
+  heads.set_sensors(right, left);
+  const FramePair v = heads.Render(TestScene(), X_WB, q, q, 0, 5);
+  EXPECT_EQ(v.left_jpeg_quality, 90);
+  EXPECT_EQ(v.right_jpeg_quality, 60);
 }
 
 }  // namespace
