@@ -9,15 +9,14 @@ namespace qs {
 namespace {
 
 // ITU-T T.81 Annex K, table K.1 (luminance), natural order.
-constexpr std::array<int, 64> kK1 = {
-    16, 11, 10, 16, 24,  40,  51,  61,   //
-    12, 12, 14, 19, 26,  58,  60,  55,   //
-    14, 13, 16, 24, 40,  57,  69,  56,   //
-    14, 17, 22, 29, 51,  87,  80,  62,   //
-    18, 22, 37, 56, 68,  109, 103, 77,   //
-    24, 35, 55, 64, 81,  104, 113, 92,   //
-    49, 64, 78, 87, 103, 121, 120, 101,  //
-    72, 92, 95, 98, 112, 100, 103, 99};
+constexpr std::array<int, 64> kK1 = {16, 11, 10, 16, 24,  40,  51,  61,   //
+                                     12, 12, 14, 19, 26,  58,  60,  55,   //
+                                     14, 13, 16, 24, 40,  57,  69,  56,   //
+                                     14, 17, 22, 29, 51,  87,  80,  62,   //
+                                     18, 22, 37, 56, 68,  109, 103, 77,   //
+                                     24, 35, 55, 64, 81,  104, 113, 92,   //
+                                     49, 64, 78, 87, 103, 121, 120, 101,  //
+                                     72, 92, 95, 98, 112, 100, 103, 99};
 
 // The natural index of the k-th coefficient in zigzag order (T.81 figure A.6).
 constexpr std::array<int, 64> kZigzagToNatural = {
@@ -79,8 +78,9 @@ JpegQualityFit FitJpegQuality(const std::array<int, 64>& table_natural) {
       const std::array<int, 64> t = IjgLuminanceTable(q, max_entry);
       double sq = 0.0;
       for (std::size_t i = 0; i < 64; ++i) {
-        const double d = std::log(static_cast<double>(table_natural[i] < 1 ? 1 : table_natural[i])) -
-                         std::log(static_cast<double>(t[i]));
+        const double d =
+            std::log(static_cast<double>(table_natural[i] < 1 ? 1 : table_natural[i])) -
+            std::log(static_cast<double>(t[i]));
         sq += d * d;
       }
       if (t == table_natural) return JpegQualityFit{q, true, 0.0};
@@ -97,10 +97,11 @@ JpegQualityFit FitJpegQuality(const std::array<int, 64>& table_natural) {
 std::optional<int> EstimateJpegQuality(const std::uint8_t* data, std::size_t size) {
   bool have_id0 = false, have_any = false, malformed = false;
   std::array<int, 64> table{};
-  const ImageHeader h = WalkJpegSegments(data, size, [&](int marker, const std::uint8_t* p, std::size_t n) {
-    if (marker == 0xDB && !malformed && !ReadDqt(p, n, &have_id0, &have_any, &table))
-      malformed = true;
-  });
+  const ImageHeader h =
+      WalkJpegSegments(data, size, [&](int marker, const std::uint8_t* p, std::size_t n) {
+        if (marker == 0xDB && !malformed && !ReadDqt(p, n, &have_id0, &have_any, &table))
+          malformed = true;
+      });
   if (!h.ok() || malformed || !have_any) return std::nullopt;
   return FitJpegQuality(table).quality;
 }

@@ -37,9 +37,9 @@ int JpegQualityOrZero(const std::vector<std::uint8_t>* bytes);
 
 // The fit itself, on a luminance table in natural (row-major) order, entries >= 1.
 struct JpegQualityFit {
-  int quality = 0;          // 1..100
-  bool exact = false;       // the table is libjpeg's table for `quality`
-  double rms_log = 0.0;     // RMS of ln(entry / scaled entry) over the 64 entries (0 when exact)
+  int quality = 0;       // 1..100
+  bool exact = false;    // the table is libjpeg's table for `quality`
+  double rms_log = 0.0;  // RMS of ln(entry / scaled entry) over the 64 entries (0 when exact)
 };
 JpegQualityFit FitJpegQuality(const std::array<int, 64>& table_natural);
 

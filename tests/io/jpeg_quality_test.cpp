@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <jpeglib.h>
 #include <cmath>
 #include <cstdio>  // jpeglib.h needs FILE and size_t first
-#include <jpeglib.h>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -20,12 +20,14 @@ namespace {
 using test::Encode;
 using test::TestPattern;
 
-std::optional<int> Estimate(const std::vector<std::uint8_t>& b) { return EstimateJpegQuality(b.data(), b.size()); }
+std::optional<int> Estimate(const std::vector<std::uint8_t>& b) {
+  return EstimateJpegQuality(b.data(), b.size());
+}
 
 // libjpeg itself: 1 or 3 components, luma sampled 2x2 (4:2:0) or 1x1 (4:4:4), force_baseline as
 // given (FALSE writes 16-bit tables where an entry exceeds 255).
-std::vector<std::uint8_t> LibjpegEncode(const cv::Mat& bgr, int quality, bool colour, bool subsample,
-                                        bool force_baseline) {
+std::vector<std::uint8_t> LibjpegEncode(const cv::Mat& bgr, int quality, bool colour,
+                                        bool subsample, bool force_baseline) {
   jpeg_compress_struct cinfo;
   jpeg_error_mgr err;
   cinfo.err = jpeg_std_error(&err);
@@ -77,8 +79,12 @@ TEST(JpegQuality, OpenCvAtEveryQualityGreyAndColourGivesItBack) {
     EXPECT_EQ(Estimate(Encode(".jpg", grey, {cv::IMWRITE_JPEG_QUALITY, q})), q) << "grey q " << q;
   }
   // Progressive and optimised files carry the same tables.
-  EXPECT_EQ(Estimate(Encode(".jpg", bgr, {cv::IMWRITE_JPEG_QUALITY, 83, cv::IMWRITE_JPEG_PROGRESSIVE, 1})), 83);
-  EXPECT_EQ(Estimate(Encode(".jpg", bgr, {cv::IMWRITE_JPEG_QUALITY, 61, cv::IMWRITE_JPEG_OPTIMIZE, 1})), 61);
+  EXPECT_EQ(Estimate(Encode(".jpg", bgr,
+                            {cv::IMWRITE_JPEG_QUALITY, 83, cv::IMWRITE_JPEG_PROGRESSIVE, 1})),
+            83);
+  EXPECT_EQ(
+      Estimate(Encode(".jpg", bgr, {cv::IMWRITE_JPEG_QUALITY, 61, cv::IMWRITE_JPEG_OPTIMIZE, 1})),
+      61);
   // The luminance table decides: OpenCV's separate luma quality, with another chroma quality.
   EXPECT_EQ(Estimate(Encode(".jpg", bgr,
                             {cv::IMWRITE_JPEG_QUALITY, 90, cv::IMWRITE_JPEG_LUMA_QUALITY, 70,
@@ -142,18 +148,21 @@ TEST(JpegQuality, ATableThatIsNoIjgTableGetsTheNearestQuality) {
   EXPECT_GT(changed, 3);
   EXPECT_EQ(Estimate(j), 80);
   // Every entry one step coarser (1-20 % at q 80's entries, 5..80): a lower quality.
-  for (std::size_t k = 0; k < 64; ++k) j[at + k] = static_cast<std::uint8_t>(std::min(255, j[at + k] + 1));
+  for (std::size_t k = 0; k < 64; ++k)
+    j[at + k] = static_cast<std::uint8_t>(std::min(255, j[at + k] + 1));
   EXPECT_LT(*Estimate(j), 80);
 }
 
 TEST(JpegQuality, GarbageTruncatedAndHostileBytesGiveNullopt) {
   EXPECT_FALSE(EstimateJpegQuality(nullptr, 0));
   EXPECT_FALSE(EstimateJpegQuality(nullptr, 100));
-  const std::vector<std::uint8_t> good = Encode(".jpg", TestPattern(), {cv::IMWRITE_JPEG_QUALITY, 75});
+  const std::vector<std::uint8_t> good =
+      Encode(".jpg", TestPattern(), {cv::IMWRITE_JPEG_QUALITY, 75});
   ASSERT_EQ(Estimate(good), 75);
   // Every prefix: a file cut anywhere is refused (the DQT comes early; the rest is still cut).
   for (std::size_t n = 0; n < good.size(); ++n) {
-    const std::vector<std::uint8_t> cut(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n));
+    const std::vector<std::uint8_t> cut(good.begin(),
+                                        good.begin() + static_cast<std::ptrdiff_t>(n));
     EXPECT_FALSE(Estimate(cut)) << "cut at " << n;
   }
   EXPECT_FALSE(Estimate(Encode(".png", TestPattern())));
