@@ -4,7 +4,8 @@
 // (RMSE against height for each system, a band of the RMSE's own statistical uncertainty, the
 // reported sigma dashed, the paper's points overlaid), with a progress bar on stderr.
 // --budget (realistic profile only): the error budget (RunErrorBudget, docs/error_budget.md),
-// DIR/budget.csv and DIR/budget.png (per system, each effect's share of the variance, stacked).
+// DIR/budget.csv, DIR/budget.md (the tables of docs/error_budget.md) and DIR/budget.png (per
+// system, each effect's share of the variance, stacked).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -71,6 +72,75 @@ void Progress(int done, int total, double seconds) {
                std::string(static_cast<std::size_t>(width - filled), ' ').c_str(), done, total, seconds);
   if (done == total) std::fprintf(stderr, "\n");
   std::fflush(stderr);
+}
+
+// "0.82 mm", "4.9 cm", with "(n/N)" when fewer frames than scored were valid; "n/a" for none.
+std::string BudgetCell(const SweepRow& r) {
+  if (r.n_valid == 0 || !std::isfinite(r.rmse_m)) return "n/a";
+  char b[48];
+  std::snprintf(b, sizeof b, r.rmse_m < 0.01 ? "%.2f mm" : "%.1f cm", r.rmse_m < 0.01 ? 1000 * r.rmse_m : 100 * r.rmse_m);
+  std::string out = b;
+  if (r.n_valid < r.n) out += " (" + std::to_string(r.n_valid) + "/" + std::to_string(r.n) + ")";
+  return out;
+}
+
+// The budget as Markdown (budget.md): per system, RMSE per effect alone and with all at up to
+// five of the heights (0.5, 1, 1.75, 3 and 4.5 m when swept, else spread over the sweep), then
+// the reported sigma over the RMSE with every effect on, at every height.
+std::string BudgetMarkdown(const std::vector<BudgetRow>& rows, const std::vector<double>& heights,
+                           const std::vector<HeightSource>& systems, const std::vector<std::string>& effects,
+                           int frames) {
+  std::vector<double> shown;
+  for (double want : {0.5, 1.0, 1.75, 3.0, 4.5})
+    for (double h : heights)
+      if (std::abs(h - want) < 1e-9) shown.push_back(h);
+  if (shown.size() < 3) {
+    shown.clear();
+    const std::size_t n = heights.size(), k = std::min<std::size_t>(5, n);
+    for (std::size_t i = 0; i < k; ++i) shown.push_back(heights[k == 1 ? 0 : i * (n - 1) / (k - 1)]);
+  }
+  auto find = [&](const std::string& effect, const std::string& system, double h) -> const SweepRow* {
+    for (const BudgetRow& b : rows)
+      if (b.effect == effect && b.row.system == system && std::abs(b.row.h_true_m - h) < 1e-9) return &b.row;
+    return nullptr;
+  };
+  auto header = [](const std::string& first, const std::vector<double>& hs) {
+    std::string line = "| " + first + " |", rule = "| --- |";
+    for (double h : hs) {
+      char b[32];
+      std::snprintf(b, sizeof b, " %g m |", h);
+      line += b;
+      rule += " ---: |";
+    }
+    return line + "\n" + rule + "\n";
+  };
+  std::string md = "RMSE per effect alone (" + std::to_string(frames) +
+                   " scored frames per height; (n/N) where fewer were valid)\n";
+  for (HeightSource s : systems) {
+    const std::string name = HeightSourceName(s);
+    md += "\n**" + name + "**\n\n" + header("effect alone", shown);
+    for (const std::string& e : effects) {
+      md += "| " + e + " |";
+      for (double h : shown) {
+        const SweepRow* r = find(e, name, h);
+        md += " " + (r ? BudgetCell(*r) : std::string("n/a")) + " |";
+      }
+      md += "\n";
+    }
+  }
+  md += "\n**Reported sigma / RMSE, all effects on** (1.5x either way is issue 18's bound)\n\n" + header("system", heights);
+  for (HeightSource s : systems) {
+    const std::string name = HeightSourceName(s);
+    md += "| " + name + " |";
+    for (double h : heights) {
+      const SweepRow* r = find("all", name, h);
+      char b[32] = "n/a";
+      if (r && r->n_valid > 0 && r->rmse_m > 0) std::snprintf(b, sizeof b, "%.2f", r->sigma_reported_m / r->rmse_m);
+      md += std::string(" ") + b + " |";
+    }
+    md += "\n";
+  }
+  return md;
 }
 
 int RunBudgetCommand(const SweepCommandOptions& o, const Config& config, const std::vector<HeightSource>& systems,
@@ -344,15 +414,19 @@ int RunBudgetCommand(const SweepCommandOptions& o, const Config& config, const s
   } catch (const std::exception& e) {
     return Fail(e.what());
   }
-  csv_file.Commit();
+  const std::string md_path = (dir / "budget.md").string();
+  AtomicFile md_file(md_path);
+  interrupt.Track(md_file);
+  md_file.stream() << BudgetMarkdown(rows, heights, systems, effects, so.frames);
+  CommitAll({&csv_file, &md_file});
   if (InterruptScope::Requested()) {
     std::fprintf(stderr, "\nquadsight-cli sweep: interrupted; wrote the finished runs to %s\n", csv_path.c_str());
     return kInterruptedExit;
   }
   std::printf("budget: %zu runs (ideal, %zu effects, all) x %zu heights x %zu systems, %d frames each, %d threads, "
-              "%.1f s -> %s, %s\n",
+              "%.1f s -> %s, %s, %s\n",
               effects.size(), effects.size() - 2, heights.size(), systems.size(), so.frames, threads, elapsed(),
-              csv_path.c_str(), png_path.c_str());
+              csv_path.c_str(), md_path.c_str(), png_path.c_str());
   return 0;
 }
 
@@ -375,7 +449,7 @@ void RegisterSweepCommand(CLI::App& app, Action& action) {
   cmd->add_flag("--budget", o->budget,
                 "with --profile realistic: the error budget, the sweep once with no effect, once per effect "
                 "alone and once with all; writes budget.csv (effect,system,h_true_m,n_valid,rmse_m,bias_m,"
-                "sigma_reported_m) and budget.png instead of sweep.csv and sweep.png");
+                "sigma_reported_m), budget.md (its tables) and budget.png instead of sweep.csv and sweep.png");
   cmd->add_option("--lighting", o->lighting, "indoor or outdoor (default: the config's)");
   app::AddInteger(cmd, "--seed", &o->seed, NumberRange::Integer(0, std::nullopt),
                   "seed of the hover motion and the sensor noise (default 1)");

@@ -48,6 +48,7 @@ void RigVelocityTracker::Add(std::int64_t t_ns, const Eigen::Vector3d& p_SL, con
     return;
   }
   const Eigen::Vector3d p_W = -(R_WS * p_SL);  // the rig relative to the landmark, level frame
+  if (has_last_ && t_ns == t_last_ns_) return;  // the same exposure again adds nothing
   if (has_last_) {
     const double dt = 1e-9 * static_cast<double>(t_ns - t_last_ns_);
     if (!(dt > 0.0) || dt > max_gap_s_) {

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -71,10 +72,17 @@ class RigVelocityTracker {
   // The rig's velocity relative to the landmark in S of the attitude R_WS; nullopt before two
   // close frames.
   std::optional<Eigen::Vector3d> VelocityS(const Eigen::Matrix3d& R_WS) const;
-  // The RMS of the differenced velocities about the filtered one, horizontal (m/s): how well the
-  // velocity is known (the noise of the positions and the hover's accelerations together); 0
-  // before two close frames.
-  double horizontal_sigma_mps() const { return has_velocity_ ? std::sqrt(s2_) : 0.0; }
+  // How well the horizontal velocity is known (m/s): the RMS of the differenced velocities about
+  // the filtered one (the noise of the positions and the hover's accelerations together), once
+  // kMinInnovations of them are in; before that (no velocity yet, or one from a difference or
+  // two, whose spread says nothing yet) at least kUnknownSpeedMps, the speed an indoor craft may
+  // have that nothing has measured yet.
+  static constexpr int kMinInnovations = 3;
+  static constexpr double kUnknownSpeedMps = 0.5;
+  double horizontal_sigma_mps() const {
+    const double s = has_velocity_ ? std::sqrt(s2_) : 0.0;
+    return innovations_ >= kMinInnovations ? s : std::max(s, kUnknownSpeedMps);
+  }
 
  private:
   double tau_s_ = 0.05, max_gap_s_ = 0.2;

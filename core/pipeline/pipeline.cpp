@@ -343,7 +343,7 @@ RigResult Pipeline::StepRig(const FramePair& pair, PipelineState* state) const {
   // rate and the rig's velocity from earlier frames (exposure_sync.h). The depth it needs only
   // roughly: the landmark's known size and the second camera's radius give it.
   const bool stereo_pair = pair.rig == RigKind::kStereo;
-  RigVelocityTracker& rig_motion = stereo_pair ? state->stereo_motion : state->vergence_motion;
+  RigVelocityTracker& rig_motion = state->of(pair.rig).motion;
   const RigidTransform& X_BS_rig = stereo_pair ? stereo_rig_.X_BS : vergence_rig_.X_BS;
   const double sync_dt_s = 1e-9 * static_cast<double>(t_right - t_left);
   Eigen::Vector2d right_sync_px = Eigen::Vector2d::Zero();

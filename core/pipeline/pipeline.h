@@ -122,14 +122,15 @@ struct CameraCheck {
 
 // Everything the pipeline carries from one frame to the next. Plain and copyable.
 struct PipelineState {
+  // What StepRig carries for one rig (a caller that steps a rig's frame again restores it).
   struct Cameras {
     TrackerState left, right;  // vergence: head 1, head 2
     CameraCheck check_left, check_right;
+    // The rig's velocity relative to the landmark, from its estimates (exposure_sync.h): with
+    // the attitude's rate it brings the second camera's exposure to the first's.
+    RigVelocityTracker motion;
   };
   Cameras stereo, vergence;  // each rig's trackers
-  // Each rig's velocity relative to the landmark, from its estimates (exposure_sync.h): with the
-  // attitude's rate it brings the second camera's exposure to the first's.
-  RigVelocityTracker stereo_motion, vergence_motion;
   HeightFusionState fusion;
   std::int64_t frames = 0;   // pairs stepped (Step) so far
   DenseDisparityCache dense;

@@ -1,5 +1,5 @@
 # `sweep --profile realistic --budget` (issue 18, cmake -P): on 2 heights x 2 frames it writes
-# budget.csv with a row per effect (ideal, 8 effects, all) x system x height, and budget.png;
+# budget.csv with a row per effect (ideal, 8 effects, all) x system x height, budget.md and budget.png;
 # --budget without the realistic profile exits 2 with one line naming --budget.
 foreach(v CLI WORK_DIR)
   if(NOT DEFINED ${v})
@@ -37,6 +37,15 @@ foreach(effect ideal calibration unsync rolling_shutter motion_blur defocus mjpg
       endif()
     endforeach()
   endforeach()
+endforeach()
+# budget.md: a table per system with a row per effect, and the sigma / RMSE table.
+file(READ "${d}/budget.md" md)
+foreach(want "**stereo**" "**vergence**" "**monocular**" "**fused**" "| calibration |" "| all |" "| 1 m | 4.5 m |"
+        "Reported sigma / RMSE")
+  string(FIND "${md}" "${want}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "budget.md has no '${want}':\n${md}")
+  endif()
 endforeach()
 if(NOT EXISTS "${d}/budget.png")
   message(FATAL_ERROR "sweep --budget wrote no budget.png")
