@@ -22,6 +22,7 @@
 #include "core/pipeline/station_runner.h"
 #include "core/record/recorder.h"
 #include "core/record/replay_source.h"
+#include "core/sim/realism.h"
 #include "core/sim/sim_sources.h"
 #include "ui/calibration_wizard.h"
 #include "ui/camera_panel.h"
@@ -340,7 +341,17 @@ int RunGroundStation(const GroundStationOptions& options) {
         // The timeline and the keys move the same pause and speed.
         status_panel.paused = st.paused;
         status_panel.speed = static_cast<float>(st.speed);
-        const SourceCommand cmd = status_panel.Draw(s, st, applied.simulation.scenario, source.rig,
+        // The rig the closed-loop world flies (the kinematic source has no realistic rig); a
+        // config change rebuilds the world, so the applied config's is the one flown. A value
+        // that does not parse leaves it blank: the world refused it, and the runner says why.
+        std::string flown_rig;
+        if (source.kind == "sim" && source.argument != "kinematic") {
+          try {
+            flown_rig = RealismProfile::Parse(applied.simulation.realism).Describe();
+          } catch (const std::invalid_argument&) {
+          }
+        }
+        const SourceCommand cmd = status_panel.Draw(s, st, applied.simulation.scenario, source.rig, flown_rig,
                                                     stats.last_ms(), stats.median_ms(), notes);
         if (cmd.scenario) {
           Config c = applied;

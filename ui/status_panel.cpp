@@ -9,10 +9,17 @@
 namespace qs::ui {
 
 SourceCommand StatusPanel::Draw(const PipelineSnapshot* s, const RunnerStatus& runner, const std::string& scenario,
-                                RigKind rig, double ui_ms, double ui_median_ms, const std::vector<std::string>& notes) {
+                                RigKind rig, const std::string& flown_rig, double ui_ms, double ui_median_ms, const std::vector<std::string>& notes) {
   SourceCommand cmd;
   // Source controls.
   ImGui::TextWrapped("source: %s", runner.source_name.empty() ? "none" : runner.source_name.c_str());
+  if (!flown_rig.empty()) {
+    // A realistic rig in amber: its numbers are not the ideal renderer's.
+    const bool ideal = flown_rig == "ideal";
+    ImGui::PushStyleColor(ImGuiCol_Text, ideal ? ImVec4(0.7f, 0.7f, 0.7f, 1) : ImVec4(1.0f, 0.8f, 0.35f, 1));
+    ImGui::TextWrapped("rig: %s", flown_rig.c_str());
+    ImGui::PopStyleColor();
+  }
   ImGui::SetNextItemWidth(110);
   if (ImGui::BeginCombo("scenario", scenario.c_str())) {
     for (const std::string& name : ScenarioNames()) {

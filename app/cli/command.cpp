@@ -1,6 +1,7 @@
 #include "app/cli/command.h"
 
 #include "core/sim/faults.h"
+#include "core/sim/realism.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -17,6 +18,7 @@ std::optional<Config> LoadConfigOrReport(const std::string& path) {
   try {
     Config c = LoadConfig(path);
     CheckConfigFaults(c, path);
+    CheckConfigRealism(c, path);
     return c;
   } catch (const ConfigError& e) {
     std::cerr << e.what() << "\n";

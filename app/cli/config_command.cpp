@@ -6,6 +6,7 @@
 #include "app/cli/command.h"
 #include "core/config/config.h"
 #include "core/sim/faults.h"
+#include "core/sim/realism.h"
 
 namespace qs::cli {
 
@@ -20,7 +21,9 @@ void RegisterConfigCommand(CLI::App& app, Action& action) {
   check->callback([&action, check_path] {
     action = [check_path] {
       try {
-        CheckConfigFaults(LoadConfig(*check_path), *check_path);
+        const Config c = LoadConfig(*check_path);
+        CheckConfigFaults(c, *check_path);
+        CheckConfigRealism(c, *check_path);
       } catch (const ConfigError& e) {
         std::cerr << e.what() << "\n";
         return 2;

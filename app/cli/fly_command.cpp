@@ -1,6 +1,7 @@
 // `quadsight-cli fly --scenario hover|staircase|step|figure17 --duration S [--params NAME]
-//  [--vision stereo|vergence|fused|truth] [--config F] [--seed S] --out DIR`: the closed visual
-// loop in simulation (core/sim/world.h). Writes DIR/trajectory.csv (100 Hz), DIR/estimates.csv
+//  [--vision stereo|vergence|fused|truth] [--config F] [--seed S] [--realism R] --out DIR`: the
+// closed visual loop in simulation (core/sim/world.h), on the ideal or the realistic rig
+// (simulation.realism, core/sim/realism.h). Writes DIR/trajectory.csv (100 Hz), DIR/estimates.csv
 // (every camera frame, every source), DIR/summary.json, and the flight figures
 // trajectory_xy.png, height.png and estimates.png.
 #include <CLI/CLI.hpp>
@@ -30,6 +31,7 @@
 #include "core/io/plot.h"
 #include "core/record/recorder.h"
 #include "core/sim/faults.h"
+#include "core/sim/realism.h"
 #include "core/sim/world.h"
 
 namespace qs::cli {
@@ -41,6 +43,7 @@ struct FlyOptions {
   double duration_s = 0.0;
   std::optional<double> period_s;  // not given: the scenario's default cycle
   std::optional<std::int64_t> seed;  // not given: the config's
+  std::optional<std::string> realism;  // not given: the config's simulation.realism
   std::vector<std::string> faults;  // --fault KIND@START[+DURATION][:TARGET][=MAGNITUDE] (core/sim/faults.h)
 };
 
@@ -83,6 +86,14 @@ int RunFly(const FlyOptions& o) {
   std::optional<Config> config = LoadConfigOrReport(o.config_path);
   if (!config) return 2;
   if (o.seed) config->simulation.seed = static_cast<std::uint64_t>(*o.seed);
+  if (o.realism) {
+    try {
+      RealismProfile::Parse(*o.realism);
+    } catch (const std::invalid_argument& e) {
+      return Fail(std::string("--realism: ") + e.what());
+    }
+    config->simulation.realism = *o.realism;
+  }
   for (const std::string& f : o.faults) {
     try {
       ParseFault(f);
@@ -242,8 +253,14 @@ int RunFly(const FlyOptions& o) {
   const double sim_s = world->time_s();
   const bool interrupted = InterruptScope::Requested();
   std::ostream& js = js_file.stream();
+  const RealismProfile& realism = world->realism();
+  std::string realism_effects;
+  for (const std::string& e : RealismProfile::EffectNames()) {
+    if (realism.IsOn(e)) realism_effects += (realism_effects.empty() ? "\"" : ", \"") + e + "\"";
+  }
   js << "{\n  \"scenario\": \"" << o.scenario << "\",\n  \"vision\": \"" << o.vision << "\",\n  \"params\": \"" << params_name
-     << "\",\n  \"duration_s\": " << Num(sim_s) << ",\n  \"interrupted\": " << (interrupted ? "true" : "false")
+     << "\",\n  \"realism\": \"" << realism.Name() << "\",\n  \"realism_effects\": [" << realism_effects
+     << "],\n  \"duration_s\": " << Num(sim_s) << ",\n  \"interrupted\": " << (interrupted ? "true" : "false")
      << ",\n  \"frames\": " << frames << ",\n  \"wall_s\": " << Num(wall)
      << ",\n  \"real_time_factor\": " << (wall > 0 ? Num(sim_s / wall) : "null") << ",\n  \"cpu_s\": " << Num(cpu)
      << ",\n  \"real_time_factor_one_core\": " << (cpu > 0 ? Num(sim_s / cpu) : "null") << ",\n  \"flight\": {\"height_rmse_m\": "
@@ -341,7 +358,7 @@ int RunFly(const FlyOptions& o) {
   else std::snprintf(fused, sizeof fused, "n/a (no valid estimate in %d frames)", fs.n);
   std::printf("fly %s, vision %s, %s: %.1f s simulated in %.1f s (x%.1f real time, x%.1f on one core); height RMSE "
               "%s; fused estimate RMSE %s -> %s\n",
-              o.scenario.c_str(), o.vision.c_str(), params_name.c_str(), sim_s, wall, wall > 0 ? sim_s / wall : 0.0,
+              o.scenario.c_str(), o.vision.c_str(), (params_name + (realism.AnyOn() ? ", rig " + realism.Name() : "")).c_str(), sim_s, wall, wall > 0 ? sim_s / wall : 0.0,
               cpu > 0 ? sim_s / cpu : 0.0, rmse, fused, o.out_dir.c_str());
   if (interrupted) {
     std::fprintf(stderr, "quadsight-cli fly: interrupted after %d frames (%.2f s of %.2f s simulated); wrote complete files for them\n",
@@ -371,6 +388,11 @@ void RegisterFlyCommand(CLI::App& app, Action& action) {
   cmd->add_option("--config", o->config_path, "configuration (default built-in)");
   app::AddInteger(cmd, "--seed", &o->seed, NumberRange::Integer(0, std::nullopt),
                   "seed of the sensor noise (default: the config's)");
+  std::string effects;
+  for (const std::string& e : RealismProfile::EffectNames()) effects += (effects.empty() ? "" : ", ") + e;
+  cmd->add_option("--realism", o->realism,
+                  "rig flown: ideal, realistic, or realistic-rig effects comma-separated (" + effects +
+                      "); default: the config's simulation.realism (docs/error_budget.md)");
   cmd->add_option("--fault", o->faults,
                   "inject a fault in flight, KIND@START[+DURATION][:TARGET][=MAGNITUDE] (repeatable; docs/faults.md)");
   cmd->add_option("--out", o->out_dir, "folder for the outputs")->required();

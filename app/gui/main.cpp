@@ -9,6 +9,7 @@
 #include "app/frame_allocator.h"
 #include "app/number_options.h"
 #include "core/sim/faults.h"
+#include "core/sim/realism.h"
 #include "core/config/config.h"
 #include "core/io/video_file.h"
 #include "ui/calibration_session.h"
@@ -150,6 +151,7 @@ int main(int argc, char** argv) {
     if (!options.config_path.empty()) {
       options.config = qs::LoadConfig(options.config_path);
       qs::CheckConfigFaults(options.config, options.config_path);
+      qs::CheckConfigRealism(options.config, options.config_path);
     }
     if (!scenario.empty()) options.config.simulation.scenario = scenario;
     options.rig = rig == "vergence" ? qs::RigKind::kVergence : qs::RigKind::kStereo;

@@ -51,3 +51,4 @@ simulation:
   vision_latency_s: 0.045  # exposure to estimate at the controller (s)
   imu: "default"  # simulated IMU the attitude comes from (ideal: no noise or bias); one of 'default', 'ideal'
   faults: ""  # faults in flight, KIND@START[+DURATION][:TARGET][=MAGNITUDE], comma-separated (docs/faults.md)
+  realism: "ideal"  # rig flown: ideal, realistic, or realistic-rig effects comma-separated (docs/error_budget.md)

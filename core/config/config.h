@@ -142,6 +142,11 @@ struct SimulationConfig {
   // Faults injected in flight (core/sim/faults.h): "KIND@START[+DURATION][:TARGET][=MAGNITUDE]",
   // comma-separated; "" none. Checked by the world (simulation.faults: ...).
   std::string faults;
+  // The rig flown (core/sim/realism.h, docs/error_budget.md): "ideal" (the renderer's perfect rig),
+  // "realistic" (every effect of the realistic rig) or a comma-separated list of its effects
+  // (calibration, unsync, rolling_shutter, motion_blur, defocus, mjpg, exposure_mismatch, flicker).
+  // The config layer cannot see those names: checked by the simulator (simulation.realism: ...).
+  std::string realism = "ideal";
 
   template <class V>
   void Fields(V& v) {
@@ -154,6 +159,7 @@ struct SimulationConfig {
     v.Field("vision_latency_s", vision_latency_s, FieldSpec::Closed(0, 1, "exposure to estimate at the controller (s)"));
     v.Field("imu", imu, FieldSpec::OneOf({"default", "ideal"}, "simulated IMU the attitude comes from (ideal: no noise or bias)"));
     v.Field("faults", faults, FieldSpec::Any("faults in flight, KIND@START[+DURATION][:TARGET][=MAGNITUDE], comma-separated (docs/faults.md)"));
+    v.Field("realism", realism, FieldSpec::Any("rig flown: ideal, realistic, or realistic-rig effects comma-separated (docs/error_budget.md)"));
   }
 };
 

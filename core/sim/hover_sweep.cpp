@@ -12,7 +12,6 @@
 #include "core/sim/ahrs.h"
 #include "core/sim/pair_simulator.h"
 #include "core/sim/rig_loop.h"
-#include "core/sim/servo.h"
 
 namespace qs {
 namespace {
@@ -92,14 +91,7 @@ PipelineOptions SweepProfile::pipeline_options() const {
   o.poc_surface = false;
   o.stereo_subpixel = stereo_subpixel;
   o.vergence_method = vergence_method;
-  o.stereo_uncertainty = realism.StereoUncertainty();
-  o.heads_uncertainty = realism.HeadsUncertainty();
-  if (realism.calibration.on) {  // the mount's play is a known mechanical spec, like the encoder's step
-    EncoderSpec spec = ServoParams::Profile(servo_profile).encoder();
-    spec.backlash_rad += realism.calibration.backlash_rad;
-    o.encoder = spec;
-  }
-  return o;
+  return WithRealismCalibration(o, realism, servo_profile);
 }
 
 Config SweepProfile::Apply(const Config& config) const {

@@ -4,6 +4,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "core/sim/servo.h"
+
 namespace qs {
 namespace {
 
@@ -52,6 +54,95 @@ RealismProfile RealismProfile::Only(const std::string& effect) {
   RealismProfile p;
   *Switch(&p, effect) = true;
   return p;
+}
+
+namespace {
+
+std::string TrimBlanks(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+std::string JoinEffects(const std::vector<std::string>& names, const char* separator) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : separator) + n;
+  return out;
+}
+
+}  // namespace
+
+RealismProfile RealismProfile::Parse(const std::string& text) {
+  const std::string expected =
+      "expected ideal, realistic or a comma-separated list of effects (" + JoinEffects(EffectNames(), ", ") + ")";
+  const std::string whole = TrimBlanks(text);
+  if (whole == "ideal") return Ideal();
+  if (whole == "realistic") return Realistic();
+  if (whole.empty()) throw std::invalid_argument(expected + ", got an empty value");
+  RealismProfile p;
+  std::vector<std::string> seen;
+  std::size_t begin = 0;
+  while (true) {
+    const auto comma = whole.find(',', begin);
+    const std::string name = TrimBlanks(whole.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin));
+    if (name.empty()) throw std::invalid_argument(expected + ", got an empty name in '" + text + "'");
+    bool known = false;
+    for (const std::string& n : EffectNames()) known = known || n == name;
+    if (!known) throw std::invalid_argument(expected + ", got '" + name + "'" + (name == whole ? "" : " in '" + text + "'"));
+    for (const std::string& n : seen) {
+      if (n == name) throw std::invalid_argument(expected + ", each once; got '" + name + "' twice in '" + text + "'");
+    }
+    seen.push_back(name);
+    *Switch(&p, name) = true;
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  return p;
+}
+
+std::string RealismProfile::Name() const {
+  std::vector<std::string> on;
+  for (const std::string& n : EffectNames()) {
+    if (IsOn(n)) on.push_back(n);
+  }
+  if (on.empty()) return "ideal";
+  if (on.size() == EffectNames().size()) return "realistic";
+  return JoinEffects(on, ",");
+}
+
+std::string RealismProfile::Describe() const {
+  const std::string name = Name();
+  if (name == "realistic") return name + " (" + JoinEffects(EffectNames(), ", ") + ")";
+  if (name == "ideal") return name;
+  std::string shown = name;
+  for (std::size_t at = shown.find(','); at != std::string::npos; at = shown.find(',', at + 2)) shown.replace(at, 1, ", ");
+  return shown;
+}
+
+PipelineOptions WithRealismCalibration(PipelineOptions o, const RealismProfile& realism, const std::string& servo_profile) {
+  if (!realism.calibration.on) return o;
+  o.stereo_uncertainty = realism.StereoUncertainty();
+  o.heads_uncertainty = realism.HeadsUncertainty();
+  EncoderSpec spec = ServoParams::Profile(servo_profile).encoder();
+  spec.backlash_rad += realism.calibration.backlash_rad;
+  o.encoder = spec;
+  return o;
+}
+
+void CheckConfigRealism(const Config& config, const std::string& source) {
+  try {
+    RealismProfile::Parse(config.simulation.realism);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source, 0, 0, "simulation.realism", e.what());
+  }
+}
+
+RealismProfile RealismOfConfig(const Config& config) {
+  try {
+    return RealismProfile::Parse(config.simulation.realism);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("simulation.realism: ") + e.what());
+  }
 }
 
 bool RealismProfile::IsOn(const std::string& effect) const {

@@ -18,6 +18,11 @@
 // Always on, in every profile (not switches): the simulated AHRS (config.simulation.imu
 // "default", core/sim/ahrs.h) and the servo's lag and limits (core/sim/servo.h).
 //
+// Flying it: config.simulation.realism ("ideal", "realistic" or a comma-separated list of effect
+// names; RealismProfile::Parse) selects the rig that `fly` and the ground station's sim source fly
+// (core/sim/world.h); the config layer cannot see these names, so whoever loads a config for the
+// simulated world calls CheckConfigRealism (as CheckConfigFaults, faults.h).
+//
 // Units: s, rad, px; relative magnitudes as fractions (0.10 = 10 %). Draw() is deterministic for
 // a seed. Validate() throws std::invalid_argument("realism.<effect>.<field>: expected ...").
 #pragma once
@@ -28,7 +33,9 @@
 #include <string>
 #include <vector>
 
+#include "core/config/config.h"
 #include "core/estimation/calibration_uncertainty.h"
+#include "core/pipeline/pipeline.h"
 #include "core/sim/pair_simulator.h"
 #include "core/sim/renderer.h"
 
@@ -109,6 +116,16 @@ struct RealismProfile {
   // Only the named effect on; throws std::invalid_argument naming the effects for another name.
   static RealismProfile Only(const std::string& effect);
   static const std::vector<std::string>& EffectNames();
+  // "ideal" (Ideal()), "realistic" (Realistic()) or a comma-separated list of effect names, each
+  // once (blanks around a name are ignored): those effects alone, default magnitudes. Throws
+  // std::invalid_argument("expected ideal, realistic or ..., got '...'") naming the allowed
+  // names and the bad word.
+  static RealismProfile Parse(const std::string& text);
+  // What Parse reads back as these switches: "ideal", "realistic", or the effects on, in
+  // EffectNames() order, comma-separated ("calibration,unsync").
+  std::string Name() const;
+  // For a display: Name(), and for "realistic" the effects it turns on in parentheses.
+  std::string Describe() const;
 
   bool IsOn(const std::string& effect) const;  // throws like Only for an unknown name
   bool AnyOn() const;
@@ -118,6 +135,23 @@ struct RealismProfile {
   StereoCalibrationUncertainty StereoUncertainty() const;
   HeadsCalibrationUncertainty HeadsUncertainty() const;
 };
+
+// What a calibration of this rig tells the pipeline, set in `options`: the stereo and heads
+// uncertainty (StereoUncertainty / HeadsUncertainty) and, with calibration on, the encoders of
+// servo_profile with the mount's backlash added (a known mechanical spec, like the encoder's
+// step). The sweep's profiles and the world's flights both take their pipeline options from here.
+// With calibration off it leaves `options` as it was.
+PipelineOptions WithRealismCalibration(PipelineOptions options, const RealismProfile& realism,
+                                       const std::string& servo_profile);
+
+// The config layer cannot see the effect names: whoever loads a config for the simulated world
+// (config check, every CLI command, the GUI) calls this after LoadConfig. Throws ConfigError
+// naming source and simulation.realism when it does not parse.
+void CheckConfigRealism(const Config& config, const std::string& source);
+
+// The profile config.simulation.realism names; throws std::invalid_argument
+// ("simulation.realism: expected ...") when it does not parse.
+RealismProfile RealismOfConfig(const Config& config);
 
 // One flight's draw of the errors that are fixed over a flight.
 struct RealismDraw {

@@ -7,6 +7,7 @@
 #include <array>
 #include <deque>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
 #include "core/control/cascade_controller.h"
@@ -59,12 +60,24 @@ void WorldOptions::Validate() const {
 
 namespace {
 
-PipelineOptions FlightPipelineOptions() {
+// What the flight's pipeline is told: what a calibration of the flown rig would say.
+PipelineOptions FlightPipelineOptions(const Config& c, const RealismProfile& realism) {
   PipelineOptions o;
   o.dense_disparity = false;  // display extras: the flight needs neither
   o.poc_surface = false;
-  return o;
+  return WithRealismCalibration(o, realism, c.vergence.servo_profile);
 }
+
+// The ideal rig is the plain SimulatedRigs (every earlier flight, bit for bit); any effect on,
+// the realistic rig's, with this flight's draw.
+SimulatedRigs FlightRigs(const Config& c, const Pipeline& pipeline, const Scene& scene, const RigLoopOptions& options,
+                         const RealismProfile& realism, const RealismDraw& draw) {
+  if (!realism.AnyOn()) return SimulatedRigs(c, pipeline, scene, options);
+  return SimulatedRigs(c, pipeline, scene, options, realism, draw);
+}
+
+// The seed of a flight's draw of the fixed errors (calibration, delay, mismatch, flicker phase).
+std::uint64_t RealismSeed(std::int64_t seed) { return FrameSeed(static_cast<std::uint64_t>(seed) ^ 0xD7A3ull, -1, 2); }
 
 RigLoopOptions FlightRigOptions(const WorldOptions& o) {
   RigLoopOptions r;
@@ -93,6 +106,8 @@ struct World::Impl {
   VisualHoverState hover_state;
   std::unique_ptr<const Scene> own_scene;  // unless a shared one was given
   const Scene& scene;
+  RealismProfile realism;    // simulation.realism
+  RealismDraw realism_draw;  // this flight's fixed errors (neutral for the ideal rig)
   Pipeline pipeline;
   PipelineState pipeline_state;
   SimulatedRigs rigs;
@@ -228,8 +243,10 @@ struct World::Impl {
         hover(cascade, VisualHoverOptions{}),
         own_scene(shared_scene ? nullptr : std::make_unique<const Scene>(Scene::FromConfig(c))),
         scene(shared_scene ? *shared_scene : *own_scene),
-        pipeline(c, FlightPipelineOptions()),
-        rigs(c, pipeline, scene, FlightRigOptions(o)),
+        realism(RealismOfConfig(c)),
+        realism_draw(DrawRealism(realism, 1.0 / c.simulation.camera_rate_hz, RealismSeed(c.simulation.seed))),
+        pipeline(c, FlightPipelineOptions(c, realism)),
+        rigs(FlightRigs(c, pipeline, scene, FlightRigOptions(o), realism, realism_draw)),
         ahrs(AhrsParamsForImu(c.simulation.imu), static_cast<std::uint64_t>(c.simulation.seed) ^ 0xA11CE5ull),
         faults(FaultsOf(c)) {
     options.Validate();
@@ -301,9 +318,30 @@ struct World::Impl {
     frame.active_faults = ActiveFaultsText(faults, t);
     frame.hover_status = hover_state.status;
     if (!faults.empty()) rigs.set_head_faults(HeadFaultsAt(t));
-    RigLoopFrame f = rigs.Step(X_WB_now, frame.attitude, t_ns, FrameSeed(config.simulation.seed, frame_index, 0),
-                               FrameSeed(config.simulation.seed, frame_index, 1), 1e-9 * static_cast<double>(frame_period_ns),
-                               &pipeline_state);
+    const std::uint64_t stereo_seed = FrameSeed(config.simulation.seed, frame_index, 0);
+    const std::uint64_t vergence_seed = FrameSeed(config.simulation.seed, frame_index, 1);
+    const double period_s = 1e-9 * static_cast<double>(frame_period_ns);
+    RigLoopFrame f;
+    if (realism.AnyOn()) {
+      // The realistic rig exposes the right camera (head 2) up to a frame period after the left
+      // and reads rows over ~15 ms: it needs the body's pose within the frame, which the world
+      // has not integrated yet. Over less than a frame period the craft's velocity changes by
+      // a few mm/s (hover accelerations ~0.1 m/s^2), so the pose is extrapolated from the state
+      // at the frame time at constant linear and angular velocity.
+      const Eigen::Vector3d p_WB = state.p_WB, v_WB_W = state.v_WB_W, w_WB_B = state.w_WB_B;
+      const Eigen::Matrix3d R_WB = state.q_WB.toRotationMatrix();
+      auto pose_at = [&](double t_s) {
+        const double dt = t_s - t;
+        const double angle = w_WB_B.norm() * dt;
+        const Eigen::Matrix3d R_dt =
+            angle == 0.0 ? Eigen::Matrix3d::Identity()
+                         : Eigen::AngleAxisd(angle, w_WB_B.normalized()).toRotationMatrix();  // about w in B
+        return RigidTransform(R_WB * R_dt, p_WB + v_WB_W * dt);
+      };
+      f = rigs.StepFlight(pose_at, frame.attitude, t_ns, stereo_seed, vergence_seed, period_s, &pipeline_state);
+    } else {
+      f = rigs.Step(X_WB_now, frame.attitude, t_ns, stereo_seed, vergence_seed, period_s, &pipeline_state);
+    }
     auto stages_ms = [](const std::optional<RigResult>& r) {
       double ms = 0.0;
       if (r) {
@@ -403,6 +441,8 @@ std::vector<std::pair<double, QuadState>> World::TakeTrajectory() {
 }
 
 double World::time_s() const { return 1e-9 * static_cast<double>(impl_->t_ns); }
+const RealismProfile& World::realism() const { return impl_->realism; }
+const RealismDraw& World::realism_draw() const { return impl_->realism_draw; }
 const QuadParams& World::params() const { return impl_->model.params(); }
 
 namespace {
@@ -421,10 +461,17 @@ WorldFrameSource::WorldFrameSource(const Config& config, const QuadParams& param
       rig_(rig),
       vision_(vision),
       period_s_(1.0 / config.simulation.camera_rate_hz),
-      world_(config, params, SourceOptions(config, vision)) {}
+      world_(config, params, SourceOptions(config, vision)) {
+  if (world_.realism().calibration.on) {
+    calibrated_rig_ = config.MakeStereoRig();
+    uncertainty_ = world_.realism().StereoUncertainty();
+  }
+}
 
 std::string WorldFrameSource::name() const {
-  return std::string("sim:") + scenario_ + " (" + RigName(rig_) + "), dynamics on " + VisionModeName(vision_);
+  std::string n = std::string("sim:") + scenario_ + " (" + RigName(rig_) + "), dynamics on " + VisionModeName(vision_);
+  if (world_.realism().AnyOn()) n += ", rig " + world_.realism().Name();
+  return n;
 }
 
 VehicleSample VehicleSampleOf(const WorldFrame& f, VisionMode vision) {

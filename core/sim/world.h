@@ -17,6 +17,13 @@
 // attitude_loss freezes the link to the ground station; the flight controller's own attitude
 // loops keep their AHRS). The estimators, the fusion and the controller must notice them.
 //
+// The rig: simulation.realism (realism.h). "ideal" renders the nominal rig with perfectly
+// synchronised global-shutter cameras (every flight before it, bit for bit). Otherwise the
+// flight draws its fixed errors once (DrawRealism, seeded from simulation.seed), renders through
+// the realistic rig (SimulatedRigs::StepFlight: each camera at its own exposure time, the body's
+// pose within the frame extrapolated from the state at constant velocity), and the pipeline is
+// told what a calibration of that rig would tell it (WithRealismCalibration).
+//
 // Scenarios: scenario.h, over a cycle of scenario_period_s (0: the default 36 s).
 // Vision modes: the estimate the controller flies on: stereo, vergence, fused (the default) or
 // truth.
@@ -27,6 +34,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +47,7 @@
 #include "core/frames/frame_source.h"
 #include "core/estimation/fusion.h"
 #include "core/sim/faults.h"
+#include "core/sim/realism.h"
 #include "core/sim/scenario.h"
 #include "core/sim/scene.h"
 
@@ -108,6 +117,9 @@ class World {
   std::vector<std::pair<double, QuadState>> TakeTrajectory();
   double time_s() const;
   const QuadParams& params() const;
+  // The rig flown (simulation.realism) and this flight's draw of its fixed errors.
+  const RealismProfile& realism() const;
+  const RealismDraw& realism_draw() const;
 
  private:
   struct Impl;
@@ -123,7 +135,14 @@ class WorldFrameSource : public FrameSource {
   std::string name() const override;
   RigKind rig() const override { return rig_; }
   double frame_period_s() const override { return period_s_; }
+  // With the realistic rig's calibration error on: the nominal rig and the uncertainty a
+  // calibration would give the station's pipeline (as a live pair's calibration file does).
+  std::optional<StereoRig> stereo_rig() const override { return calibrated_rig_; }
+  const StereoCalibrationUncertainty* stereo_uncertainty() const override {
+    return calibrated_rig_ ? &uncertainty_ : nullptr;
+  }
   std::optional<FramePair> Next() override;
+  const RealismProfile& realism() const { return world_.realism(); }
 
   const WorldFrame* last_frame() const { return has_frame_ ? &last_ : nullptr; }
 
@@ -133,6 +152,8 @@ class WorldFrameSource : public FrameSource {
   VisionMode vision_;
   double period_s_;
   World world_;
+  std::optional<StereoRig> calibrated_rig_;
+  StereoCalibrationUncertainty uncertainty_;
   WorldFrame last_;
   bool has_frame_ = false;
 };

@@ -22,6 +22,22 @@ string(REPEAT "[" 100000 deep)  # unterminated: overflowed the stack inside yaml
 file(WRITE "${W}/deep_open.yaml" "${deep}")
 hostile(EXPECT 2 CONTAINS "deep_open.yaml:1:" ARGS config check "${W}/deep_open.yaml")
 
+# --- simulation.realism: the loader takes any string, the simulator names the effects ---------
+file(WRITE "${W}/realism.yaml" "simulation:\n  realism: calibration,sunspots\n")
+hostile(EXPECT 2 CONTAINS "realism.yaml;simulation.realism;got 'sunspots';calibration, unsync, rolling_shutter;flicker"
+        ARGS config check "${W}/realism.yaml")
+hostile(EXPECT 2 CONTAINS "realism.yaml;simulation.realism;got 'sunspots'"
+        ARGS fly --scenario hover --duration 0.1 --out "${W}/realism_fly" --config "${W}/realism.yaml")
+hostile_gui(EXPECT 2 CONTAINS "realism.yaml;simulation.realism;got 'sunspots'" ARGS --config "${W}/realism.yaml" --frames 1)
+file(WRITE "${W}/realism_twice.yaml" "simulation:\n  realism: mjpg, mjpg\n")
+hostile(EXPECT 2 CONTAINS "realism_twice.yaml;simulation.realism;'mjpg' twice" ARGS config check "${W}/realism_twice.yaml")
+file(WRITE "${W}/realism_list.yaml" "simulation:\n  realism: [calibration, unsync]\n")
+hostile(EXPECT 2 CONTAINS "realism_list.yaml:2:;simulation.realism" ARGS config check "${W}/realism_list.yaml")
+hostile(EXPECT 2 CONTAINS "--realism;expected ideal, realistic or;got 'perfect'"
+        ARGS fly --scenario hover --duration 0.1 --out "${W}/realism_fly" --realism perfect)
+hostile(EXPECT 2 CONTAINS "--realism;empty name"
+        ARGS fly --scenario hover --duration 0.1 --out "${W}/realism_fly" --realism "calibration,")
+
 # --- calibration files ------------------------------------------------------------------------
 set(K "!!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n")
 set(D "!!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n")

@@ -14,6 +14,7 @@
 #include "core/sim/hover_sweep.h"
 #include "core/sim/pair_simulator.h"
 #include "core/sim/rig_loop.h"
+#include "core/sim/servo.h"
 
 namespace qs {
 namespace {
@@ -320,6 +321,115 @@ TEST(Realism, ExposureMismatchAndFlickerScaleTheRightCamerasChannels) {
   double peak = 0;
   for (int i = 0; i < 1000; ++i) peak = std::max(peak, std::abs(FlickerGain(flicker.flicker, 0.0, i * 1e-5, 0.008) - 1.0));
   EXPECT_NEAR(peak, 0.047, 0.0005);
+}
+
+std::string ParseError(const std::string& text) {
+  try {
+    RealismProfile::Parse(text);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// simulation.realism: "ideal", "realistic" or effects, each once; Name() reads back as the same
+// switches for every one of the 256 subsets.
+TEST(RealismConfig, ParsesIdealRealisticAndEveryListOfEffects) {
+  const std::vector<std::string>& names = RealismProfile::EffectNames();
+  for (const std::string& n : names) {
+    EXPECT_FALSE(RealismProfile::Parse("ideal").IsOn(n));
+    EXPECT_TRUE(RealismProfile::Parse("realistic").IsOn(n));
+  }
+  const RealismProfile two = RealismProfile::Parse(" unsync , calibration");
+  for (const std::string& n : names) EXPECT_EQ(two.IsOn(n), n == "unsync" || n == "calibration") << n;
+  EXPECT_EQ(two.Name(), "calibration,unsync");
+  EXPECT_EQ(two.Describe(), "calibration, unsync");
+  EXPECT_EQ(RealismProfile::Parse("ideal").Describe(), "ideal");
+  EXPECT_EQ(RealismProfile::Realistic().Describe().rfind("realistic (calibration, unsync, rolling_shutter,", 0), 0u)
+      << RealismProfile::Realistic().Describe();
+  for (unsigned mask = 0; mask < (1u << names.size()); ++mask) {
+    std::string list;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (!(mask >> i & 1u)) continue;
+      list += (list.empty() ? "" : ",") + names[i];
+    }
+    const RealismProfile parsed = RealismProfile::Parse(list.empty() ? "ideal" : list);
+    const RealismProfile again = RealismProfile::Parse(parsed.Name());
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      EXPECT_EQ(parsed.IsOn(names[i]), (mask >> i & 1u) != 0) << list;
+      EXPECT_EQ(again.IsOn(names[i]), parsed.IsOn(names[i])) << parsed.Name();
+    }
+    if (mask == (1u << names.size()) - 1) EXPECT_EQ(parsed.Name(), "realistic");
+  }
+}
+
+TEST(RealismConfig, RejectsUnknownEmptyAndRepeatedNamesNamingTheWordAndTheEffects) {
+  for (const auto& [text, word] : std::vector<std::pair<std::string, std::string>>{
+           {"sunspots", "'sunspots'"},
+           {"calibration,sunspots", "'sunspots'"},
+           {"Calibration", "'Calibration'"},
+           {"ideal,calibration", "'ideal'"},
+           {"realistic,mjpg", "'realistic'"},
+           {"", "empty"},
+           {"   ", "empty"},
+           {"calibration,", "empty name"},
+           {",unsync", "empty name"},
+           {"mjpg,,flicker", "empty name"},
+           {"mjpg,flicker,mjpg", "'mjpg' twice"}}) {
+    const std::string m = ParseError(text);
+    ASSERT_FALSE(m.empty()) << "'" << text << "' was accepted";
+    EXPECT_NE(m.find(word), std::string::npos) << m;
+    for (const std::string& n : RealismProfile::EffectNames()) EXPECT_NE(m.find(n), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+}
+
+// The config field: the loader takes any string (it cannot see the names), CheckConfigRealism
+// names the file and the field; a YAML list is refused by the loader.
+TEST(RealismConfig, TheConfigFieldIsCheckedWhereTheSimulatorIsVisible) {
+  EXPECT_EQ(Config{}.simulation.realism, "ideal");
+  const Config good = ParseConfig("simulation:\n  realism: calibration, rolling_shutter\n", "good.yaml");
+  EXPECT_EQ(good.simulation.realism, "calibration, rolling_shutter");
+  EXPECT_NO_THROW(CheckConfigRealism(good, "good.yaml"));
+  EXPECT_TRUE(RealismOfConfig(good).rolling_shutter.on);
+  EXPECT_FALSE(RealismOfConfig(good).unsync.on);
+  EXPECT_EQ(ParseConfig(ConfigToYaml(good)), good);  // written and read back
+  const Config bad = ParseConfig("simulation:\n  realism: calibration,sunspot\n", "bad.yaml");
+  try {
+    CheckConfigRealism(bad, "bad.yaml");
+    ADD_FAILURE() << "sunspot accepted";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind("bad.yaml: simulation.realism: expected ideal, realistic or", 0), 0u) << m;
+    EXPECT_NE(m.find("'sunspot'"), std::string::npos) << m;
+    EXPECT_NE(m.find("exposure_mismatch"), std::string::npos) << m;
+  }
+  EXPECT_THROW(RealismOfConfig(bad), std::invalid_argument);
+  EXPECT_THROW(ParseConfig("simulation:\n  realism: [calibration]\n"), ConfigError);
+}
+
+// One function tells both the sweep and the world what a calibration would: the profile's
+// uncertainty and the mount's backlash on top of the servo profile's encoder.
+TEST(RealismConfig, TheCalibrationTheRealisticRigTellsThePipeline) {
+  PipelineOptions base;
+  base.poc_surface = false;
+  const PipelineOptions ideal = WithRealismCalibration(base, RealismProfile::Parse("unsync,mjpg"), "14bit");
+  EXPECT_FALSE(ideal.encoder.has_value());
+  EXPECT_FALSE(ideal.stereo_uncertainty.known());
+  EXPECT_FALSE(ideal.poc_surface);
+  const RealismProfile cal = RealismProfile::Parse("calibration");
+  for (const std::string servo : {"14bit", "ax12"}) {
+    const PipelineOptions o = WithRealismCalibration(base, cal, servo);
+    ASSERT_TRUE(o.encoder.has_value());
+    EXPECT_DOUBLE_EQ(o.encoder->backlash_rad, ServoParams::Profile(servo).encoder().backlash_rad + cal.calibration.backlash_rad);
+    EXPECT_EQ(o.stereo_uncertainty.rotation_rad, cal.calibration.stereo.rotation_rad);
+    EXPECT_EQ(o.heads_uncertainty.encoder_offset_rad, cal.calibration.heads.encoder_offset_rad);
+    EXPECT_FALSE(o.poc_surface);
+  }
+  const SweepProfile realistic = SweepProfile::Named("realistic", Config{});
+  const PipelineOptions swept = realistic.pipeline_options();
+  ASSERT_TRUE(swept.encoder.has_value());
+  EXPECT_DOUBLE_EQ(swept.encoder->backlash_rad, WithRealismCalibration(base, cal, "14bit").encoder->backlash_rad);
 }
 
 }  // namespace

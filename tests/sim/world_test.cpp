@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 
 namespace qs {
 namespace {
@@ -172,6 +173,94 @@ TEST(World, FliesOnTheAhrsAttitudeWithVisionLatency) {
   bool differ = false;
   while (!a.done()) differ = a.StepFrame().state.p_WB != b.StepFrame().state.p_WB || differ;
   EXPECT_TRUE(differ);
+}
+
+
+// simulation.realism "realistic" (core/sim/realism.h) flown: the craft holds the hover on the
+// fused estimate of a rig with a calibration error, unsynchronised rolling-shutter cameras, blur,
+// defocus, MJPG, mismatched exposures and flicker; the estimate stays valid and its error within
+// a few of its own sigma (the calibration's bias is in sigma, so it is not averaged away).
+TEST(World, FliesTheRealisticRigAndTheFusedSigmaCoversTheError) {
+  Config config;
+  config.simulation.realism = "realistic";
+  WorldOptions o;
+  o.duration_s = 4.0;
+  World world(config, Cf2x(), o);
+  ASSERT_EQ(world.realism().Name(), "realistic");
+  EXPECT_GT(world.realism_draw().right_delay_s, 0.0);  // the right camera exposes later
+  double se_cmd = 0, sz2 = 0, max_z = 0, se_fused = 0;
+  int n = 0, valid = 0;
+  while (!world.done()) {
+    const WorldFrame& f = world.StepFrame();
+    ASSERT_TRUE(f.state.p_WB.allFinite());
+    for (const HeightEstimate* e : {&f.stereo, &f.vergence, &f.monocular, &f.fused}) {
+      if (e->valid) ASSERT_TRUE(std::isfinite(e->h_m) && std::isfinite(e->sigma_m) && e->sigma_m > 0) << HeightSourceName(e->source);
+    }
+    if (1e-9 * static_cast<double>(f.t_ns) < 1.0) continue;  // take-off transient and the filter's start
+    ++n;
+    se_cmd += std::pow(f.h_true_m - f.command.h_m, 2);
+    if (!f.fused.valid) continue;
+    ++valid;
+    const double err = f.fused.h_m - f.h_true_m, z = err / f.fused.sigma_m;
+    se_fused += err * err;
+    sz2 += z * z;
+    max_z = std::max(max_z, std::abs(z));
+  }
+  ASSERT_GT(valid, 0);
+  const double rms_cmd = std::sqrt(se_cmd / n), rms_fused = std::sqrt(se_fused / valid), rms_z = std::sqrt(sz2 / valid);
+  std::printf("realistic hover: height %.4f m RMS from the command, fused %.4f m RMS, z RMS %.2f max %.2f, %d/%d valid\n",
+              rms_cmd, rms_fused, rms_z, max_z, valid, n);
+  EXPECT_GE(valid, n * 9 / 10);
+  EXPECT_LT(rms_cmd, 0.05);
+  EXPECT_LT(rms_z, 3.0);
+  EXPECT_LT(max_z, 5.0);
+}
+
+// "ideal" is every earlier flight: a config that names it flies exactly as one without the field;
+// one effect on changes the estimates (the field reaches the world).
+TEST(World, TheIdealRigIsTheFlightWithoutTheField) {
+  const Config none = ParseConfig("simulation:\n  seed: 3\n");
+  const Config ideal = ParseConfig("simulation:\n  seed: 3\n  realism: ideal\n");
+  Config calibration = ideal;
+  calibration.simulation.realism = "calibration";
+  WorldOptions o;
+  o.duration_s = 1.0;
+  World a(none, Cf2x(), o), b(ideal, Cf2x(), o), c(calibration, Cf2x(), o);
+  EXPECT_EQ(b.realism().Name(), "ideal");
+  bool differ = false;
+  while (!a.done()) {
+    const WorldFrame& fa = a.StepFrame();
+    const WorldFrame& fb = b.StepFrame();
+    const WorldFrame& fc = c.StepFrame();
+    for (const auto& [ea, eb] : {std::pair{&fa.stereo, &fb.stereo}, {&fa.vergence, &fb.vergence},
+                                 {&fa.monocular, &fb.monocular}, {&fa.fused, &fb.fused}}) {
+      ASSERT_EQ(ea->valid, eb->valid);
+      ASSERT_EQ(ea->h_m, eb->h_m) << HeightSourceName(ea->source);
+      ASSERT_EQ(ea->sigma_m, eb->sigma_m) << HeightSourceName(ea->source);
+    }
+    ASSERT_EQ(fa.state.p_WB, fb.state.p_WB);
+    differ = differ || fc.stereo.h_m != fa.stereo.h_m;
+  }
+  EXPECT_TRUE(differ);
+  Config bad = ideal;
+  bad.simulation.realism = "sunspots";
+  EXPECT_THROW(World(bad, Cf2x(), o), std::invalid_argument);
+}
+
+// The ground station's source says which rig it flies and gives the station's pipeline the
+// calibration's uncertainty, as a live pair's calibration file does.
+TEST(World, TheStationsSourceNamesTheRealisticRig) {
+  Config config;
+  WorldFrameSource ideal(config, Cf2x(), RigKind::kStereo);
+  EXPECT_EQ(ideal.stereo_uncertainty(), nullptr);
+  EXPECT_FALSE(ideal.stereo_rig().has_value());
+  config.simulation.realism = "calibration,unsync";
+  WorldFrameSource realistic(config, Cf2x(), RigKind::kStereo);
+  EXPECT_EQ(realistic.name(), "sim:hover (stereo), dynamics on fused, rig calibration,unsync");
+  ASSERT_NE(realistic.stereo_uncertainty(), nullptr);
+  EXPECT_TRUE(realistic.stereo_uncertainty()->known());
+  ASSERT_TRUE(realistic.stereo_rig().has_value());
+  EXPECT_EQ(realistic.stereo_rig()->baseline_m, config.stereo.baseline_m);  // the nominal rig, not the drawn one
 }
 
 }  // namespace
