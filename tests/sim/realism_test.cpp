@@ -359,7 +359,9 @@ TEST(RealismConfig, ParsesIdealRealisticAndEveryListOfEffects) {
       EXPECT_EQ(parsed.IsOn(names[i]), (mask >> i & 1u) != 0) << list;
       EXPECT_EQ(again.IsOn(names[i]), parsed.IsOn(names[i])) << parsed.Name();
     }
-    if (mask == (1u << names.size()) - 1) EXPECT_EQ(parsed.Name(), "realistic");
+    if (mask == (1u << names.size()) - 1) {
+      EXPECT_EQ(parsed.Name(), "realistic");
+    }
   }
 }
 

@@ -4,7 +4,6 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <cstdio>
 
 namespace qs {
 namespace {
@@ -194,7 +193,9 @@ TEST(World, FliesTheRealisticRigAndTheFusedSigmaCoversTheError) {
     const WorldFrame& f = world.StepFrame();
     ASSERT_TRUE(f.state.p_WB.allFinite());
     for (const HeightEstimate* e : {&f.stereo, &f.vergence, &f.monocular, &f.fused}) {
-      if (e->valid) ASSERT_TRUE(std::isfinite(e->h_m) && std::isfinite(e->sigma_m) && e->sigma_m > 0) << HeightSourceName(e->source);
+      if (e->valid) {
+        ASSERT_TRUE(std::isfinite(e->h_m) && std::isfinite(e->sigma_m) && e->sigma_m > 0) << HeightSourceName(e->source);
+      }
     }
     if (1e-9 * static_cast<double>(f.t_ns) < 1.0) continue;  // take-off transient and the filter's start
     ++n;
@@ -208,12 +209,13 @@ TEST(World, FliesTheRealisticRigAndTheFusedSigmaCoversTheError) {
   }
   ASSERT_GT(valid, 0);
   const double rms_cmd = std::sqrt(se_cmd / n), rms_fused = std::sqrt(se_fused / valid), rms_z = std::sqrt(sz2 / valid);
-  std::printf("realistic hover: height %.4f m RMS from the command, fused %.4f m RMS, z RMS %.2f max %.2f, %d/%d valid\n",
-              rms_cmd, rms_fused, rms_z, max_z, valid, n);
+  // Seed 1: 2.2 mm from the command, fused 1.8 mm RMS, z RMS 0.35 (max 0.87), 90 of 90 valid.
   EXPECT_GE(valid, n * 9 / 10);
   EXPECT_LT(rms_cmd, 0.05);
+  EXPECT_LT(rms_fused, 0.02);  // the budget's fused at 1.75 m: 1.2 cm
   EXPECT_LT(rms_z, 3.0);
   EXPECT_LT(max_z, 5.0);
+  EXPECT_LT(rms_fused / rms_z, 0.02);  // and sigma (about rms / z) not inflated to cover anything
 }
 
 // "ideal" is every earlier flight: a config that names it flies exactly as one without the field;
