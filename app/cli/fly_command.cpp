@@ -255,9 +255,7 @@ int RunFly(const FlyOptions& o) {
   std::ostream& js = js_file.stream();
   const RealismProfile& realism = world->realism();
   std::string realism_effects;
-  for (const std::string& e : RealismProfile::EffectNames()) {
-    if (realism.IsOn(e)) realism_effects += (realism_effects.empty() ? "\"" : ", \"") + e + "\"";
-  }
+  for (const std::string& e : realism.OnEffects()) realism_effects += (realism_effects.empty() ? "\"" : ", \"") + e + "\"";
   js << "{\n  \"scenario\": \"" << o.scenario << "\",\n  \"vision\": \"" << o.vision << "\",\n  \"params\": \"" << params_name
      << "\",\n  \"realism\": \"" << realism.Name() << "\",\n  \"realism_effects\": [" << realism_effects
      << "],\n  \"duration_s\": " << Num(sim_s) << ",\n  \"interrupted\": " << (interrupted ? "true" : "false")

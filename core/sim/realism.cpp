@@ -100,11 +100,16 @@ RealismProfile RealismProfile::Parse(const std::string& text) {
   return p;
 }
 
-std::string RealismProfile::Name() const {
+std::vector<std::string> RealismProfile::OnEffects() const {
   std::vector<std::string> on;
   for (const std::string& n : EffectNames()) {
     if (IsOn(n)) on.push_back(n);
   }
+  return on;
+}
+
+std::string RealismProfile::Name() const {
+  const std::vector<std::string> on = OnEffects();
   if (on.empty()) return "ideal";
   if (on.size() == EffectNames().size()) return "realistic";
   return JoinEffects(on, ",");
@@ -112,11 +117,9 @@ std::string RealismProfile::Name() const {
 
 std::string RealismProfile::Describe() const {
   const std::string name = Name();
-  if (name == "realistic") return name + " (" + JoinEffects(EffectNames(), ", ") + ")";
   if (name == "ideal") return name;
-  std::string shown = name;
-  for (std::size_t at = shown.find(','); at != std::string::npos; at = shown.find(',', at + 2)) shown.replace(at, 1, ", ");
-  return shown;
+  const std::string list = JoinEffects(OnEffects(), ", ");
+  return name == "realistic" ? name + " (" + list + ")" : list;
 }
 
 PipelineOptions WithRealismCalibration(PipelineOptions o, const RealismProfile& realism, const std::string& servo_profile) {

@@ -126,6 +126,7 @@ struct RealismProfile {
   std::string Name() const;
   // For a display: Name(), and for "realistic" the effects it turns on in parentheses.
   std::string Describe() const;
+  std::vector<std::string> OnEffects() const;  // the effects on, in EffectNames() order
 
   bool IsOn(const std::string& effect) const;  // throws like Only for an unknown name
   bool AnyOn() const;
