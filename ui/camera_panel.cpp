@@ -71,12 +71,14 @@ std::optional<ImageClick> CameraPanel::Draw(const PipelineSnapshot* s, const Pai
     return std::nullopt;
   }
   const bool vergence = s->rig == RigKind::kVergence;
-  ImGui::Text("%s   t = %.2f s   frame %lld", s->source.c_str(), static_cast<double>(s->t_ns) * 1e-9,
-              static_cast<long long>(s->frame_index));
-  ImGui::SameLine();
+  // The toggles first: a long source name ("..., rig realistic") is clipped at the panel's
+  // edge instead of pushing them out of it.
   ImGui::Checkbox("ROI", &show_roi);
   ImGui::SameLine();
   ImGui::Checkbox("truth", &show_truth);
+  ImGui::SameLine();
+  ImGui::Text("t = %.2f s   frame %lld   %s", static_cast<double>(s->t_ns) * 1e-9, static_cast<long long>(s->frame_index),
+              s->source.c_str());
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float spacing = ImGui::GetStyle().ItemSpacing.x;
   const float w = (avail.x - spacing) * 0.5f, h = avail.y - ImGui::GetTextLineHeightWithSpacing() - 4;

@@ -36,6 +36,7 @@ namespace {
 struct SweepCommandOptions {
   std::string system = "all", heights = "0.5:4.5:0.25", profile = "default", lighting, config_path, out_dir;
   std::optional<int> frames;  // default 50 (the budget: 20)
+  std::optional<int> flights;  // realistic profile: flights per height (default 10)
   bool budget = false;
   std::int64_t seed = 1;
   int threads = 0;  // 0: all cores
@@ -179,6 +180,15 @@ int RunSweepCommand(const SweepCommandOptions& o) {
   if (o.budget && o.profile != "realistic")
     return Fail("--budget: expected --profile realistic (the budget is of the realistic rig's effects), got '" +
                 o.profile + "'");
+  if (o.flights) {
+    if (o.profile != "realistic" || o.budget)
+      return Fail("--flights: expected --profile realistic without --budget (each flight draws its own calibration "
+                  "error), got --profile " + o.profile + (o.budget ? " --budget" : ""));
+    if (*o.flights > o.frames.value_or(50))
+      return Fail("--flights " + std::to_string(*o.flights) + ": expected at most --frames (" +
+                  std::to_string(o.frames.value_or(50)) + "), each flight scores at least one frame");
+    profile.flights = *o.flights;
+  }
   const std::filesystem::path dir(o.out_dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -441,6 +451,10 @@ void RegisterSweepCommand(CLI::App& app, Action& action) {
   app::AddInteger(cmd, "--frames", &o->frames, NumberRange::Integer(1, 100000),
                   "scored frames per height at the camera rate (default 50; with --budget 20, since the budget "
                   "runs the sweep 10 times); the realistic profile shares them among 10 flights per height");
+  app::AddInteger(cmd, "--flights", &o->flights, NumberRange::Integer(1, 10000),
+                  "with --profile realistic: flights per height, each with its own draw of the calibration error "
+                  "(default 10); more flights pin the RMSE of errors fixed over a flight down (the reported sigma "
+                  "against it: with 10 draws an RMSE is known to about 22 %)");
   cmd->add_option("--profile", o->profile,
                   "default (our methods), paper (the paper's hardware and methods, docs/paper_profile.md) or "
                   "realistic (our methods on a rig a user can build: calibration error, unsynchronised "

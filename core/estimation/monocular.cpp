@@ -9,8 +9,8 @@
 namespace qs {
 
 namespace {
-constexpr double kJpegEdgePxPerScale = 0.079;  // tests/bench/mjpg_edge_eval (monocular.h)
-constexpr double kJpegEdgeFloorPx = 0.015;
+constexpr double kJpegEdgePxPerScale = 0.10;  // tests/bench/mjpg_edge_eval (monocular.h)
+constexpr double kJpegEdgeFloorPx = 0.035;
 }  // namespace
 
 double JpegEdgeSigmaPx(int quality) {

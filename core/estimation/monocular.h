@@ -40,13 +40,16 @@ namespace qs {
 // compressed) puts in a landmark's measured size. The quantisation step of every DCT coefficient
 // scales as libjpeg's quality scaling, s(q) = 50 / q below 50 and (200 - 2 q) / 100 from 50 up,
 // and so do the block artifacts along the rim; the chroma subsampling smears the red rim at any
-// quality. So e(q) = sqrt((kJpegEdgePxPerScale s(q))^2 + kJpegEdgeFloorPx^2), fitted to
-// tests/bench/mjpg_edge_eval (the realistic rig's MJPG effect, OpenCV's libjpeg with 4:2:0
-// chroma, radii 12 to 55 px): measured 0.05-0.11 px at q 50, 0.03-0.036 at 80, 0.016-0.019 at
-// 90, 0.014-0.018 at 95; the model gives 0.081, 0.035, 0.022, 0.017. Most of it is a bias
-// (the disk comes out smaller, the height larger), the same from flight to flight: it is not
-// corrected (another encoder, 4:2:2 chroma as UVC cameras send, moves it differently) but counted
-// as a systematic part of the height's sigma, which frames do not average away.
+// quality. So e(q) = sqrt((kJpegEdgePxPerScale s(q))^2 + kJpegEdgeFloorPx^2), fitted (0.10 px,
+// 0.035 px) to tests/bench/mjpg_edge_eval on the realistic rig's images (`--with
+// rolling_shutter,motion_blur,defocus,exposure_mismatch,flicker`: a webcam's rim is never
+// sharp; OpenCV's libjpeg, 4:2:0 chroma, radii 12 to 55 px): measured 0.10-0.14 px at q 50,
+// 0.041-0.052 at 80, 0.034-0.041 at 90, 0.031-0.039 at 95; the model gives 0.106, 0.053, 0.040,
+// 0.036. On sharp renders (MJPG alone) the error is about 0.7x that (0.031-0.036 px at q 80):
+// there the sigma is on the safe side. Most of it is a bias (the disk comes out smaller, the
+// height larger), the same from flight to flight: it is not corrected (another encoder, 4:2:2
+// chroma as UVC cameras send, moves it differently) but counted as a systematic part of the
+// height's sigma, which frames do not average away.
 double JpegEdgeSigmaPx(int quality);
 
 struct MonocularHeightOptions {

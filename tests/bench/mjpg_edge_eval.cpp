@@ -5,13 +5,17 @@
 // (in quadrature over the uncompressed run's) and, beside it, what the estimator now reports
 // (sigma / RMSE). Prints one row per quality and height.
 //
-//   mjpg_edge_eval [--frames N]   (default 40 scored frames per height: 10 flights x 4)
+//   mjpg_edge_eval [--frames N] [--with EFFECTS]
+//   (default 40 scored frames per height: 10 flights x 4; --with: effects on in both runs, e.g.
+//   "motion_blur,defocus" for MJPG on a blurred rim, RealismProfile::Parse's grammar)
 //
 // Not a Google Benchmark: it measures accuracy, not speed.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "core/config/config.h"
@@ -21,13 +25,27 @@
 
 int main(int argc, char** argv) {
   int frames = 40;
+  std::string with = "ideal";
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) {
       frames = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--with") && i + 1 < argc) {
+      with = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: mjpg_edge_eval [--frames N]\n");
+      std::fprintf(stderr, "usage: mjpg_edge_eval [--frames N] [--with EFFECTS]\n");
       return 2;
     }
+  }
+  qs::RealismProfile base;
+  try {
+    base = qs::RealismProfile::Parse(with);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "--with: %s\n", e.what());
+    return 2;
+  }
+  if (base.mjpg.on) {
+    std::fprintf(stderr, "--with: expected effects other than mjpg (it is what is measured)\n");
+    return 2;
   }
   if (frames < 10) {
     std::fprintf(stderr, "--frames: expected an integer >= 10\n");
@@ -42,12 +60,14 @@ int main(int argc, char** argv) {
   const double f = config.camera.ToIntrinsics().fx_px, r_m = config.landmark.radius_m;
   auto run = [&](int quality, double h) {
     qs::SweepProfile p = qs::SweepProfile::Named("realistic", config);
-    p.realism = quality > 0 ? qs::RealismProfile::Only("mjpg") : qs::RealismProfile::Ideal();
-    p.realism.mjpg.quality = quality > 0 ? quality : p.realism.mjpg.quality;
+    p.realism = base;
+    p.realism.mjpg.on = quality > 0;
+    if (quality > 0) p.realism.mjpg.quality = quality;
     return qs::RunSweepHeight(config, scene, p, h, options).at(0);
   };
   std::vector<qs::SweepRow> ideal;
   for (double h : heights) ideal.push_back(run(0, h));
+  std::printf("effects on in both runs: %s\n", with.c_str());
   std::printf("%4s %5s %6s | %9s %9s %9s | %8s %8s | %6s\n", "q", "h_m", "r_px", "rmse_mm", "bias_mm",
               "sigma_mm", "edge_px", "model_px", "sig/rm");
   for (int q : {50, 60, 70, 80, 90, 95}) {

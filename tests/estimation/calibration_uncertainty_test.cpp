@@ -278,6 +278,37 @@ TEST(CalibrationUncertainty, MonocularFocalTermIsTheFocalShareOfTheHeight) {
   EXPECT_NEAR(a.sigma_height_m, std::hypot(c.sigma_height_m, a.sigma_systematic_height_m), 1e-15);
 }
 
+TEST(CalibrationUncertainty, MonocularJpegTermIsTheRimErrorOverTheRadius) {
+  // A rim moved by e px all round changes the area by 2 pi r e and the height by e / r of the
+  // camera's height: checked against the estimator fed the area of a disk of radius r + e.
+  // The JPEG term is that with e = JpegEdgeSigmaPx(q): none uncompressed, shrinking with the
+  // quality, systematic (it adds to the focal term in quadrature).
+  const CameraIntrinsics k = CameraIntrinsics::FromFov(640, 480, 60.0);
+  const RigidTransform X_SC = StereoRig{}.X_SCl();
+  const Eigen::Matrix3d R_WS = StereoRig{}.X_BS.rotation();
+  LandmarkMeasurement l = At(Eigen::Vector2d(k.cx_px + 20, k.cy_px - 10));
+  l.radius_px = 15.0;
+  l.area_px2 = M_PI * l.radius_px * l.radius_px;
+  const MonocularHeightEstimator mono(k, MonocularHeightOptions{});
+  const MonocularMeasurement raw = mono.Estimate(true, l, X_SC, R_WS, 0);
+  const MonocularMeasurement q80 = mono.Estimate(true, l, X_SC, R_WS, 80);
+  ASSERT_TRUE(raw.valid && q80.valid);
+  EXPECT_EQ(raw.sigma_systematic_height_m, 0.0);
+  EXPECT_EQ(q80.height_m, raw.height_m);  // a wider sigma, not a correction
+  const double e = JpegEdgeSigmaPx(80);
+  LandmarkMeasurement grown = l;
+  grown.radius_px = l.radius_px + e;
+  grown.area_px2 = M_PI * grown.radius_px * grown.radius_px;
+  const MonocularMeasurement moved = mono.Estimate(true, grown, X_SC, R_WS, 0);
+  ASSERT_TRUE(moved.valid);
+  EXPECT_NEAR(q80.sigma_systematic_height_m, std::abs(moved.height_m - raw.height_m),
+              0.03 * q80.sigma_systematic_height_m);
+  EXPECT_NEAR(q80.sigma_height_m, std::hypot(raw.sigma_height_m, q80.sigma_systematic_height_m), 1e-15);
+  EXPECT_EQ(JpegEdgeSigmaPx(0), 0.0);
+  for (int q = 2; q <= 100; ++q) EXPECT_LE(JpegEdgeSigmaPx(q), JpegEdgeSigmaPx(q - 1)) << q;
+  EXPECT_GT(JpegEdgeSigmaPx(100), 0.0);  // the chroma subsampling's floor
+}
+
 HeightEstimate Source(HeightSource s, double h, double sigma_random, double sigma_sys, std::int64_t t_ns) {
   HeightEstimate e;
   e.t_ns = t_ns;

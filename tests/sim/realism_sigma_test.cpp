@@ -34,11 +34,11 @@ const SweepRow& Of(const std::vector<SweepRow>& rows, const std::string& system)
   return rows.front();
 }
 
-TEST(RealisticSigma, StereoAndVergenceReportASigmaWithinOneAndAHalfTimesTheirRmse) {
+TEST(RealisticSigma, EveryEstimatorReportsASigmaWithinOneAndAHalfTimesItsRmse) {
   const SweepProfile realistic = SweepProfile::Named("realistic", Config{});
   for (const double h : {0.5, 1.65, 4.5}) {
     const std::vector<SweepRow> rows = Height(realistic, h, 20, 40);
-    for (const char* system : {"stereo", "vergence"}) {
+    for (const char* system : {"stereo", "vergence", "monocular", "fused"}) {
       const SweepRow& r = Of(rows, system);
       std::printf("%-9s h %.2f m: rmse %.4f m, sigma %.4f m, ratio %.2f, valid %d/%d\n", system, h, r.rmse_m,
                   r.sigma_reported_m, r.sigma_reported_m / r.rmse_m, r.n_valid, r.n);
@@ -62,6 +62,9 @@ TEST(RealisticSigma, FreeRunningCamerasCostLittleOnceBroughtToOneTime) {
     std::printf("stereo unsync h %.2f m: rmse %.4f m, sigma %.4f m\n", h, s.rmse_m, s.sigma_reported_m);
     EXPECT_EQ(s.n_valid, s.n);
     EXPECT_LT(s.rmse_m, h == 4.5 ? 0.03 : 0.006) << h;
+    // What is left is known: the rig's velocity's uncertainty is in sigma (before the velocity
+    // tracker was kept whole across a rig's second step, sigma was a sixth of the RMSE).
+    EXPECT_GE(s.sigma_reported_m, s.rmse_m / 2.5) << h;
   }
 }
 
