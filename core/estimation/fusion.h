@@ -70,8 +70,10 @@ struct HeightFusionParams {
   // The sources' errors are partly correlated from frame to frame (a hovering craft sees nearly
   // the same pixels for a second; the monocular size error is a bias), so averaging frames beats
   // them down less than a white-noise filter claims. P_hh is floored at
-  // (correlated_error_fraction)^2 / sum(1 / sigma_i^2), the accepted measurements of this step
-  // combined: 1 credits no averaging at all, 0 is the textbook filter (right for errors white in
+  // (correlated_error_fraction)^2 / sum(1 / R_i), the random parts of the accepted measurements
+  // of this step combined (the biases are states: their uncertainty is in P already; a
+  // monocular bias still on its first sigma's prior counts its variance in R_i as before):
+  // 1 credits no averaging at all, 0 is the textbook filter (right for errors white in
   // time, and what the NEES test checks). 0.85 is measured, not derived: on the rendered hover
   // sequences of tests/bench/height_eval, the fused RMSE is 0.75 to 0.95 of the best single
   // source's.
