@@ -91,7 +91,8 @@ PipelineOptions SweepProfile::pipeline_options() const {
   o.poc_surface = false;
   o.stereo_subpixel = stereo_subpixel;
   o.vergence_method = vergence_method;
-  return WithRealismCalibration(o, realism, servo_profile);
+  ApplyRealismCalibration(realism, servo_profile, &o);
+  return o;
 }
 
 Config SweepProfile::Apply(const Config& config) const {

@@ -122,14 +122,13 @@ std::string RealismProfile::Describe() const {
   return name == "realistic" ? name + " (" + list + ")" : list;
 }
 
-PipelineOptions WithRealismCalibration(PipelineOptions o, const RealismProfile& realism, const std::string& servo_profile) {
-  if (!realism.calibration.on) return o;
-  o.stereo_uncertainty = realism.StereoUncertainty();
-  o.heads_uncertainty = realism.HeadsUncertainty();
+void ApplyRealismCalibration(const RealismProfile& realism, const std::string& servo_profile, PipelineOptions* o) {
+  if (!realism.calibration.on) return;
+  o->stereo_uncertainty = realism.StereoUncertainty();
+  o->heads_uncertainty = realism.HeadsUncertainty();
   EncoderSpec spec = ServoParams::Profile(servo_profile).encoder();
   spec.backlash_rad += realism.calibration.backlash_rad;
-  o.encoder = spec;
-  return o;
+  o->encoder = spec;
 }
 
 void CheckConfigRealism(const Config& config, const std::string& source) {

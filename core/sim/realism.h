@@ -142,8 +142,9 @@ struct RealismProfile {
 // servo_profile with the mount's backlash added (a known mechanical spec, like the encoder's
 // step). The sweep's profiles and the world's flights both take their pipeline options from here.
 // With calibration off it leaves `options` as it was.
-PipelineOptions WithRealismCalibration(PipelineOptions options, const RealismProfile& realism,
-                                       const std::string& servo_profile);
+// (In place: a PipelineOptions copied by value trips GCC's -Wmaybe-uninitialized on its empty
+// std::optional rigs under -O2 with the sanitizers.)
+void ApplyRealismCalibration(const RealismProfile& realism, const std::string& servo_profile, PipelineOptions* options);
 
 // The config layer cannot see the effect names: whoever loads a config for the simulated world
 // (config check, every CLI command, the GUI) calls this after LoadConfig. Throws ConfigError

@@ -65,7 +65,8 @@ PipelineOptions FlightPipelineOptions(const Config& c, const RealismProfile& rea
   PipelineOptions o;
   o.dense_disparity = false;  // display extras: the flight needs neither
   o.poc_surface = false;
-  return WithRealismCalibration(o, realism, c.vergence.servo_profile);
+  ApplyRealismCalibration(realism, c.vergence.servo_profile, &o);
+  return o;
 }
 
 // The ideal rig is the plain SimulatedRigs (every earlier flight, bit for bit); any effect on,

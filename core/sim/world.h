@@ -22,7 +22,7 @@
 // flight draws its fixed errors once (DrawRealism, seeded from simulation.seed), renders through
 // the realistic rig (SimulatedRigs::StepFlight: each camera at its own exposure time, the body's
 // pose within the frame extrapolated from the state at constant velocity), and the pipeline is
-// told what a calibration of that rig would tell it (WithRealismCalibration).
+// told what a calibration of that rig would tell it (ApplyRealismCalibration).
 //
 // Scenarios: scenario.h, over a cycle of scenario_period_s (0: the default 36 s).
 // Vision modes: the estimate the controller flies on: stereo, vergence, fused (the default) or

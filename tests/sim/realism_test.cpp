@@ -415,13 +415,15 @@ TEST(RealismConfig, TheConfigFieldIsCheckedWhereTheSimulatorIsVisible) {
 TEST(RealismConfig, TheCalibrationTheRealisticRigTellsThePipeline) {
   PipelineOptions base;
   base.poc_surface = false;
-  const PipelineOptions ideal = WithRealismCalibration(base, RealismProfile::Parse("unsync,mjpg"), "14bit");
+  PipelineOptions ideal = base;
+  ApplyRealismCalibration(RealismProfile::Parse("unsync,mjpg"), "14bit", &ideal);
   EXPECT_FALSE(ideal.encoder.has_value());
   EXPECT_FALSE(ideal.stereo_uncertainty.known());
   EXPECT_FALSE(ideal.poc_surface);
   const RealismProfile cal = RealismProfile::Parse("calibration");
   for (const std::string servo : {"14bit", "ax12"}) {
-    const PipelineOptions o = WithRealismCalibration(base, cal, servo);
+    PipelineOptions o = base;
+    ApplyRealismCalibration(cal, servo, &o);
     ASSERT_TRUE(o.encoder.has_value());
     EXPECT_DOUBLE_EQ(o.encoder->backlash_rad, ServoParams::Profile(servo).encoder().backlash_rad + cal.calibration.backlash_rad);
     EXPECT_EQ(o.stereo_uncertainty.rotation_rad, cal.calibration.stereo.rotation_rad);
@@ -431,7 +433,9 @@ TEST(RealismConfig, TheCalibrationTheRealisticRigTellsThePipeline) {
   const SweepProfile realistic = SweepProfile::Named("realistic", Config{});
   const PipelineOptions swept = realistic.pipeline_options();
   ASSERT_TRUE(swept.encoder.has_value());
-  EXPECT_DOUBLE_EQ(swept.encoder->backlash_rad, WithRealismCalibration(base, cal, "14bit").encoder->backlash_rad);
+  PipelineOptions fourteen = base;
+  ApplyRealismCalibration(cal, "14bit", &fourteen);
+  EXPECT_DOUBLE_EQ(swept.encoder->backlash_rad, fourteen.encoder->backlash_rad);
 }
 
 }  // namespace
