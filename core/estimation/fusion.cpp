@@ -60,7 +60,9 @@ double MonocularBiasUnit(const HeightFusionState& s) {
   return scale > 0 ? scale : s.monocular_sigma_m;
 }
 
-void Symmetrize(Matrix* P) { *P = 0.5 * (*P + P->transpose()).eval(); }
+void Symmetrize(Matrix* P) {
+  *P = 0.5 * (*P + P->transpose()).eval();
+}
 
 // A bias state follows its source's systematic sigma (see the header); the monocular one only
 // while its source reports a systematic part (otherwise it keeps the prior of its first sigma).
@@ -180,23 +182,19 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     // P_bibi); its covariance with the biases follows exactly (the biases keep theirs).
     bool others = false;
     for (const HeightEstimate* e : usable) others = others || e->source != HeightSource::kMonocular;
-    double w = 0, wh = 0;
+    double w = 0, wh = 0, wwR = 0;  // sum w_i, sum w_i (z_i - b_i), sum w_i^2 R_i
+    Vector a = Vector::Zero();      // sum w_i over each bias component, then / sum w
     for (const HeightEstimate* e : usable) {
       if (e->source == HeightSource::kMonocular && others) continue;
       const int k = BiasIndex(e->source);
-      const double wi = 1.0 / (RandomVariance(*e) + bias_var(*e));
+      const double R = RandomVariance(*e), bv = bias_var(*e), wi = 1.0 / (R + bv);
       w += wi;
       wh += wi * (e->h_m - (k >= 0 ? s.x(k) : 0.0));
+      wwR += wi * wi * R;
+      if (bv > 0) a(k) += wi;
     }
-    Vector a = Vector::Zero();  // over the bias components
-    double random_var = 0.0;
-    for (const HeightEstimate* e : usable) {
-      if (e->source == HeightSource::kMonocular && others) continue;
-      const double ai = 1.0 / (RandomVariance(*e) + bias_var(*e)) / w;
-      const int k = BiasIndex(e->source);
-      if (k >= 0 && bias_var(*e) > 0) a(k) += ai;
-      random_var += ai * ai * RandomVariance(*e);
-    }
+    a /= w;
+    const double random_var = wwR / (w * w);
     s.initialized = true;
     s.t_ns = t_ns;
     s.x(St::kH) = wh / w;
@@ -321,32 +319,27 @@ HeightFusionOutput StepHeightFusion(HeightFusionState* state, std::int64_t t_ns,
     out.estimate.h_m = s.x(St::kH);
     out.estimate.sigma_m = std::sqrt(s.P(St::kH, St::kH));
     // The floor no number of frames removes: a perfect mix of the systematic errors of the
-    // sources used this step (of those usable when none was used).
-    double info_sys = 0.0;
-    bool all_systematic = false;
-    for (int pass = 0; pass < 2 && !all_systematic && info_sys == 0.0; ++pass) {
-      bool any = false;
-      all_systematic = true;
+    // sources used this step (of those usable when none was used); 0 when one has none.
+    auto systematic_floor = [&](bool used_only, bool* any) {
+      double info_sys = 0.0;
       std::size_t u = 0;
       for (std::size_t i = 0; i < measurements.size(); ++i) {
         if (!out.sources[i].valid) continue;
-        const HeightEstimate& e = *usable[u++];
-        if (pass == 0 && !out.sources[i].used) continue;
-        any = true;
-        const double sys = SystematicOf(e);
-        if (sys > 0)
-          info_sys += 1.0 / (sys * sys);
-        else
-          all_systematic = false;
+        const double sys = SystematicOf(*usable[u++]);
+        if (used_only && !out.sources[i].used) continue;
+        *any = true;
+        if (!(sys > 0)) return 0.0;
+        info_sys += 1.0 / (sys * sys);
       }
-      if (!any) all_systematic = false, info_sys = 0.0;
-    }
-    if (all_systematic && info_sys > 0) {
-      // (Only a bound for a steady geometry: while the height changes, biases that scale
-      // differently with it, stereo's Z^2 and a focal length's Z, become separable, and P_hh
-      // can go below it.)
-      out.estimate.sigma_systematic_m = std::min(1.0 / std::sqrt(info_sys), out.estimate.sigma_m);
-    }
+      return info_sys > 0 ? 1.0 / std::sqrt(info_sys) : 0.0;
+    };
+    bool any_used_now = false, any_usable = false;
+    double sys = systematic_floor(true, &any_used_now);
+    if (!any_used_now) sys = systematic_floor(false, &any_usable);
+    // (Only a bound for a steady geometry: while the height changes, biases that scale
+    // differently with it, stereo's Z^2 and a focal length's Z, become separable, and P_hh can
+    // go below it.)
+    if (sys > 0) out.estimate.sigma_systematic_m = std::min(sys, out.estimate.sigma_m);
     out.velocity_m_s = s.x(St::kV);
   } else {
     std::string why;

@@ -46,7 +46,9 @@ namespace qs {
 // sharp; OpenCV's libjpeg, 4:2:0 chroma, radii 12 to 55 px): measured 0.10-0.14 px at q 50,
 // 0.041-0.052 at 80, 0.034-0.041 at 90, 0.031-0.039 at 95; the model gives 0.106, 0.053, 0.040,
 // 0.036. On sharp renders (MJPG alone) the error is about 0.7x that (0.031-0.036 px at q 80):
-// there the sigma is on the safe side. Most of it is a bias (the disk comes out smaller, the
+// there the sigma is on the safe side; on strongly textured floors at small radii
+// (mjpg_edge_eval --floors, tests/vision/test_floors.h) it is 2-5x this, which the model does not
+// know. Most of it is a bias (the disk comes out smaller, the
 // height larger), the same from flight to flight: it is not corrected (another encoder, 4:2:2
 // chroma as UVC cameras send, moves it differently) but counted as a systematic part of the
 // height's sigma, which frames do not average away.

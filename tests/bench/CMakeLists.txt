@@ -57,4 +57,4 @@ endforeach()
 add_custom_target(run_benchmarks ${_run_cmds} DEPENDS ${_benches} USES_TERMINAL
                   COMMENT "Running quadsight benchmarks (one thread each)")
 # the rim error of MJPG compression in the monocular height, per JPEG quality (issue 18)
-qs_add_bench(mjpg_edge_eval mjpg_edge_eval.cpp)
+qs_add_bench(mjpg_edge_eval mjpg_edge_eval.cpp ../vision/test_floors.cpp)

@@ -5,7 +5,11 @@
 // (in quadrature over the uncompressed run's) and, beside it, what the estimator now reports
 // (sigma / RMSE). Prints one row per quality and height.
 //
-//   mjpg_edge_eval [--frames N] [--with EFFECTS]
+//   mjpg_edge_eval [--frames N] [--with EFFECTS] | --floors
+//   --floors: the check on images made another way, the randomised test floors of
+//   tests/vision/test_floors.h (textures, non-planar colour, noise, defocus; half of them JPEG
+//   at quality 60-95): the area-equivalent rim error of our tracker, RMS over JPEG images in two
+//   quality bands against the uncompressed ones (in quadrature), beside JpegEdgeSigmaPx.
 //   (default 40 scored frames per height: 10 flights x 4; --with: effects on in both runs, e.g.
 //   "motion_blur,defocus" for MJPG on a blurred rim, RealismProfile::Parse's grammar)
 //
@@ -22,17 +26,55 @@
 #include "core/estimation/monocular.h"
 #include "core/sim/hover_sweep.h"
 #include "core/sim/scene.h"
+#include "core/vision/tracker.h"
+#include "tests/vision/test_floors.h"
+
+namespace {
+
+int FloorsCheck() {
+  using namespace qs::test_floors;
+  const qs::LandmarkTracker tracker{qs::HsvThresholds{}};
+  std::printf("%-18s %5s | %8s %8s | %8s %8s %8s | %8s %8s %8s\n", "floor", "r_px", "n_raw", "rms_raw",
+              "n_60-77", "excess", "model", "n_78-95", "excess", "model");
+  for (FloorKind kind : AllFloorKinds()) {
+    if (IsPhotoFloor(kind) && !PhotoFloorsAvailable(QS_DATA_DIR)) continue;
+    for (double r : {12.0, 20.0, 40.0}) {
+      double s2[3] = {0, 0, 0}, q_sum[3] = {0, 0, 0};
+      int n[3] = {0, 0, 0};
+      for (std::uint32_t seed = 1; seed <= 300; ++seed) {
+        const FloorImage img = MakeFloorImage(kind, r, seed, QS_DATA_DIR);
+        qs::TrackerState state;
+        const qs::TrackResult t = tracker.Step(img.bgr, 0, &state);
+        if (!t.found || (t.landmark.centroid_px - img.centre_px).norm() > r) continue;
+        const double e = std::sqrt(t.landmark.area_px2 / M_PI) - r;
+        const int band = img.jpeg_quality == 0 ? 0 : img.jpeg_quality < 78 ? 1 : 2;
+        s2[band] += e * e;
+        q_sum[band] += img.jpeg_quality;
+        ++n[band];
+      }
+      auto rms = [&](int b) { return n[b] ? std::sqrt(s2[b] / n[b]) : 0.0; };
+      auto excess = [&](int b) { return std::sqrt(std::max(0.0, rms(b) * rms(b) - rms(0) * rms(0))); };
+      auto model = [&](int b) { return n[b] ? qs::JpegEdgeSigmaPx(static_cast<int>(q_sum[b] / n[b] + 0.5)) : 0.0; };
+      std::printf("%-18s %5.0f | %8d %8.4f | %8d %8.4f %8.4f | %8d %8.4f %8.4f\n", FloorKindName(kind), r, n[0], rms(0),
+                  n[1], excess(1), model(1), n[2], excess(2), model(2));
+    }
+  }
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   int frames = 40;
   std::string with = "ideal";
   for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--floors")) return FloorsCheck();
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) {
       frames = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--with") && i + 1 < argc) {
       with = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: mjpg_edge_eval [--frames N] [--with EFFECTS]\n");
+      std::fprintf(stderr, "usage: mjpg_edge_eval [--frames N] [--with EFFECTS] | --floors\n");
       return 2;
     }
   }
